@@ -1,0 +1,92 @@
+"""The conformal model: basis vectors, e0/e∞, pseudoscalars, and the point embedding.
+
+Metric: e1..e4 square to +1, e5 to -1. ``einf = e4 + e5`` and ``e0 = (e5 - e4)/2`` (ERRATA,
+eq. 4: the printed e0 = (e4 - e5)/2 gives einf·e0 = +1 and non-null points), so
+einf² = e0² = 0 and einf·e0 = -1.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cgactl.basis import N_BLADES, blade_index
+from cgactl.errors import DegenerateGeometryError, NonFiniteError, ShapeError
+from cgactl.multivector import Multivector
+
+
+def _blade(name: str) -> Multivector:
+    arr = np.zeros(N_BLADES)
+    idx, sign = blade_index(name)
+    arr[idx] = sign
+    return Multivector(arr)
+
+
+e1 = _blade("e1")
+e2 = _blade("e2")
+e3 = _blade("e3")
+e4 = _blade("e4")
+e5 = _blade("e5")
+einf = e4 + e5
+e0 = (e5 - e4) * 0.5
+Ie = _blade("e123")
+E = _blade("e45")
+I = _blade("e12345")  # noqa: E741 - the paper's name
+I_INV = -I  # I² = -1
+
+
+def euclidean_array(x: Any, name: str = "x") -> Any:
+    """Validate a 3-vector (numeric or casadi symbols) and return it as an array of 3."""
+    if type(x).__module__.startswith("casadi"):
+        if x.shape not in ((3, 1), (1, 3)):
+            raise ShapeError(name, "(3,)", tuple(x.shape))
+        arr = np.empty(3, dtype=object)
+        for i in range(3):
+            arr[i] = x[i]
+        return arr
+    arr = np.asarray(x)
+    if arr.shape != (3,):
+        raise ShapeError(name, "(3,)", tuple(arr.shape))
+    if arr.dtype == object:
+        return arr
+    arr = arr.astype(np.float64)
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise NonFiniteError(name, int(bad[0]))
+    return arr
+
+
+def up(x: Any) -> Multivector:
+    """Conformal point ``x + ½|x|² e∞ + e0`` (eq. 5) of a Euclidean 3-vector ``x`` [m]."""
+    v = euclidean_array(x)
+    half_sq = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    arr = np.zeros(N_BLADES, dtype=object if v.dtype == object else np.float64)
+    arr[1:4] = v
+    # ½|x|² (e4 + e5) + ½ (e5 - e4)
+    arr[4] = half_sq - 0.5
+    arr[5] = half_sq + 0.5
+    return Multivector._wrap(arr)
+
+
+def point_weight(X: Multivector) -> Any:
+    """The weight ``-X·e∞`` of a (possibly scaled) conformal point (1 for ``up(x)``)."""
+    c = X.coefficients
+    # X·einf for the vector part: x4*1 + x5*(-1) with einf = e4 + e5
+    return -(c[4] - c[5])
+
+
+def down(X: Multivector) -> Any:
+    """Euclidean position [m] of a conformal point with any non-zero weight.
+
+    Raises:
+        DegenerateGeometryError: the weight -X·e∞ is zero (a point at infinity or not a point).
+    """
+    w = point_weight(X)
+    c = X.coefficients
+    if not X.is_symbolic:
+        scale = max(1.0, float(np.max(np.abs(c[1:6]))))
+        if abs(float(w)) <= 1e-12 * scale:
+            raise DegenerateGeometryError("a Euclidean point", "its weight -X·e∞ is zero")
+        return np.array(c[1:4] / w, dtype=np.float64)
+    return c[1:4] / w
