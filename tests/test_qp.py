@@ -1,0 +1,258 @@
+"""Tests of baselines.qp against independent references (SVD least squares, scipy BVLS, KKT)."""
+
+from __future__ import annotations
+
+import numpy as np
+import osqp
+import pytest
+from scipy.optimize import lsq_linear
+
+from baselines.qp import QPDifferentialIK, velocity_bounds
+from cgactl.errors import (
+    InvalidInputError,
+    JointLimitError,
+    NonFiniteError,
+    QPSolveError,
+    ShapeError,
+    UnknownNameError,
+)
+
+EPS = 1e-6
+N = 6
+SOLVERS = ["osqp", "daqp", "proxqp"]
+
+
+def conditioned_jacobian(rng: np.random.Generator, m: int = 6, n: int = N) -> np.ndarray:
+    """Random m×n Jacobian with singular values in [0.5, 2] (cond(JᵀJ) ≤ 16)."""
+    U, _ = np.linalg.qr(rng.standard_normal((m, m)))
+    V, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    k = min(m, n)
+    S = np.zeros((m, n))
+    S[np.arange(k), np.arange(k)] = rng.uniform(0.5, 2.0, k)
+    return U @ S @ V.T
+
+
+def svd_reference(J: np.ndarray, v: np.ndarray, eps: float = EPS) -> np.ndarray:
+    """(JᵀJ + εI)⁻¹Jᵀv computed by SVD least squares on the stacked system [J; √ε I]."""
+    n = J.shape[1]
+    A = np.vstack([J, np.sqrt(eps) * np.eye(n)])
+    b = np.concatenate([v, np.zeros(n)])
+    return np.linalg.lstsq(A, b, rcond=None)[0]
+
+
+def bvls_reference(J: np.ndarray, v: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
+    """Exact bounded least squares (scipy's BVLS active-set method) on [J; √ε I]."""
+    n = J.shape[1]
+    A = np.vstack([J, np.sqrt(EPS) * np.eye(n)])
+    b = np.concatenate([v, np.zeros(n)])
+    return lsq_linear(A, b, bounds=(lb, ub), method="bvls", tol=1e-15).x
+
+
+def kkt_residual(J, v, lb, ub, x, tol=1e-9):
+    """Max violation of the KKT conditions of the box QP at x (0 for an exact minimiser)."""
+    g = (J.T @ J + EPS * np.eye(J.shape[1])) @ x - J.T @ v
+    at_lb = np.isclose(x, lb, rtol=0.0, atol=tol)
+    at_ub = np.isclose(x, ub, rtol=0.0, atol=tol) & ~at_lb
+    free = ~(at_lb | at_ub)
+    residual = [np.max(np.abs(g[free]), initial=0.0)]
+    residual.append(np.max(-g[at_lb], initial=0.0))  # lower-active: gradient ≥ 0
+    residual.append(np.max(g[at_ub], initial=0.0))  # upper-active: gradient ≤ 0
+    residual.append(np.max(np.maximum(lb - x, x - ub), initial=0.0))
+    return max(residual), int(np.sum(~free))
+
+
+def active_problem(seed: int):
+    """A task whose unconstrained solution leaves a tight box: several bounds active."""
+    rng = np.random.default_rng(seed)
+    J = conditioned_jacobian(rng)
+    x_free = np.concatenate(
+        [rng.choice([-1.0, 1.0], 3) * rng.uniform(1.2, 2.0, 3), rng.uniform(-0.3, 0.3, 3)]
+    )
+    v = J @ x_free
+    lb = -np.full(N, 0.8) + rng.uniform(-0.1, 0.1, N)
+    ub = np.full(N, 0.8) + rng.uniform(-0.1, 0.1, N)
+    return J, v, lb, ub
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_unconstrained_matches_damped_least_squares(seed):
+    rng = np.random.default_rng(seed)
+    J = conditioned_jacobian(rng)
+    v = rng.standard_normal(6)
+    reference = svd_reference(J, v)
+    q = np.zeros(N)
+    for solver, tol in [("osqp", 1e-9), ("daqp", 1e-12), ("proxqp", 1e-9)]:
+        qdot = QPDifferentialIK(N, solver=solver).solve(J, v, q, -10.0, 10.0, 1e3, 0.01)
+        assert np.max(np.abs(qdot - reference)) <= tol, solver
+
+
+def test_unconstrained_redundant_task_matches_reference():
+    """A 3×6 position task: rank-deficient JᵀJ, only ε makes the problem strictly convex."""
+    rng = np.random.default_rng(11)
+    J = conditioned_jacobian(rng, m=3)
+    v = rng.standard_normal(3)
+    reference = svd_reference(J, v)
+    for solver in ["osqp", "daqp"]:
+        qdot = QPDifferentialIK(N, solver=solver).solve(J, v, np.zeros(N), -9.0, 9.0, 1e3, 0.01)
+        assert np.max(np.abs(qdot - reference)) <= 1e-9, solver
+
+
+# proxqp handles the box by a proximal method: its q̇ is ~1e-9 off even at eps_abs = 1e-12
+ACTIVE_TOLERANCE = {"osqp": 1e-12, "daqp": 1e-12, "proxqp": 1e-8}
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_active_bounds_kkt_and_solvers_agree(seed):
+    J, v, lb, ub = active_problem(seed)
+    reference = bvls_reference(J, v, lb, ub)
+    solutions = {}
+    for solver in SOLVERS:
+        tol = ACTIVE_TOLERANCE[solver]
+        ik = QPDifferentialIK(N, solver=solver)
+        solutions[solver] = ik.solve_bounded(J, v, lb, ub)
+        residual, n_active = kkt_residual(J, v, lb, ub, solutions[solver], tol=tol)
+        assert 1 <= n_active < N
+        assert residual <= 10 * tol, solver
+        assert np.max(np.abs(solutions[solver] - reference)) <= tol, solver
+    for a in SOLVERS:
+        for b in SOLVERS:
+            assert np.max(np.abs(solutions[a] - solutions[b])) <= 1e-8, (a, b)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_bounds_respected_exactly(solver):
+    J, v, lb, ub = active_problem(7)
+    ik = QPDifferentialIK(N, solver=solver)
+    qdot = ik.solve_bounded(J, v, lb, ub)
+    assert np.all(qdot >= lb)
+    assert np.all(qdot <= ub)
+    # what the clipping removed is the solver's own tolerance, not a wrong answer
+    assert ik.last_bound_violation <= 1e-9
+
+
+def test_position_limits_become_velocity_bounds():
+    """Near the upper limit the step q + dt q̇ lands on the limit, not beyond."""
+    dt = 0.01
+    lower, upper = -np.ones(N), np.ones(N)
+    q = np.array([0.999, -0.9995, 0.0, 0.5, -0.5, 0.0])
+    J = np.eye(N)
+    v = np.array([10.0, -10.0, 0.1, 0.0, 0.0, -50.0])  # wants to run through limits 0 and 1
+    vlim = np.full(N, 5.0)
+    for solver in ["osqp", "daqp"]:
+        qdot = QPDifferentialIK(N, solver=solver).solve(J, v, q, lower, upper, vlim, dt)
+        assert qdot[0] == pytest.approx((1.0 - 0.999) / dt, abs=1e-12)
+        assert qdot[1] == pytest.approx((-1.0 + 0.9995) / dt, abs=1e-12)
+        assert qdot[5] == pytest.approx(-5.0, abs=1e-12)  # velocity limit
+        assert qdot[2] == pytest.approx(0.1 / (1.0 + EPS), abs=1e-12)  # free joint: v/(1+ε)
+        assert np.all(q + dt * qdot <= upper + 1e-15)
+        assert np.all(q + dt * qdot >= lower - 1e-15)
+
+
+def test_velocity_bounds_closed_form():
+    q = np.array([0.2, -0.3])
+    lb, ub = velocity_bounds(
+        q, np.array([-1.0, -0.31]), np.array([0.25, 1.0]), np.array([2.0, 3.0]), 0.1
+    )
+    np.testing.assert_allclose(lb, [-2.0, -0.1], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(ub, [0.5, 3.0], rtol=0, atol=1e-15)
+
+
+def test_start_outside_limits_names_the_joints():
+    names = [f"j{i}" for i in range(N)]
+    ik = QPDifferentialIK(N, joint_names=names)
+    q = np.zeros(N)
+    q[2], q[4] = 1.5, -2.0
+    with pytest.raises(JointLimitError) as info:
+        ik.solve(np.eye(N), np.zeros(N), q, -1.0, 1.0, 1.0, 0.01)
+    assert info.value.joints == ["j2", "j4"]
+    assert "j2" in str(info.value) and "inside the limits" in str(info.value)
+    # round-off beyond a limit (inside limit_tolerance) is accepted and pushed back inside
+    q_edge = np.full(N, 1.0 + 1e-12)
+    qdot = ik.solve(np.eye(N), np.ones(N), q_edge, -1.0, 1.0, 1.0, 0.01)
+    assert np.all(qdot <= 0.0)
+
+
+def test_bad_inputs_raise_specific_errors():
+    ik = QPDifferentialIK(N)
+    J, v, q = np.eye(N), np.zeros(N), np.zeros(N)
+    for bad in ("J", "v", "q"):
+        args = {"J": J.copy(), "v": v.copy(), "q": q.copy()}
+        args[bad].flat[1] = np.nan
+        with pytest.raises(NonFiniteError) as info:
+            ik.solve(args["J"], args["v"], args["q"], -1.0, 1.0, 1.0, 0.01)
+        assert info.value.name == bad
+    J_inf = J.copy()
+    J_inf[0, 0] = np.inf
+    with pytest.raises(NonFiniteError):
+        ik.solve(J_inf, v, q, -1.0, 1.0, 1.0, 0.01)
+    with pytest.raises(ShapeError):
+        ik.solve(np.eye(5), v, q, -1.0, 1.0, 1.0, 0.01)
+    with pytest.raises(ShapeError):
+        ik.solve(J, np.zeros(5), q, -1.0, 1.0, 1.0, 0.01)
+    with pytest.raises(ShapeError):
+        ik.solve(J, v, np.zeros(5), -1.0, 1.0, 1.0, 0.01)
+    with pytest.raises(InvalidInputError):
+        ik.solve(J, v, q, -1.0, 1.0, 1.0, 0.0)
+    with pytest.raises(InvalidInputError):
+        ik.solve(J, v, q, -1.0, 1.0, -1.0, 0.01)
+
+
+def test_unknown_solver_lists_choices():
+    with pytest.raises(UnknownNameError) as info:
+        QPDifferentialIK(N, solver="gurobi-free")
+    assert {"osqp", "daqp", "proxqp"} <= set(info.value.valid)
+    assert info.value.kind == "QP solver"
+
+
+def test_empty_box_raises_qp_solve_error_with_problem():
+    J, v = np.eye(N), np.ones(N)
+    lb, ub = np.zeros(N), np.ones(N)
+    lb[3], ub[3] = 1.0, 0.5
+    for solver in ["osqp", "daqp", "proxqp"]:
+        with pytest.raises(QPSolveError) as info:
+            QPDifferentialIK(N, solver=solver).solve_bounded(J, v, lb, ub)
+        assert info.value.solver == solver
+        assert info.value.status not in ("", "solved")
+        assert info.value.problem["lb"][3] == 1.0 and info.value.problem["ub"][3] == 0.5
+        np.testing.assert_array_equal(info.value.problem["P"], (1.0 + EPS) * np.eye(N))
+
+
+def test_osqp_iteration_limit_raises_with_status():
+    J, v, lb, ub = active_problem(3)
+    ik = QPDifferentialIK(N, max_iter=1)
+    with pytest.raises(QPSolveError) as info:
+        ik.solve_bounded(J, v, lb, ub)
+    assert info.value.status == "maximum iterations reached"
+    assert info.value.problem["iterations"] == 1
+
+
+def test_osqp_set_up_once_over_100_steps(monkeypatch):
+    calls = {"setup": 0, "warm_start": 0}
+    original_setup, original_warm = osqp.OSQP.setup, osqp.OSQP.warm_start
+
+    def counting_setup(self, *args, **kwargs):
+        calls["setup"] += 1
+        return original_setup(self, *args, **kwargs)
+
+    def counting_warm_start(self, *args, **kwargs):
+        calls["warm_start"] += 1
+        return original_warm(self, *args, **kwargs)
+
+    monkeypatch.setattr(osqp.OSQP, "setup", counting_setup)
+    monkeypatch.setattr(osqp.OSQP, "warm_start", counting_warm_start)
+    rng = np.random.default_rng(5)
+    ik = QPDifferentialIK(N)
+    lower, upper, vlim, dt = -np.pi, np.pi, np.full(N, 1.0), 0.01
+    q = rng.uniform(-1.0, 1.0, N)
+    worst = 0.0
+    for _ in range(100):
+        J = conditioned_jacobian(rng)
+        v = rng.standard_normal(6)
+        qdot = ik.solve(J, v, q, lower, upper, vlim, dt)
+        lb, ub = velocity_bounds(q, np.full(N, lower), np.full(N, upper), vlim, dt)
+        worst = max(worst, float(np.max(np.abs(qdot - bvls_reference(J, v, lb, ub)))))
+        q = q + dt * qdot
+    assert calls["setup"] == 1
+    assert ik.setup_count == 1
+    assert calls["warm_start"] == 99
+    assert worst <= 1e-9
