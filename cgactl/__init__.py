@@ -10,8 +10,8 @@ from cgactl.errors import CgaError
 from cgactl.multivector import Multivector
 
 __all__ = [
-    "E",
     "CgaError",
+    "E",
     "I",
     "Ie",
     "Multivector",

@@ -32,7 +32,7 @@ einf = e4 + e5
 e0 = (e5 - e4) * 0.5
 Ie = _blade("e123")
 E = _blade("e45")
-I = _blade("e12345")  # noqa: E741 - the paper's name
+I = _blade("e12345")
 I_INV = -I  # I² = -1
 
 

@@ -28,7 +28,7 @@ def _null_basis() -> tuple[list[str], FloatArray]:
     einf = e4 + e5
     e0 = 0.5 * (e5 - e4)
     one = vec(0)
-    names: list[tuple[int, str, FloatArray]] = []
+    names: list[tuple[tuple[int, int, bool, tuple[int, ...]], str, FloatArray]] = []
     for has0 in (False, True):
         for grade in range(4):
             for combo in combinations((1, 2, 3), grade):
@@ -46,7 +46,8 @@ def _null_basis() -> tuple[list[str], FloatArray]:
                     )
     names.sort(key=lambda t: t[0])
     columns = np.stack([t[2] for t in names], axis=1)
-    return [t[1] for t in names], np.linalg.inv(columns)
+    inverse = np.asarray(np.linalg.inv(columns), dtype=np.float64)
+    return [t[1] for t in names], inverse
 
 
 NULL_NAMES, TO_NULL = _null_basis()

@@ -161,7 +161,9 @@ class JointLimitError(InvalidInputError):
         self.joints = list(joints)
         self.q = q
         extra = f"; {detail}" if detail else ""
-        super().__init__(f"configuration outside the joint limits at {', '.join(self.joints)}{extra}")
+        super().__init__(
+            f"configuration outside the joint limits at {', '.join(self.joints)}{extra}"
+        )
 
 
 class UnreachableReferenceError(CgaError, ValueError):

@@ -32,7 +32,6 @@ from cgactl.basis import (
 from cgactl.errors import InvalidInputError, NonFiniteError, NotInvertibleError, ShapeError
 
 FloatArray = NDArray[np.float64]
-Scalar = Union[int, float, np.floating[Any]]
 Operand = Union["Multivector", int, float, np.floating[Any]]
 
 DEFAULT_ATOL = 1e-12
@@ -183,7 +182,7 @@ class Multivector:
             return Multivector._wrap(_scalar_part(self) * other)
         o = _coerce(other)
         if o is None:
-            return NotImplemented
+            return NotImplemented  # type: ignore[no-any-return]
         a, b = (
             (o.coefficients, self.coefficients)
             if reflected
@@ -316,7 +315,8 @@ class Multivector:
         if self.is_symbolic:
             rr = self * ~self
             if all(kernels._is_zero(c) for c in rr.coefficients[1:]):
-                return ~self * (1.0 / rr.coefficients[0])
+                inv_scale = 1.0 / rr.coefficients[0]
+                return Multivector._wrap((~self).coefficients * inv_scale)
             raise NotInvertibleError("symbolic inverse is only available for versors")
         c = self.coefficients
         rr = kernels.product("gp", c, c * REVERSE_SIGNS)
