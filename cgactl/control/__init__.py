@@ -1,0 +1,57 @@
+"""Kinematic tracking control of section 6 (ERRATA-corrected), simulation and study metrics.
+
+Public names: references (:class:`ReferenceSample`, :class:`CircleReference`,
+:class:`BipedHipReference`, :class:`SetPoint`, :class:`CallableReference`, :func:`transformed`,
+:func:`in_base_frame`), pseudo-inverses (:class:`DampedPinv`, :class:`PlainPinv`), the law
+(:class:`TaskLaw`, :class:`Task`), the controller (:class:`TrackingController`,
+:class:`ControlOutput`), :func:`simulate` / :class:`SimulationResult`, the biped runner
+(:func:`simulate_biped`, :class:`Leg`, :class:`BipedResult`) and :func:`metrics`.
+"""
+
+from cgactl.control.biped import BipedResult, Leg, simulate_biped
+from cgactl.control.controller import ControlOutput, KinematicsProvider, TrackingController
+from cgactl.control.dls import DampedPinv, PinvResult, PlainPinv, manipulability
+from cgactl.control.law import SolveInfo, Task, TaskLaw
+from cgactl.control.metrics import biped_metrics, fit_decay_rate, metrics
+from cgactl.control.references import (
+    BipedHipReference,
+    CallableReference,
+    CircleReference,
+    Reference,
+    ReferenceSample,
+    SetPoint,
+    TransformedReference,
+    in_base_frame,
+    transformed,
+)
+from cgactl.control.simulate import SimulationResult, simulate
+
+__all__ = [
+    "BipedHipReference",
+    "BipedResult",
+    "CallableReference",
+    "CircleReference",
+    "ControlOutput",
+    "DampedPinv",
+    "KinematicsProvider",
+    "Leg",
+    "PinvResult",
+    "PlainPinv",
+    "Reference",
+    "ReferenceSample",
+    "SetPoint",
+    "SimulationResult",
+    "SolveInfo",
+    "Task",
+    "TaskLaw",
+    "TrackingController",
+    "TransformedReference",
+    "biped_metrics",
+    "fit_decay_rate",
+    "in_base_frame",
+    "manipulability",
+    "metrics",
+    "simulate",
+    "simulate_biped",
+    "transformed",
+]

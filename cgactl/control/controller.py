@@ -1,0 +1,142 @@
+"""A kinematic tracking controller: a kinematics provider plus a :class:`TaskLaw`.
+
+The CGA controller is ``TrackingController(serial_chain, law, name="cga")`` (kinematics by CGA
+motors); the Pinocchio baseline is the same class over
+``baselines.pinocchio_kinematics.PinocchioKinematics`` with ``name="pinocchio"``. Both use the
+law's error path (numpy by default; ``TaskLaw(error_path="cga")`` evaluates eq. 29/38 with
+Multivectors and is tested equal).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cgactl.chain_kinematics import ChainKinematics
+from cgactl.control.dls import manipulability
+from cgactl.control.law import SolveInfo, TaskLaw
+from cgactl.control.references import ReferenceSample
+from cgactl.errors import NonFiniteError, ShapeError
+
+FloatArray = NDArray[np.float64]
+
+
+class KinematicsProvider(Protocol):
+    """Anything with ``dof``, ``joint_names`` and ``kinematics(q) -> ChainKinematics``."""
+
+    @property
+    def dof(self) -> int: ...
+
+    @property
+    def joint_names(self) -> Sequence[str]: ...
+
+    def kinematics(self, q: FloatArray) -> ChainKinematics: ...
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One controller step.
+
+    Attributes:
+        qdot: ``(dof,)`` joint velocity command [rad/s].
+        pose: ``(4, 4)`` end-effector pose in the chain base frame; position ``(3,)``
+            [length unit] and unit direction ``(3,)`` of the tool line.
+        e_p: ``(3,)`` position error [length unit]; e_o: orientation error (3 or 6).
+        V_p, V_o: Lyapunov values ½|e_p|², ½‖e_o‖².
+        alpha: DLS damping used; h: its manipulability measure.
+        manipulability: sqrt(det(J_x J_xᵀ)) [length³ for a 6-DOF arm].
+        sigma_min, condition: smallest singular value and condition number of the
+            independent task rows (condition is ``inf`` when sigma_min is 0).
+        compute_time: wall time [s] of kinematics + law solve (time.perf_counter).
+        info: the :class:`SolveInfo` (task, α, h) for callers that need the matrices.
+    """
+
+    qdot: FloatArray
+    pose: FloatArray
+    position: FloatArray
+    direction: FloatArray
+    e_p: FloatArray
+    e_o: FloatArray
+    V_p: float
+    V_o: float
+    alpha: float
+    h: float
+    manipulability: float
+    sigma_min: float
+    condition: float
+    compute_time: float
+    info: SolveInfo
+
+
+class TrackingController:
+    """Closed-loop kinematic tracking controller over any kinematics provider."""
+
+    def __init__(self, kinematics: KinematicsProvider, law: TaskLaw, name: str = "cga") -> None:
+        self.kinematics = kinematics
+        self.law = law
+        self.name = name
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return int(self.kinematics.dof)
+
+    def __repr__(self) -> str:
+        return f"TrackingController(name={self.name!r}, dof={self.dof}, law={self.law!r})"
+
+    def check_q(self, q: ArrayLike) -> FloatArray:
+        """Validate a configuration: shape ``(dof,)`` and finite."""
+        arr = np.asarray(q, dtype=np.float64)
+        if arr.shape != (self.dof,):
+            raise ShapeError("q", f"({self.dof},)", arr.shape)
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise NonFiniteError("q", int(bad[0]), "the joint state diverged or was invalid")
+        return arr
+
+    def velocity(self, q: FloatArray, ref: ReferenceSample) -> tuple[FloatArray, ChainKinematics,
+                                                                      SolveInfo]:
+        """q̇ [rad/s] only (no diagnostics): the continuous-time law for integrators."""
+        kin = self.kinematics.kinematics(q)
+        qdot, info = self.law.solve(kin, ref)
+        return qdot, kin, info
+
+    def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
+        """Evaluate the law at time t [s], configuration q [rad] and reference sample ref."""
+        q_arr = self.check_q(q)
+        start = time.perf_counter()
+        qdot, kin, info = self.velocity(q_arr, ref)
+        elapsed = time.perf_counter() - start
+        bad = np.flatnonzero(~np.isfinite(qdot))
+        if bad.size:
+            raise NonFiniteError(
+                f"qdot at t = {t!r}", int(bad[0]), "the kinematics or the law produced NaN/inf"
+            )
+        task = info.task
+        sv = np.linalg.svd(task.J_independent, compute_uv=False)
+        sigma_min = float(sv[-1]) if sv.size else 0.0
+        condition = float(sv[0] / sigma_min) if sigma_min > 0.0 else float("inf")
+        return ControlOutput(
+            qdot=qdot,
+            pose=kin.pose,
+            position=kin.position,
+            direction=kin.direction,
+            e_p=task.e_p,
+            e_o=task.e_o,
+            V_p=task.V_p,
+            V_o=task.V_o,
+            alpha=info.alpha,
+            h=info.h,
+            manipulability=info.h if self.law.h_measure == "position" else manipulability(
+                task.J_x
+            ),
+            sigma_min=sigma_min,
+            condition=condition,
+            compute_time=elapsed,
+            info=info,
+        )

@@ -1,0 +1,219 @@
+"""The kinematic tracking law of section 6 (ERRATA-corrected) as a task ``(J, v)`` and its solve.
+
+Position (ERRATA eq. 31/32): ``u₁ = J_x⁺ (ẋ_ref − k₁ (x'_p − x_ref))`` so that
+``ε̇_p = −k₁ ε_p`` whenever J_x J_x⁺ = I (not eq. 34's ``(1 − k₁) ε_p``).
+Orientation (eq. 40): ``u₂ = −J_o⁺ (k₂ ε_o − Ṙ_ref)`` with ``(J_o, ε_o, Ṙ_ref)`` =
+``(J_n, n − n_ref, ṅ_ref)`` in ``"direction"`` mode or ``(J_L, L − L_ref, L̇_ref)`` in ``"line"``.
+
+How the two combine is not stated in the paper (ERRATA, section 7); ``combination`` picks:
+
+- ``"stacked"``: ``q̇ = [J_x; J_o]⁺ [ẋ_ref − k₁e_p; Ṙ_ref − k₂e_o]``;
+- ``"priority"``: position first, orientation in its null space,
+  ``q̇ = J_x⁺v_p + (J_o N)⁺ (v_o − J_o J_x⁺ v_p)``, ``N = I − J_x⁺J_x``;
+- ``"position"`` or ``"orientation"`` alone.
+
+Gains may be scalars or per task axis (the biped's K₁ = [1.9]*3 + [3.2]*3 is
+``TaskLaw.with_stacked_gains(K₁)``: 1.9 on position, 3.2 on orientation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cgactl.chain_kinematics import ChainKinematics
+from cgactl.control.dls import DampedPinv, Pinv, PlainPinv, make_pinv, svd_pinv
+from cgactl.control.references import ReferenceSample
+from cgactl.control.task_errors import (
+    ORIENTATION_MODES,
+    euclidean_part,
+    orientation_error,
+    orientation_error_cga,
+    position_error,
+    position_error_cga,
+    position_lyapunov_cga,
+)
+from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
+
+FloatArray = NDArray[np.float64]
+Combination = Literal["stacked", "priority", "position", "orientation"]
+COMBINATIONS = ("stacked", "priority", "position", "orientation")
+ERROR_PATHS = ("numpy", "cga")
+H_MEASURES = ("position", "task")
+
+
+@dataclass(frozen=True)
+class Task:
+    """The task a kinematic controller solves at one instant: find q̇ with ``J q̇ ≈ v``.
+
+    Attributes:
+        J: ``(m, dof)`` stacked task Jacobian (rows of J_x and/or J_o per ``combination``).
+        v: ``(m,)`` desired task velocity ``feed-forward − K e``.
+        J_x, v_p: position rows ``(3, dof)`` and ``ẋ_ref − k₁ e_p`` [length/s].
+        J_o, v_o: orientation rows (3 or 6) and ``Ṙ_ref − k₂ e_o``.
+        e_p: ``(3,)`` position error x'_p − x_ref; e_o: orientation error (3 or 6).
+        V_p, V_o: Lyapunov values ½|e_p|² and ½‖e_o‖².
+        J_independent: the task rows made independent (J_x plus the two direction rows
+            tangent to n), used for h, σ_min and the condition number.
+    """
+
+    J: FloatArray
+    v: FloatArray
+    J_x: FloatArray
+    v_p: FloatArray
+    J_o: FloatArray
+    v_o: FloatArray
+    e_p: FloatArray
+    e_o: FloatArray
+    V_p: float
+    V_o: float
+    J_independent: FloatArray
+
+
+@dataclass(frozen=True)
+class SolveInfo:
+    """What :meth:`TaskLaw.solve` did: the ``task``, damping ``alpha`` and measure ``h``."""
+
+    task: Task
+    alpha: float
+    h: float
+
+
+def tangent_basis(n: FloatArray) -> FloatArray:
+    """``(3, 2)`` orthonormal basis of the plane perpendicular to the unit vector n."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    b1 = a - (a @ n) * n
+    b1 /= np.linalg.norm(b1)
+    return np.stack([b1, np.cross(n, b1)], axis=1)
+
+
+def _gain(name: str, value: ArrayLike, sizes: tuple[int, ...]) -> FloatArray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(max(sizes), float(arr))
+    elif arr.shape not in [(s,) for s in sizes]:
+        raise ShapeError(name, " or ".join(f"({s},)" for s in sizes) + " or a scalar", arr.shape)
+    if not (np.isfinite(arr).all() and (arr > 0).all()):
+        raise InvalidInputError(
+            f"{name} must be finite and > 0 (ERRATA: the loop is stable for k > 0), got {arr}"
+        )
+    return arr
+
+
+@dataclass(frozen=True)
+class TaskLaw:
+    """Position/orientation tracking law (see module docstring for the equations).
+
+    Attributes:
+        k1: position gain [1/s], scalar or (3,).
+        k2: orientation gain [1/s], scalar, (3,) for direction mode or (6,) for line mode.
+        orientation_mode: ``"direction"`` (n − n_ref) or ``"line"`` (Plücker L − L_ref).
+        combination: ``"stacked"``, ``"priority"``, ``"position"`` or ``"orientation"``.
+        pinv: a :class:`DampedPinv` (default, eq. 43), :class:`PlainPinv` or ``"plain"``.
+        h_measure: matrix h is measured on: ``"position"`` (J_x, default) or ``"task"``
+            (the independent task rows).
+        error_path: ``"numpy"`` (fast) or ``"cga"`` (errors evaluated with Multivectors,
+            eq. 29 and 38; equal to numpy to rounding).
+    """
+
+    k1: float | FloatArray = 1.0
+    k2: float | FloatArray = 2.0
+    orientation_mode: str = "direction"
+    combination: str = "stacked"
+    pinv: Pinv | str = field(default_factory=DampedPinv)
+    h_measure: str = "position"
+    error_path: str = "numpy"
+
+    def __post_init__(self) -> None:
+        for kind, value, valid in (
+            ("orientation mode", self.orientation_mode, ORIENTATION_MODES),
+            ("task combination", self.combination, COMBINATIONS),
+            ("h measure", self.h_measure, H_MEASURES),
+            ("error path", self.error_path, ERROR_PATHS),
+        ):
+            if value not in valid:
+                raise UnknownNameError(kind, str(value), list(valid))
+        n_o = 3 if self.orientation_mode == "direction" else 6
+        object.__setattr__(self, "k1", _gain("k1", self.k1, (3,)))
+        object.__setattr__(self, "k2", _gain("k2", self.k2, (n_o,))[:n_o])
+        object.__setattr__(self, "pinv", make_pinv(self.pinv))
+
+    @classmethod
+    def with_stacked_gains(cls, K: ArrayLike, **kwargs: object) -> TaskLaw:
+        """Build from one gain vector on the stacked task ``[position (3); orientation]``."""
+        arr = np.asarray(K, dtype=np.float64)
+        if arr.ndim != 1 or arr.shape[0] < 4:
+            raise ShapeError("K", "(6,) or (9,)", arr.shape)
+        return cls(k1=arr[:3], k2=arr[3:], **kwargs)  # type: ignore[arg-type]
+
+    @property
+    def pinv_solver(self) -> DampedPinv | PlainPinv:
+        """The pseudo-inverse object in use."""
+        if isinstance(self.pinv, str):  # unreachable: __post_init__ resolved it
+            return make_pinv(self.pinv)
+        return self.pinv
+
+    # ------------------------------------------------------------------ task
+    def task(self, kin: ChainKinematics, ref: ReferenceSample) -> Task:
+        """Errors, Jacobian rows and desired velocities at one configuration."""
+        k1 = np.asarray(self.k1)
+        k2 = np.asarray(self.k2)
+        line = kin.line
+        if self.orientation_mode == "direction":
+            ref_rate, J_o = ref.direction_rate, kin.J_L[:3]
+            ref_line = np.concatenate([ref.direction, np.zeros(3)])
+        else:
+            ref_line, ref_rate, J_o = ref.line, ref.line_rate, kin.J_L
+        if self.error_path == "cga":
+            e_p = euclidean_part(position_error_cga(kin.position, ref.position))
+            e_o = orientation_error_cga(self.orientation_mode, line, ref_line)
+            V_p = position_lyapunov_cga(kin.position, ref.position)
+        else:
+            e_p = position_error(kin.position, ref.position)
+            e_o = orientation_error(self.orientation_mode, line, ref_line)
+            V_p = 0.5 * float(e_p @ e_p)
+        v_p = ref.velocity - k1 * e_p
+        v_o = ref_rate - k2 * e_o
+        V_o = 0.5 * float(e_o @ e_o)
+        J_x = kin.J_x
+        B = tangent_basis(line[:3])
+        J_dir = B.T @ kin.J_L[:3]
+        if self.combination == "position":
+            J, v, J_ind = J_x, v_p, J_x
+        elif self.combination == "orientation":
+            J, v = J_o, v_o
+            if self.orientation_mode == "direction":
+                J_ind = J_dir
+            else:  # the line's closest point c = n × m moves perpendicular to n
+                n, m = line[:3], line[3:]
+                J_c = np.cross(kin.J_L[:3].T, m).T + np.cross(n, kin.J_L[3:].T).T
+                J_ind = np.vstack([J_dir, B.T @ J_c])
+        else:
+            J, v = np.vstack([J_x, J_o]), np.concatenate([v_p, v_o])
+            J_ind = np.vstack([J_x, J_dir])
+        return Task(J, v, J_x, v_p, J_o, v_o, e_p, e_o, V_p, V_o, J_ind)
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, kin: ChainKinematics, ref: ReferenceSample) -> tuple[FloatArray, SolveInfo]:
+        """Joint velocities q̇ [rad/s] for the task, with the damping α and measure h used."""
+        task = self.task(kin, ref)
+        pinv = self.pinv_solver
+        measure = task.J_x if self.h_measure == "position" else task.J_independent
+        if self.combination != "priority":
+            result = pinv(task.J, measure)
+            qdot = result.matrix @ task.v
+            return qdot, SolveInfo(task, result.alpha, result.h)
+        first = pinv(task.J_x, measure)
+        Jx_pinv = first.matrix
+        qdot_p = Jx_pinv @ task.v_p
+        null = np.eye(Jx_pinv.shape[0]) - Jx_pinv @ task.J_x
+        J_sec = task.J_o @ null
+        if isinstance(pinv, DampedPinv):
+            sec_pinv = svd_pinv(J_sec, first.alpha, pinv.rtol)
+        else:
+            sec_pinv = np.linalg.pinv(J_sec, rtol=pinv.rtol)
+        qdot = qdot_p + sec_pinv @ (task.v_o - task.J_o @ qdot_p)
+        return qdot, SolveInfo(task, first.alpha, first.h)

@@ -1,0 +1,273 @@
+"""Task references with analytic derivatives: the paper's eq. 46 circle and section 7.2 hip paths.
+
+A *reference* is any object with ``sample(t) -> ReferenceSample``. Positions are in the model's
+length unit (metres for the arm, the paper's scene units for the biped), times in seconds,
+directions are unit 3-vectors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cgactl.errors import DegenerateGeometryError, NonFiniteError, ShapeError, UnknownNameError
+
+FloatArray = NDArray[np.float64]
+
+
+def _vec3(name: str, value: ArrayLike) -> FloatArray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (3,):
+        raise ShapeError(name, "(3,)", arr.shape)
+    return arr
+
+
+@dataclass(frozen=True)
+class ReferenceSample:
+    """The reference at one instant.
+
+    Attributes:
+        t: time [s].
+        position: ``(3,)`` target point x_ref [length unit].
+        velocity: ``(3,)`` its derivative ẋ_ref [length/s].
+        direction: ``(3,)`` unit target direction n_ref.
+        direction_rate: ``(3,)`` its derivative ṅ_ref [1/s].
+
+    Raises ``NonFiniteError`` (naming ``t``) if any entry is NaN or inf.
+    """
+
+    t: float
+    position: FloatArray
+    velocity: FloatArray
+    direction: FloatArray
+    direction_rate: FloatArray
+
+    def __post_init__(self) -> None:
+        for name in ("position", "velocity", "direction", "direction_rate"):
+            arr = _vec3(name, getattr(self, name))
+            object.__setattr__(self, name, arr)
+        stacked = np.concatenate(
+            [self.position, self.velocity, self.direction, self.direction_rate]
+        )
+        if not (np.isfinite(stacked).all() and np.isfinite(self.t)):
+            bad = int(np.flatnonzero(~np.isfinite(stacked))[0]) if stacked.size else None
+            names = ("position", "velocity", "direction", "direction_rate")
+            detail = f"{names[bad // 3]}[{bad % 3}]" if bad is not None else "t"
+            raise NonFiniteError(
+                f"reference sample at t = {self.t!r}",
+                bad,
+                f"bad entry {detail}; check the reference function near this time",
+            )
+
+    @property
+    def line(self) -> FloatArray:
+        """``(6,)`` Plücker coordinates ``(n, p × n)`` of the line through x_ref along n_ref."""
+        return np.concatenate([self.direction, np.cross(self.position, self.direction)])
+
+    @property
+    def line_rate(self) -> FloatArray:
+        """``(6,)`` derivative of :attr:`line`: ``(ṅ, ṗ × n + p × ṅ)``."""
+        moment_rate = np.cross(self.velocity, self.direction) + np.cross(
+            self.position, self.direction_rate
+        )
+        return np.concatenate([self.direction_rate, moment_rate])
+
+
+class Reference(Protocol):
+    """Anything that yields a :class:`ReferenceSample` for a time t [s]."""
+
+    def sample(self, t: float) -> ReferenceSample: ...
+
+
+def _unit(name: str, value: ArrayLike) -> FloatArray:
+    vec = _vec3(name, value)
+    norm = float(np.linalg.norm(vec))
+    if not np.isfinite(norm) or norm < 1e-12:
+        raise DegenerateGeometryError(name, f"direction {vec.tolist()} has no unit version")
+    return vec / norm
+
+
+_ZERO3 = np.zeros(3)
+
+
+@dataclass(frozen=True)
+class SetPoint:
+    """A constant target: position [length unit] and unit direction, zero derivatives."""
+
+    position: FloatArray
+    direction: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, -1.0]))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", _vec3("position", self.position))
+        object.__setattr__(self, "direction", _unit("direction", self.direction))
+
+    def sample(self, t: float) -> ReferenceSample:
+        """The constant sample at time t [s]."""
+        return ReferenceSample(float(t), self.position, _ZERO3, self.direction, _ZERO3)
+
+
+_PLANES = {"xy": (0, 1), "yz": (1, 2), "zx": (2, 0), "xz": (0, 2), "yx": (1, 0), "zy": (2, 1)}
+
+
+@dataclass(frozen=True)
+class CircleReference:
+    """A circle traced at angular rate ω, with a fixed tool direction (paper eq. 46).
+
+    ``x(t) = centre + radius (cos(ωt + phase) a + sin(ωt + phase) b)`` where ``a, b`` are the
+    unit axes named by ``plane`` (``"yz"``: a = ŷ, b = ẑ). The defaults are eq. 46:
+    ``[0.75, 0.45 cos 2t, 0.75 + 0.45 sin 2t]`` with direction ``[0, 0, -1]``.
+
+    Attributes: centre [m], radius [m], omega [rad/s], plane, phase [rad], direction (unit).
+    """
+
+    centre: FloatArray = field(default_factory=lambda: np.array([0.75, 0.0, 0.75]))
+    radius: float = 0.45
+    omega: float = 2.0
+    plane: str = "yz"
+    phase: float = 0.0
+    direction: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, -1.0]))
+
+    def __post_init__(self) -> None:
+        if self.plane not in _PLANES:
+            raise UnknownNameError("circle plane", self.plane, list(_PLANES))
+        object.__setattr__(self, "centre", _vec3("centre", self.centre))
+        object.__setattr__(self, "direction", _unit("direction", self.direction))
+
+    def sample(self, t: float) -> ReferenceSample:
+        """Position and velocity on the circle at time t [s]."""
+        ia, ib = _PLANES[self.plane]
+        angle = self.omega * t + self.phase
+        c, s = np.cos(angle), np.sin(angle)
+        pos = self.centre.copy()
+        pos[ia] += self.radius * c
+        pos[ib] += self.radius * s
+        vel = np.zeros(3)
+        vel[ia] = -self.radius * self.omega * s
+        vel[ib] = self.radius * self.omega * c
+        return ReferenceSample(float(t), pos, vel, self.direction, _ZERO3)
+
+
+@dataclass(frozen=True)
+class BipedHipReference:
+    """Sinusoidal pelvis (hip-centre) paths of section 7.2, in the paper's scene units.
+
+    ``x(t) = offset + Σ_i amplitude_i · f_i(ω_i t)`` per axis, where each axis term is
+    ``amplitude * sin(ω t)`` or ``amplitude * cos(ω t)`` (``kinds`` holds ``"sin"``/``"cos"``).
+    Use :meth:`vertical`, :meth:`lateral` and :meth:`elliptical` for x_ref, x_ref1, x_ref2.
+    """
+
+    offset: FloatArray
+    amplitude: FloatArray
+    omega: FloatArray
+    kinds: tuple[str, str, str] = ("sin", "sin", "sin")
+    direction: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+    def __post_init__(self) -> None:
+        for name in ("offset", "amplitude", "omega"):
+            object.__setattr__(self, name, _vec3(name, getattr(self, name)))
+        object.__setattr__(self, "direction", _unit("direction", self.direction))
+        for kind in self.kinds:
+            if kind not in ("sin", "cos"):
+                raise UnknownNameError("hip reference term", kind, ["sin", "cos"])
+
+    @classmethod
+    def vertical(cls) -> BipedHipReference:
+        """x_ref = [0.3238, 4.2 − 0.3 sin(0.5πt), 1.1]: raise and lower the hip."""
+        return cls(
+            np.array([0.3238, 4.2, 1.1]), np.array([0.0, -0.3, 0.0]), np.full(3, 0.5 * np.pi)
+        )
+
+    @classmethod
+    def lateral(cls) -> BipedHipReference:
+        """x_ref1 = [0.32, 4, 1.1 − 0.4 sin 2t]: sway sideways (0.32 as printed)."""
+        return cls(np.array([0.32, 4.0, 1.1]), np.array([0.0, 0.0, -0.4]), np.full(3, 2.0))
+
+    @classmethod
+    def elliptical(cls) -> BipedHipReference:
+        """x_ref2 = [0.32, 4 − 0.2 cos 2t, 1.1 − 0.2 sin 2t]: a circle in the y-z plane."""
+        return cls(
+            np.array([0.32, 4.0, 1.1]),
+            np.array([0.0, -0.2, -0.2]),
+            np.full(3, 2.0),
+            ("sin", "cos", "sin"),
+        )
+
+    def sample(self, t: float) -> ReferenceSample:
+        """Hip position and velocity at time t [s]."""
+        phase = self.omega * t
+        is_sin = np.array([k == "sin" for k in self.kinds])
+        value = np.where(is_sin, np.sin(phase), np.cos(phase))
+        rate = np.where(is_sin, np.cos(phase), -np.sin(phase)) * self.omega
+        pos = self.offset + self.amplitude * value
+        vel = self.amplitude * rate
+        return ReferenceSample(float(t), pos, vel, self.direction, _ZERO3)
+
+
+@dataclass(frozen=True)
+class CallableReference:
+    """Wrap ``fn(t) -> (position, velocity, direction, direction_rate)`` as a reference.
+
+    The direction is used as given (it should be unit); non-finite output raises
+    ``NonFiniteError`` naming t.
+    """
+
+    fn: Callable[[float], Any]
+
+    def sample(self, t: float) -> ReferenceSample:
+        """Call ``fn(t)`` and validate its four 3-vectors."""
+        out = self.fn(float(t))
+        if isinstance(out, ReferenceSample):
+            return out
+        try:
+            position, velocity, direction, direction_rate = out
+        except (TypeError, ValueError) as exc:
+            raise ShapeError(
+                "CallableReference output", "(position, velocity, direction, rate)", str(exc)
+            ) from exc
+        return ReferenceSample(float(t), position, velocity, direction, direction_rate)
+
+
+@dataclass(frozen=True)
+class TransformedReference:
+    """``reference`` expressed through the rigid transform ``T`` (4×4): x' = R x + p."""
+
+    reference: Reference
+    T: FloatArray
+
+    def sample(self, t: float) -> ReferenceSample:
+        """The wrapped sample with points mapped by T and vectors rotated by its R."""
+        s = self.reference.sample(t)
+        R, p = self.T[:3, :3], self.T[:3, 3]
+        return ReferenceSample(
+            s.t, R @ s.position + p, R @ s.velocity, R @ s.direction, R @ s.direction_rate
+        )
+
+
+def _rigid(name: str, T: ArrayLike) -> FloatArray:
+    arr = np.asarray(T, dtype=np.float64)
+    if arr.shape != (4, 4):
+        raise ShapeError(name, "(4, 4)", arr.shape)
+    if not np.isfinite(arr).all():
+        raise NonFiniteError(name)
+    R = arr[:3, :3]
+    if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+        raise DegenerateGeometryError(name, "the upper-left 3×3 block is not a rotation")
+    return arr
+
+
+def transformed(reference: Reference, T: ArrayLike) -> TransformedReference:
+    """Map a reference through the 4×4 rigid transform T (points: R x + p, vectors: R v)."""
+    return TransformedReference(reference, _rigid("T", T))
+
+
+def in_base_frame(reference: Reference, base_in_world: ArrayLike) -> TransformedReference:
+    """Express a world-frame reference in a chain's base frame (applies base_in_world⁻¹)."""
+    B = _rigid("base_in_world", base_in_world)
+    inv = np.eye(4)
+    inv[:3, :3] = B[:3, :3].T
+    inv[:3, 3] = -B[:3, :3].T @ B[:3, 3]
+    return TransformedReference(reference, inv)

@@ -1,0 +1,217 @@
+"""Fixed-period kinematic closed-loop simulation of a :class:`TrackingController`."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cgactl.control.controller import ControlOutput, TrackingController
+from cgactl.control.references import Reference, ReferenceSample
+from cgactl.control.task_errors import orientation_angle
+from cgactl.errors import CgaError, InvalidInputError, ShapeError, SimulationError, UnknownNameError
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+FloatArray = NDArray[np.float64]
+INTEGRATORS = ("zoh", "rk4")
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Every recorded sample of a run (index k = 0..N, t_k = k·dt, the last at ``duration``).
+
+    Arrays have a leading ``(N+1,)`` axis. Positions in the chain base frame [length unit],
+    angles [rad], velocities [rad/s], times [s]. ``limit_margin`` is
+    ``min(q − lower, upper − q)`` per joint (negative = violated) or None without limits.
+    """
+
+    controller: str
+    integrator: str
+    dt: float
+    joint_names: tuple[str, ...]
+    t: FloatArray
+    q: FloatArray
+    qdot: FloatArray
+    pose: FloatArray
+    position: FloatArray
+    direction: FloatArray
+    ref_position: FloatArray
+    ref_velocity: FloatArray
+    ref_direction: FloatArray
+    e_p: FloatArray
+    e_o: FloatArray
+    V_p: FloatArray
+    V_o: FloatArray
+    alpha: FloatArray
+    h: FloatArray
+    manipulability: FloatArray
+    sigma_min: FloatArray
+    condition: FloatArray
+    compute_time: FloatArray
+    limit_margin: FloatArray | None = None
+    lower: FloatArray | None = None
+    upper: FloatArray | None = None
+
+    @property
+    def position_error(self) -> FloatArray:
+        """``(N+1,)`` |x'_p − x_ref| [length unit]."""
+        return np.asarray(np.linalg.norm(self.e_p, axis=1), dtype=np.float64)
+
+    @property
+    def orientation_angle(self) -> FloatArray:
+        """``(N+1,)`` angle between tool and reference directions [rad]."""
+        return orientation_angle(self.direction, self.ref_direction)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per sample; pandas is imported here (study side only)."""
+        import pandas as pd
+
+        cols: dict[str, Any] = {"t": self.t}
+        for j, name in enumerate(self.joint_names):
+            cols[f"q[{name}]"] = self.q[:, j]
+            cols[f"qdot[{name}]"] = self.qdot[:, j]
+        for i, axis in enumerate("xyz"):
+            cols[f"x_{axis}"] = self.position[:, i]
+            cols[f"ref_x_{axis}"] = self.ref_position[:, i]
+            cols[f"n_{axis}"] = self.direction[:, i]
+            cols[f"ref_n_{axis}"] = self.ref_direction[:, i]
+        cols["position_error"] = self.position_error
+        cols["orientation_angle"] = self.orientation_angle
+        for name in (
+            "V_p", "V_o", "alpha", "h", "manipulability", "sigma_min", "condition",
+            "compute_time",
+        ):  # fmt: skip
+            cols[name] = getattr(self, name)
+        if self.limit_margin is not None:
+            cols["min_limit_margin"] = self.limit_margin.min(axis=1)
+        return pd.DataFrame(cols)
+
+
+def _limits(name: str, value: ArrayLike | None, dof: int) -> FloatArray | None:
+    if value is None:
+        return None
+    arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (dof,)).copy()
+    if np.isnan(arr).any():
+        raise InvalidInputError(f"{name} joint limits contain NaN: {arr}")
+    return arr
+
+
+def simulate(
+    controller: TrackingController,
+    reference: Reference,
+    q0: ArrayLike,
+    *,
+    dt: float = 1e-3,
+    duration: float,
+    integrator: str = "zoh",
+    lower: ArrayLike | None = None,
+    upper: ArrayLike | None = None,
+) -> SimulationResult:
+    """Run the kinematic closed loop q̇ = law(q, ref(t)) at the fixed period dt [s].
+
+    Conventions:
+        - Samples k = 0..N with ``N = round(duration/dt)`` and ``t_k = k·dt``; sample k records
+          the state q_k, the reference at t_k and the command computed from them.
+        - ``"zoh"`` (zero-order hold, what a digital controller does): q̇_k is computed once
+          from (t_k, q_k, ref(t_k)) — the feed-forward ẋ_ref(t_k) enters inside the law — and
+          held for the period: ``q_{k+1} = q_k + dt·q̇_k``.
+        - ``"rk4"``: classical Runge–Kutta on the continuous-time law, with the reference
+          sampled at t_k, t_k + dt/2 and t_k + dt; ``compute_time`` sums its four evaluations.
+        - Joint limits (``lower``/``upper`` [rad], scalars or ``(dof,)``) are only recorded as
+          margins; the kinematic loop does not enforce them.
+
+    Raises:
+        SimulationError: the reference or the state became NaN/inf (or the law failed) at
+            a step; the error names the step, its time and the reason.
+    """
+    if integrator not in INTEGRATORS:
+        raise UnknownNameError("integrator", integrator, list(INTEGRATORS))
+    if not (dt > 0 and np.isfinite(dt) and duration >= 0 and np.isfinite(duration)):
+        raise InvalidInputError(f"need dt > 0 and duration >= 0 (finite), got {dt}, {duration}")
+    dof = controller.dof
+    q = np.asarray(q0, dtype=np.float64).copy()
+    if q.shape != (dof,):
+        raise ShapeError("q0", f"({dof},)", q.shape)
+    lo, hi = _limits("lower", lower, dof), _limits("upper", upper, dof)
+    n = int(round(duration / dt)) + 1
+    rec: dict[str, FloatArray] = {}
+
+    def record(k: int, out: ControlOutput, ref: ReferenceSample, qk: FloatArray) -> None:
+        if not rec:
+            shapes = {
+                "q": (dof,), "qdot": (dof,), "pose": (4, 4), "position": (3,),
+                "direction": (3,), "ref_position": (3,), "ref_velocity": (3,),
+                "ref_direction": (3,), "e_p": (3,), "e_o": out.e_o.shape,
+            }  # fmt: skip
+            for key, shape in shapes.items():
+                rec[key] = np.empty((n, *shape))
+            for key in ("V_p", "V_o", "alpha", "h", "manipulability", "sigma_min",
+                        "condition", "compute_time"):  # fmt: skip
+                rec[key] = np.empty(n)
+        rec["q"][k], rec["qdot"][k], rec["pose"][k] = qk, out.qdot, out.pose
+        rec["position"][k], rec["direction"][k] = out.position, out.direction
+        rec["ref_position"][k], rec["ref_velocity"][k] = ref.position, ref.velocity
+        rec["ref_direction"][k], rec["e_p"][k], rec["e_o"][k] = ref.direction, out.e_p, out.e_o
+        for key in ("V_p", "V_o", "alpha", "h", "manipulability", "sigma_min", "condition",
+                    "compute_time"):  # fmt: skip
+            rec[key][k] = getattr(out, key)
+
+    def evaluate(k: int, t: float, qk: FloatArray) -> tuple[ControlOutput, ReferenceSample]:
+        try:
+            ref = reference.sample(t)
+            return controller.step(t, qk, ref), ref
+        except CgaError as exc:
+            raise SimulationError(k, t, str(exc)) from exc
+
+    def rate(k: int, t: float, qk: FloatArray) -> FloatArray:
+        try:
+            qdot = controller.velocity(controller.check_q(qk), reference.sample(t))[0]
+        except CgaError as exc:
+            raise SimulationError(k, t, f"inside the RK4 stage at t = {t:.6g} s: {exc}") from exc
+        if not np.isfinite(qdot).all():
+            raise SimulationError(k, t, f"q̇ is NaN/inf inside the RK4 stage at t = {t:.6g} s")
+        return qdot
+
+    for k in range(n):
+        t = k * dt
+        out, ref = evaluate(k, t, q)
+        extra = 0.0
+        if k < n - 1:
+            if integrator == "zoh":
+                q_next = q + dt * out.qdot
+            else:
+                start = time.perf_counter()
+                s1 = out.qdot
+                s2 = rate(k, t + 0.5 * dt, q + 0.5 * dt * s1)
+                s3 = rate(k, t + 0.5 * dt, q + 0.5 * dt * s2)
+                s4 = rate(k, t + dt, q + dt * s3)
+                q_next = q + (dt / 6.0) * (s1 + 2.0 * s2 + 2.0 * s3 + s4)
+                extra = time.perf_counter() - start
+        record(k, out, ref, q)
+        rec["compute_time"][k] += extra
+        if k < n - 1:
+            q = q_next
+
+    margin = None
+    if lo is not None or hi is not None:
+        qs = rec["q"]
+        below = qs - lo if lo is not None else np.full_like(qs, np.inf)
+        above = hi - qs if hi is not None else np.full_like(qs, np.inf)
+        margin = np.minimum(below, above)
+    names = tuple(getattr(controller.kinematics, "joint_names", [f"q{i}" for i in range(dof)]))
+    return SimulationResult(
+        controller=controller.name,
+        integrator=integrator,
+        dt=float(dt),
+        joint_names=names,
+        t=np.arange(n) * dt,
+        lower=lo,
+        upper=hi,
+        limit_margin=margin,
+        **rec,
+    )

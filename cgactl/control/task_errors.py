@@ -1,0 +1,142 @@
+"""Tracking errors of section 6, in CGA (Multivectors) and as the equivalent fast numpy path.
+
+Position (eq. 29, ERRATA): ``ε_p = (x_ref ∧ x'_p)·e∞`` with conformal points and ``·`` the
+Hestenes inner product equals ``x'_p − x_ref + ½(|x'_p|² − |x_ref|²) e∞``: its Euclidean part is
+the position error ``x'_p − x_ref`` (no e0 part, so it is not itself a conformal point).
+
+Orientation (eq. 38, ``ε_L = L'_p − L_ref``) in two modes (ERRATA, section 7):
+
+- ``"direction"``: ``e_o = n − n_ref`` (3 rows), Jacobian ``J_n = J_L[:3]``, rate ``ṅ_ref``;
+- ``"line"``: all six Plücker coordinates against the line through x_ref(t) along n_ref,
+  Jacobian ``J_L``, rate ``line_rate = (ṅ_ref, ẋ_ref × n_ref + x_ref × ṅ_ref)``.
+
+The position control law in CGA (ERRATA eq. 31) is
+``u₁ = −J_x⁺ [(x_ref ∧ (k₁ ε_p − ẋ_ref))·e∞]``; the printed form
+``−J_x⁺ [(ẋ_ref ∧ (k₁ ε_p))·e∞]`` is identically zero (:func:`printed_eq31_command`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl.errors import UnknownNameError
+
+if TYPE_CHECKING:
+    from cgactl.multivector import Multivector
+
+FloatArray = NDArray[np.float64]
+OrientationMode = Literal["direction", "line"]
+ORIENTATION_MODES = ("direction", "line")
+
+
+# ------------------------------------------------------------------ numpy path (per step)
+def position_error(position: FloatArray, ref_position: FloatArray) -> FloatArray:
+    """``x'_p − x_ref`` [length unit]: the Euclidean part of eq. 29."""
+    return position - ref_position
+
+
+def orientation_error(
+    mode: str, line: FloatArray, ref_line: FloatArray
+) -> FloatArray:
+    """Eq. 38 on Plücker coordinates: ``n − n_ref`` (direction) or ``L − L_ref`` (line, 6)."""
+    if mode == "direction":
+        return line[:3] - ref_line[:3]
+    if mode == "line":
+        return line - ref_line
+    raise UnknownNameError("orientation mode", mode, ORIENTATION_MODES)
+
+
+def orientation_angle(direction: FloatArray, ref_direction: FloatArray) -> FloatArray:
+    """Angle [rad] between unit directions (robust atan2 form); works on ``(..., 3)``."""
+    cross = np.linalg.norm(np.cross(direction, ref_direction), axis=-1)
+    dot = np.sum(direction * ref_direction, axis=-1)
+    return np.asarray(np.arctan2(cross, dot), dtype=np.float64)
+
+
+# ------------------------------------------------------------------ CGA path (Multivectors)
+def position_error_cga(position: FloatArray, ref_position: FloatArray) -> Multivector:
+    """Eq. 29 with Multivectors: ``(up(x_ref) ∧ up(x'_p)) | e∞`` (a grade-1 multivector)."""
+    from cgactl.conformal import einf, up
+
+    return (up(ref_position) ^ up(position)) | einf
+
+
+def euclidean_part(mv: Multivector) -> FloatArray:
+    """The e1, e2, e3 coefficients of a multivector (``(ε∧E)E`` for a vector ε, eq. 35)."""
+    return np.array(mv.coefficients[1:4], dtype=np.float64)
+
+
+def position_lyapunov_cga(position: FloatArray, ref_position: FloatArray) -> float:
+    """Corrected eq. 35: ``V_p = ½ |(ε_p ∧ E) E|²`` with E = e4e5 (= ½|x'_p − x_ref|²)."""
+    from cgactl.conformal import E
+
+    eps = position_error_cga(position, ref_position)
+    euclid = (eps ^ E) * E
+    return 0.5 * float((euclid * euclid).coefficients[0])
+
+
+def position_command_cga(
+    position: FloatArray, ref_position: FloatArray, ref_velocity: FloatArray, k1: float
+) -> FloatArray:
+    """Corrected eq. 31 before J_x⁺: Euclidean part of ``−[(x_ref ∧ (k₁ε_p − ẋ_ref))·e∞]``.
+
+    Equals the task velocity ``ẋ_ref − k₁ (x'_p − x_ref)`` [length/s].
+    """
+    from cgactl.conformal import einf, up
+    from cgactl.multivector import Multivector
+
+    eps = position_error_cga(position, ref_position)
+    inner = eps * k1 - Multivector.vector(ref_velocity)
+    return -euclidean_part((up(ref_position) ^ inner) | einf)
+
+
+def printed_eq31_command(
+    position: FloatArray, ref_position: FloatArray, ref_velocity: FloatArray, k1: float
+) -> FloatArray:
+    """Eq. 31 as printed, before J_x⁺: ``−[(ẋ_ref ∧ (k₁ ε_p))·e∞]`` (all five e1..e5 rows).
+
+    It is identically zero because ẋ_ref·e∞ = 0 and ε_p·e∞ = 0 (ERRATA); kept to show it.
+    """
+    from cgactl.conformal import einf
+    from cgactl.multivector import Multivector
+
+    eps = position_error_cga(position, ref_position)
+    cmd = -((Multivector.vector(ref_velocity) ^ (eps * k1)) | einf)
+    return np.array(cmd.coefficients[1:6], dtype=np.float64)
+
+
+def line_multivector(plucker: FloatArray) -> Multivector:
+    """IPNS line ``n Ie − e∞ ∧ m`` from Plücker ``(n, m)`` (docs/architecture.md)."""
+    from cgactl.conformal import Ie, einf
+    from cgactl.multivector import Multivector
+
+    n, m = Multivector.vector(plucker[:3]), Multivector.vector(plucker[3:])
+    return n * Ie - (einf ^ m)
+
+
+def line_coefficients(L: Multivector) -> FloatArray:
+    """Plücker ``(n, m)`` of a line bivector ``n1 e23 + n2 e31 + n3 e12 + m_i e_i∞``."""
+    n = np.array([L["e23"], L["e31"], L["e12"]], dtype=np.float64)
+    # e_i∞ = e_i4 + e_i5: the e_i4 coefficient of the line is m_i
+    m = np.array([L["e14"], L["e24"], L["e34"]], dtype=np.float64)
+    return np.concatenate([n, m])
+
+
+def orientation_error_cga(
+    mode: str, line: FloatArray, ref_line: FloatArray
+) -> FloatArray:
+    """Eq. 38 with Multivectors, ``ε_L = L'_p − L_ref``, read back as Plücker coefficients."""
+    eps = line_coefficients(line_multivector(line) - line_multivector(ref_line))
+    if mode == "direction":
+        return eps[:3]
+    if mode == "line":
+        return eps
+    raise UnknownNameError("orientation mode", mode, ORIENTATION_MODES)
+
+
+def orientation_lyapunov(e_o: FloatArray) -> float:
+    """Corrected eq. 42: ``V_o = ½ ‖ε_o‖²`` on the coefficients (ε_L² is not positive)."""
+    return 0.5 * float(e_o @ e_o)
