@@ -1,0 +1,425 @@
+"""Offline 3-D replays of a run: one standalone MeshCat HTML file per run.
+
+Usage::
+
+    import pinocchio as pin
+    from reports.replay import write_replay
+
+    model = pin.buildModelFromUrdf(urdf)
+    visual_model = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs)
+    write_replay(
+        "reports/out/ur5_cga.html", model, visual_model,
+        times,                     # (T,) [s]
+        q_trajectory,              # (T, model.nq) Pinocchio configurations
+        reference_path=ref_xyz,    # (N, 3) [m] drawn as a line
+        ee_trace=ee_xyz,           # (M, 3) [m] drawn as a line
+        target=ref_xyz_at_times,   # (T, 3) [m] small sphere following the reference
+        title="ur5 - CGA controller",
+    )
+
+The page embeds the JavaScript viewer shipped inside the ``meshcat`` pip package and the
+msgpack-encoded MeshCat commands (``set_object``, ``set_transform``, ``set_property``,
+``set_animation``) that a MeshCat server would have sent; no server is started and the page
+loads nothing from the network. Every visual geometry is sent as a plain triangle mesh (see
+:mod:`reports.meshes`) under ``/meshcat/robot/<geometry name>``; the lines are
+``/meshcat/reference`` and ``/meshcat/trace``, the marker ``/meshcat/target``. The page keeps
+the viewer in the global JavaScript variable ``viewer``.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
+from reports.meshes import TriangleMesh, decimate, triangle_mesh
+
+ROBOT_PATH = "/meshcat/robot"
+REFERENCE_PATH = "/meshcat/reference"
+TRACE_PATH = "/meshcat/trace"
+TARGET_PATH = "/meshcat/target"
+#: id of the ``<script type="application/json">`` element holding the base64 commands.
+COMMANDS_ELEMENT_ID = "replay-commands"
+#: Highest animation frame rate kept from the run [frames/s].
+MAX_FPS = 30.0
+#: Triangle budget for the whole robot; meshes are decimated beyond it.
+MAX_TRIANGLES = 250_000
+
+REFERENCE_COLOR = 0x2060E0
+TRACE_COLOR = 0xE03020
+TARGET_COLOR = 0x20B040
+
+#: Rotations taking the scene's data frame to MeshCat's z-up world.
+_UP_ROTATIONS = {
+    "z": np.eye(3),
+    "y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),  # y up -> z up
+}
+
+
+def write_replay(
+    path: str | Path,
+    model: Any,
+    visual_model: Any,
+    times: ArrayLike,
+    q_trajectory: ArrayLike,
+    *,
+    root_placements: ArrayLike | None = None,
+    reference_path: ArrayLike | None = None,
+    ee_trace: ArrayLike | None = None,
+    target: ArrayLike | None = None,
+    up_axis: str = "z",
+    title: str = "",
+    fps: float = MAX_FPS,
+    max_triangles: int = MAX_TRIANGLES,
+) -> Path:
+    """Write the standalone replay HTML of a run to ``path`` and return it.
+
+    ``times (T,)`` [s] strictly increasing; ``q_trajectory (T, model.nq)``;
+    ``root_placements (T, 4, 4)`` world placement of the model root per sample (identity if
+    None); ``reference_path (N, 3)`` and ``ee_trace (M, 3)`` [m] polylines; ``target (T, 3)``
+    [m] marker positions (defaults to ``reference_path`` when that has T rows);
+    ``up_axis`` "z" or "y" (the data's up direction, turned to MeshCat's z). The animation is
+    subsampled to at most ``fps`` frames per second and lasts ``times[-1] - times[0]``.
+    """
+    commands = replay_commands(
+        model,
+        visual_model,
+        times,
+        q_trajectory,
+        root_placements=root_placements,
+        reference_path=reference_path,
+        ee_trace=ee_trace,
+        target=target,
+        up_axis=up_axis,
+        fps=fps,
+        max_triangles=max_triangles,
+    )
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(replay_html(commands, title), encoding="utf-8")
+    return out
+
+
+def replay_commands(
+    model: Any,
+    visual_model: Any,
+    times: ArrayLike,
+    q_trajectory: ArrayLike,
+    *,
+    root_placements: ArrayLike | None = None,
+    reference_path: ArrayLike | None = None,
+    ee_trace: ArrayLike | None = None,
+    target: ArrayLike | None = None,
+    up_axis: str = "z",
+    fps: float = MAX_FPS,
+    max_triangles: int = MAX_TRIANGLES,
+) -> list[dict[str, Any]]:
+    """The lowered MeshCat commands of a replay (see :func:`write_replay` for arguments)."""
+    import meshcat.geometry as mg
+
+    t = _array("times", times, (None,))
+    if t.shape[0] < 2 or not np.all(np.diff(t) > 0.0):
+        raise InvalidInputError("times must hold at least 2 strictly increasing samples [s]")
+    count = t.shape[0]
+    q = _array("q_trajectory", q_trajectory, (count, model.nq))
+    roots = (
+        None
+        if root_placements is None
+        else _array("root_placements", root_placements, (count, 4, 4))
+    )
+    reference = (
+        None if reference_path is None else _array("reference_path", reference_path, (None, 3))
+    )
+    trace = None if ee_trace is None else _array("ee_trace", ee_trace, (None, 3))
+    if target is None and reference is not None and reference.shape[0] == count:
+        target = reference
+    marker = None if target is None else _array("target", target, (count, 3))
+    if up_axis not in _UP_ROTATIONS:
+        raise UnknownNameError("up axis", up_axis, list(_UP_ROTATIONS))
+    if not fps > 0.0:
+        raise InvalidInputError(f"fps must be positive, got {fps}")
+    up = np.eye(4)
+    up[:3, :3] = _UP_ROTATIONS[up_axis]
+
+    kept = frame_indices(t, fps)
+    frames = (t[kept] - t[0]) * fps  # MeshCat key times are in frames of the clip's fps
+    placements = up @ geometry_placements(
+        model, visual_model, q[kept], None if roots is None else roots[kept]
+    )
+    names = node_names(visual_model)
+    meshes = _robot_meshes(visual_model, max_triangles)
+
+    commands: list[dict[str, Any]] = []
+    clips: dict[str, Any] = {}
+    points = []
+    for index, (name, mesh) in enumerate(zip(names, meshes, strict=True)):
+        geometry_object = visual_model.geometryObjects[index]
+        rgba = np.clip(np.asarray(geometry_object.meshColor, dtype=float), 0.0, 1.0)
+        material = mg.MeshPhongMaterial(color=_hex_color(rgba[:3]), opacity=float(rgba[3]))
+        node = f"{ROBOT_PATH}/{name}"
+        geometry = mg.TriangularMeshGeometry(mesh.vertices, mesh.faces)
+        commands.append(_set_object(node, mg.Mesh(geometry, material)))
+        commands.append(_set_transform(node, placements[0, index]))
+        clips[node] = _pose_clip(frames, placements[:, index], fps)
+        points.append(_swept_box(mesh, placements[:, index]))
+
+    for node, line, color in (
+        (REFERENCE_PATH, reference, REFERENCE_COLOR),
+        (TRACE_PATH, trace, TRACE_COLOR),
+    ):
+        if line is not None:
+            world = line @ up[:3, :3].T
+            geometry = mg.PointsGeometry(world.T.astype(np.float32))
+            commands.append(_set_object(node, mg.Line(geometry, mg.LineBasicMaterial(color=color))))
+            points.append(world)
+
+    bounds = np.vstack(points) if points else np.zeros((1, 3))
+    low, high = bounds.min(axis=0), bounds.max(axis=0)
+    extent = float(max(np.linalg.norm(high - low), 0.1))
+    if marker is not None:
+        world = marker[kept] @ up[:3, :3].T
+        sphere = mg.Mesh(mg.Sphere(0.012 * extent), mg.MeshPhongMaterial(color=TARGET_COLOR))
+        commands.append(_set_object(TARGET_PATH, sphere))
+        commands.append(_set_transform(TARGET_PATH, _translation(world[0])))
+        clips[TARGET_PATH] = _position_clip(frames, world, fps)
+
+    commands += _view_commands(low, high, extent)
+    commands.append(_set_animation(clips))
+    return commands
+
+
+def frame_indices(times: NDArray[np.float64], fps: float) -> NDArray[np.int64]:
+    """Indices of the samples kept so that frames are at least ``1/fps`` [s] apart.
+
+    The first and the last sample are always kept, so the animation spans the whole run.
+    ``times`` must be strictly increasing with at least 2 samples.
+    """
+    kept = [0]
+    spacing = 1.0 / fps
+    for i in range(1, times.shape[0] - 1):
+        if times[i] - times[kept[-1]] >= spacing * (1.0 - 1e-9):
+            kept.append(i)
+    last = times.shape[0] - 1
+    if len(kept) > 1 and times[last] - times[kept[-1]] < spacing * (1.0 - 1e-9):
+        kept.pop()  # keep every gap at least 1/fps: the end replaces the closest frame
+    kept.append(last)
+    return np.asarray(kept, dtype=np.int64)
+
+
+def geometry_placements(
+    model: Any,
+    visual_model: Any,
+    q_frames: NDArray[np.float64],
+    root_frames: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """World placement of every visual geometry at every configuration, ``(K, G, 4, 4)``."""
+    import pinocchio as pin
+
+    data = model.createData()
+    visual_data = pin.GeometryData(visual_model)
+    out = np.empty((q_frames.shape[0], visual_model.ngeoms, 4, 4))
+    for k, q in enumerate(q_frames):
+        pin.forwardKinematics(model, data, q)
+        pin.updateGeometryPlacements(model, data, visual_model, visual_data)
+        root = np.eye(4) if root_frames is None else root_frames[k]
+        for g in range(visual_model.ngeoms):
+            out[k, g] = root @ visual_data.oMg[g].homogeneous
+    return out
+
+
+def node_names(visual_model: Any) -> list[str]:
+    """Scene-node names of the visual geometries: their names, '/' replaced, made unique."""
+    names: list[str] = []
+    for geometry_object in visual_model.geometryObjects:
+        base = str(geometry_object.name).replace("/", "_") or "geometry"
+        name, suffix = base, 1
+        while name in names:
+            name, suffix = f"{base}_{suffix}", suffix + 1
+        names.append(name)
+    return names
+
+
+def replay_html(commands: list[dict[str, Any]], title: str = "") -> str:
+    """Standalone HTML page: the meshcat viewer bundle plus the msgpack-encoded commands."""
+    import meshcat
+    import umsgpack
+
+    bundle = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    script = bundle.read_text(encoding="utf-8")
+    if "</script" in script.lower():
+        raise InvalidInputError(f"{bundle} contains '</script' and cannot be inlined")
+    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in commands]
+    heading = html.escape(title)
+    return _PAGE.format(
+        title=heading or "MeshCat replay",
+        heading=heading,
+        bundle=script,
+        element=COMMANDS_ELEMENT_ID,
+        commands=json.dumps(encoded),
+    )
+
+
+def decode_commands(page: str) -> list[dict[str, Any]]:
+    """The MeshCat commands embedded in a replay page (inverse of :func:`replay_html`)."""
+    import umsgpack
+
+    marker = f'<script id="{COMMANDS_ELEMENT_ID}" type="application/json">'
+    start = page.find(marker)
+    if start < 0:
+        raise InvalidInputError(f"the page has no {COMMANDS_ELEMENT_ID!r} element")
+    start += len(marker)
+    encoded = json.loads(page[start : page.index("</script>", start)])
+    return [umsgpack.unpackb(base64.b64decode(item)) for item in encoded]
+
+
+def _robot_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMesh]:
+    meshes = [triangle_mesh(g) for g in visual_model.geometryObjects]
+    total = sum(m.triangle_count for m in meshes)
+    if total <= max_triangles:
+        return meshes
+    share = max_triangles / total
+    return [decimate(m, int(m.triangle_count * share)) for m in meshes]
+
+
+def _array(name: str, value: ArrayLike, shape: tuple[int | None, ...]) -> NDArray[np.float64]:
+    array = np.asarray(value, dtype=float)
+    if array.ndim != len(shape) or any(
+        s is not None and s != a for s, a in zip(shape, array.shape, strict=False)
+    ):
+        expected = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+        raise ShapeError(name, expected, tuple(array.shape))
+    if not np.all(np.isfinite(array)):
+        raise NonFiniteError(name, tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0]))
+    return array
+
+
+def _swept_box(mesh: TriangleMesh, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+    """World corners of the mesh's local bounding box at every pose, ``(K * 8, 3)`` [m]."""
+    low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    corners = np.array([[(low, high)[(c >> a) & 1][a] for a in range(3)] for c in range(8)])
+    return (np.einsum("kij,cj->kci", poses[:, :3, :3], corners) + poses[:, None, :3, 3]).reshape(
+        -1, 3
+    )
+
+
+def _hex_color(rgb: NDArray[np.float64]) -> int:
+    r, g, b = (round(float(255 * c)) for c in rgb)
+    return (r << 16) | (g << 8) | b
+
+
+def _translation(position: NDArray[np.float64]) -> NDArray[np.float64]:
+    matrix = np.eye(4)
+    matrix[:3, 3] = position
+    return matrix
+
+
+def _pose_clip(frames: NDArray[np.float64], poses: NDArray[np.float64], fps: float) -> Any:
+    from meshcat.animation import AnimationClip, AnimationTrack, js_position, js_quaternion
+
+    keys = [float(f) for f in frames]
+    tracks = {
+        "position": AnimationTrack("position", "vector3", keys, [js_position(p) for p in poses]),
+        "quaternion": AnimationTrack(
+            "quaternion", "quaternion", list(keys), [js_quaternion(p) for p in poses]
+        ),
+    }
+    return AnimationClip(tracks=tracks, fps=fps)
+
+
+def _position_clip(frames: NDArray[np.float64], positions: NDArray[np.float64], fps: float) -> Any:
+    from meshcat.animation import AnimationClip, AnimationTrack
+
+    values = [[float(x) for x in p] for p in positions]
+    track = AnimationTrack("position", "vector3", [float(f) for f in frames], values)
+    return AnimationClip(tracks={"position": track}, fps=fps)
+
+
+def _view_commands(
+    low: NDArray[np.float64], high: NDArray[np.float64], extent: float
+) -> list[dict[str, Any]]:
+    """Ground grid under the lowest point of the run and a camera that frames the whole run."""
+    from meshcat.commands import SetProperty
+
+    centre = 0.5 * (low + high)
+    grid = _set_transform("/Grid", _translation(np.array([0.0, 0.0, low[2]])))
+    pivot = _set_transform("/Cameras/default", _translation(centre))
+    offset = 0.9 * extent * np.array([0.8, 0.55, 0.35]) / np.linalg.norm([0.8, 0.55, 0.35])
+    # the camera's parent "rotated" turns MeshCat's y-up camera frame by +90 deg about x
+    camera_position = [float(offset[0]), float(offset[2]), float(-offset[1])]
+    camera = SetProperty(
+        "position", camera_position, _meshcat_path("/Cameras/default/rotated/<object>")
+    )
+    return [grid, pivot, camera.lower()]
+
+
+def _meshcat_path(node: str) -> Any:
+    from meshcat.path import Path as MeshcatPath
+
+    return MeshcatPath(tuple(part for part in node.split("/") if part))
+
+
+def _set_object(node: str, obj: Any) -> dict[str, Any]:
+    from meshcat.commands import SetObject
+
+    lowered: dict[str, Any] = SetObject(obj, path=_meshcat_path(node)).lower()
+    return lowered
+
+
+def _set_transform(node: str, matrix: NDArray[np.float64]) -> dict[str, Any]:
+    from meshcat.commands import SetTransform
+
+    lowered: dict[str, Any] = SetTransform(matrix, _meshcat_path(node)).lower()
+    lowered["matrix"] = [float(x) for x in lowered["matrix"]]
+    return lowered
+
+
+def _set_animation(clips: dict[str, Any]) -> dict[str, Any]:
+    from meshcat.animation import Animation
+    from meshcat.commands import SetAnimation
+
+    animation = Animation(clips={_meshcat_path(node): clip for node, clip in clips.items()})
+    lowered: dict[str, Any] = SetAnimation(animation, play=True, repetitions=1).lower()
+    return lowered
+
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#replay-title {{ position: absolute; left: 12px; top: 8px; color: #fff;
+  font: 16px sans-serif; text-shadow: 0 0 3px #000; pointer-events: none; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="replay-title">{heading}</div>
+<script>
+{bundle}
+</script>
+<script id="{element}" type="application/json">{commands}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+(function () {{
+  var encoded = JSON.parse(document.getElementById("{element}").textContent);
+  for (var i = 0; i < encoded.length; i++) {{
+    var text = atob(encoded[i]);
+    var bytes = new Uint8Array(text.length);
+    for (var j = 0; j < text.length; j++) {{ bytes[j] = text.charCodeAt(j); }}
+    viewer.handle_command_bytearray(bytes);
+  }}
+  window.replay_ready = true;
+}})();
+</script>
+</body>
+</html>
+"""
