@@ -16,6 +16,7 @@ installed ``qpsolvers`` backend (``daqp``, ``proxqp``, …) can be chosen by nam
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -45,7 +46,8 @@ def _finite_array(name: str, value: ArrayLike, shape: tuple[int, ...], what: str
     array = np.asarray(value, dtype=np.float64)
     if array.shape != shape:
         raise ShapeError(name, what, array.shape)
-    if not np.all(np.isfinite(array)):
+    # one reduction on the fast path; the sum can only overflow when an entry is huge
+    if not math.isfinite(float(array.sum())) and not np.isfinite(array).all():
         bad = np.argwhere(~np.isfinite(array))[0]
         raise NonFiniteError(name, tuple(int(i) for i in bad), "pass finite values")
     return array
@@ -54,11 +56,13 @@ def _finite_array(name: str, value: ArrayLike, shape: tuple[int, ...], what: str
 def _bound_array(name: str, value: ArrayLike, n: int) -> FloatArray:
     """``value`` broadcast to ``(n,)``; ±inf allowed (no bound), NaN rejected."""
     array = np.asarray(value, dtype=np.float64)
-    if array.ndim > 1 or (array.ndim == 1 and array.shape[0] not in (1, n)):
-        raise ShapeError(name, f"() or ({n},)", array.shape)
-    if np.any(np.isnan(array)):
+    if array.shape != (n,):
+        if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != 1):
+            raise ShapeError(name, f"() or ({n},)", array.shape)
+        array = np.full(n, array.reshape(-1)[0])
+    if np.isnan(array).any():
         raise NonFiniteError(name, None, "use ±inf for 'no bound', never NaN")
-    return np.broadcast_to(array, (n,)).astype(np.float64)
+    return array
 
 
 def velocity_bounds(
@@ -77,8 +81,8 @@ def velocity_bounds(
     than ``limit_tolerance`` [rad or m]. Inside that tolerance ``q`` is clamped onto the limit
     for the bound computation (so round-off after integrating onto a limit stays feasible).
     """
-    outside = np.flatnonzero((q < lower - limit_tolerance) | (q > upper + limit_tolerance))
-    if outside.size:
+    if (q < lower - limit_tolerance).any() or (q > upper + limit_tolerance).any():
+        outside = np.flatnonzero((q < lower - limit_tolerance) | (q > upper + limit_tolerance))
         names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
         details = ", ".join(
             f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
@@ -89,7 +93,7 @@ def velocity_bounds(
             q.copy(),
             f"{details}; start the QP controller from a configuration inside the limits",
         )
-    q_inside = np.clip(q, lower, upper)
+    q_inside = np.minimum(np.maximum(q, lower), upper)
     lb = np.maximum(-velocity_limit, (lower - q_inside) / dt)
     ub = np.minimum(velocity_limit, (upper - q_inside) / dt)
     return lb, ub
@@ -152,11 +156,13 @@ class QPDifferentialIK:
         self.solver_options = dict(solver_options or {})
         #: How many times an OSQP problem object was set up (1 after the first OSQP solve).
         self.setup_count = 0
-        #: Status string, iteration count and pre-clipping bound violation of the last solve.
+        #: Status string and iteration count of the last solve (see also last_bound_violation).
         self.last_status = ""
         self.last_iterations = 0
-        self.last_bound_violation = 0.0
+        self._last_raw: FloatArray = np.zeros(self.n)
+        self._last_clipped: FloatArray = np.zeros(self.n)
         self.last_refined = False
+        self._regularization_matrix = self.regularization * np.eye(self.n)
         self._osqp: Any = None
         self._x_prev: FloatArray | None = None
         self._y_prev: FloatArray | None = None
@@ -193,10 +199,10 @@ class QPDifferentialIK:
         vlim = _bound_array("velocity_limit", velocity_limit, n)
         if not (np.isfinite(dt) and dt > 0.0):
             raise InvalidInputError(f"dt must be a finite control period > 0 s, got {dt}")
-        if np.any(vlim < 0.0):
+        if (vlim < 0.0).any():
             bad = np.flatnonzero(vlim < 0.0).tolist()
             raise InvalidInputError(f"velocity_limit must be ≥ 0 (inf for none); negative at {bad}")
-        if np.any(lower_arr > upper_arr):
+        if (lower_arr > upper_arr).any():
             bad = np.flatnonzero(lower_arr > upper_arr).tolist()
             raise InvalidInputError(f"joint limits have lower > upper at joints {bad}; swap them")
         lb, ub = velocity_bounds(
@@ -225,16 +231,20 @@ class QPDifferentialIK:
         v_arr = _finite_array("v", v, (J_arr.shape[0],), f"({J_arr.shape[0]},) matching J")
         lb_arr = np.maximum(_bound_array("lb", lb, n), -SOLVER_INFINITY)
         ub_arr = np.minimum(_bound_array("ub", ub, n), SOLVER_INFINITY)
-        P = J_arr.T @ J_arr
-        P[np.diag_indices(n)] += self.regularization
+        P = J_arr.T @ J_arr + self._regularization_matrix
         p = -(J_arr.T @ v_arr)
         if self.solver == "osqp":
             x = self._solve_osqp(P, p, lb_arr, ub_arr, J_arr, v_arr)
         else:
             x = self._solve_qpsolvers(P, p, lb_arr, ub_arr, J_arr, v_arr)
-        violation = np.maximum(lb_arr - x, x - ub_arr)
-        self.last_bound_violation = float(max(0.0, np.max(violation)))
-        return np.clip(x, lb_arr, ub_arr)
+        clipped = np.minimum(np.maximum(x, lb_arr), ub_arr)
+        self._last_raw, self._last_clipped = x, clipped
+        return clipped
+
+    @property
+    def last_bound_violation(self) -> float:
+        """How far [unit/s] the last raw solver answer lay outside the box (what was clipped)."""
+        return float(np.abs(self._last_clipped - self._last_raw).max())
 
     # ----------------------------------------------------------------------------- backends
     def _problem(
@@ -366,26 +376,30 @@ def _refine_on_active_set(
     """Exact minimiser on the active set guessed from OSQP's ``(x, y)``, or None if not KKT.
 
     Lower bound i is taken active when ``x_i − lb_i < −y_i``, upper when ``ub_i − x_i < y_i``
-    (OSQP's own polishing rule). The free block is solved densely (np.linalg.solve);
-    the candidate is kept only if it is feasible and the bound multipliers have the right sign.
+    (OSQP's own polishing rule). One dense n×n solve gives the free joints with the active
+    ones pinned to their bound; the candidate is kept only if it is feasible and the bound
+    multipliers (the gradient on active joints) have the right sign.
     """
     at_lower = (x - lb) < -y
     at_upper = ((ub - x) < y) & ~at_lower
-    free = ~(at_lower | at_upper)
-    candidate = np.where(at_lower, lb, np.where(at_upper, ub, 0.0))
-    if np.any(free):
-        fixed = ~free
-        rhs = -p[free] - P[np.ix_(free, fixed)] @ candidate[fixed]
-        try:
-            candidate[free] = np.linalg.solve(P[np.ix_(free, free)], rhs)
-        except np.linalg.LinAlgError:
+    fixed = at_lower | at_upper
+    if fixed.any():
+        K = P.copy()
+        K[fixed] = 0.0
+        K[fixed, fixed] = 1.0
+        rhs = np.where(at_lower, lb, np.where(at_upper, ub, -p))
+    else:
+        K, rhs = P, -p
+    try:
+        candidate = np.linalg.solve(K, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    feasibility = 1e-12 * (1.0 + float(np.abs(candidate).max()))
+    if (candidate < lb - feasibility).any() or (candidate > ub + feasibility).any():
+        return None
+    if fixed.any():
+        gradient = P @ candidate + p
+        gradient_tol = 1e-9 * (1.0 + float(np.abs(p).max()))
+        if (gradient[at_lower] < -gradient_tol).any() or (gradient[at_upper] > gradient_tol).any():
             return None
-    scale = 1.0 + float(np.max(np.abs(candidate)))
-    feasibility = 1e-12 * scale
-    if np.any(candidate < lb - feasibility) or np.any(candidate > ub + feasibility):
-        return None
-    gradient = P @ candidate + p
-    gradient_tol = 1e-9 * (1.0 + float(np.max(np.abs(p))))
-    if np.any(gradient[at_lower] < -gradient_tol) or np.any(gradient[at_upper] > gradient_tol):
-        return None
     return candidate
