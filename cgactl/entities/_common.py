@@ -1,0 +1,84 @@
+"""Input checks shared by the entity modules (numeric float64 values only)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl.basis import GRADES
+from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
+from cgactl.multivector import Multivector
+
+FloatArray = NDArray[np.float64]
+
+#: Relative tolerance under which a length, area, volume or weight counts as zero.
+DEGENERATE_RTOL = 1e-12
+#: Relative tolerance for "this multivector has no part of that grade / kind".
+STRUCTURE_RTOL = 1e-9
+
+
+def vec3(x: Any, name: str) -> FloatArray:
+    """A finite float64 3-vector, or ShapeError / NonFiniteError naming the argument."""
+    arr = np.asarray(x)
+    if arr.shape != (3,):
+        raise ShapeError(name, "(3,)", tuple(arr.shape))
+    if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
+        raise InvalidInputError(f"{name} must be 3 real numbers, got dtype {arr.dtype}")
+    out = arr.astype(np.float64)
+    bad = np.flatnonzero(~np.isfinite(out))
+    if bad.size:
+        raise NonFiniteError(name, int(bad[0]))
+    return out
+
+
+def finite_scalar(value: Any, name: str) -> float:
+    """A finite float, or NonFiniteError / InvalidInputError."""
+    try:
+        out = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a real number, got {value!r}") from exc
+    if not np.isfinite(out):
+        raise NonFiniteError(name)
+    return out
+
+
+def unit3(x: Any, name: str, what: str) -> tuple[FloatArray, float]:
+    """``(x/|x|, |x|)``; DegenerateGeometryError when ``x`` has zero length."""
+    v = vec3(x, name)
+    length = float(np.linalg.norm(v))
+    if length <= 1e-300 or not np.isfinite(length):
+        raise DegenerateGeometryError(what, f"{name} has zero length; give a non-zero direction")
+    return v / length, length
+
+
+def multivector(value: Any, name: str) -> Multivector:
+    """A numeric, finite Multivector, or InvalidInputError / NonFiniteError."""
+    if not isinstance(value, Multivector):
+        raise InvalidInputError(f"{name} must be a cgactl.Multivector, got {type(value).__name__}")
+    if value.is_symbolic:
+        raise InvalidInputError(f"{name} has symbolic coefficients; this function is numeric")
+    bad = np.flatnonzero(~np.isfinite(value.coefficients))
+    if bad.size:
+        raise NonFiniteError(name, int(bad[0]))
+    return value
+
+
+def scale_of(value: Multivector) -> float:
+    """Largest absolute coefficient (0 for the zero multivector)."""
+    return float(np.max(np.abs(value.coefficients)))
+
+
+def single_grade(value: Multivector, allowed: tuple[int, ...], name: str, what: str) -> int:
+    """The one grade of ``value`` (which must be in ``allowed``); errors say what was found."""
+    scale = scale_of(value)
+    if scale == 0.0:
+        raise DegenerateGeometryError(what, f"{name} is the zero multivector")
+    present = sorted({int(g) for g in GRADES[np.abs(value.coefficients) > STRUCTURE_RTOL * scale]})
+    if len(present) != 1 or present[0] not in allowed:
+        forms = " or ".join(str(g) for g in allowed)
+        raise InvalidInputError(
+            f"{name} must be a blade of grade {forms} for {what}, but it has grades {present}"
+        )
+    return present[0]

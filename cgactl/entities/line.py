@@ -1,0 +1,119 @@
+"""Lines: IPNS ``L = n Ie - e∞∧m`` (eq. 14 corrected, ERRATA), Plücker ``(n, m)``, ``m = p×n``.
+
+Coefficients: ``n1 e23 + n2 e31 + n3 e12 + m1 e1∞ + m2 e2∞ + m3 e3∞`` (e_i∞ = e_i∧e∞), which
+equals ``T_p (n Ie) T̃_p`` for ``T_p = 1 - ½ p e∞``. A unit line (|n| = 1) has ``L² = -1``.
+``line_through(a, b)`` is ``opns_to_ipns(up(a)∧up(b)∧e∞) / |b - a|`` (eq. 13): direction
+``(b - a)/|b - a|``. Extraction accepts IPNS (grade 2) or OPNS (grade 3) and any positive or
+negative scale; a negative scale flips (n, m) together (the same set, opposite orientation).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cgactl.basis import NAME_TO_INDEX
+from cgactl.conformal import einf, up
+from cgactl.entities._common import (
+    DEGENERATE_RTOL,
+    STRUCTURE_RTOL,
+    FloatArray,
+    multivector,
+    scale_of,
+    single_grade,
+    unit3,
+    vec3,
+)
+from cgactl.entities.duality import opns_to_ipns
+from cgactl.errors import DegenerateGeometryError, InvalidInputError, ShapeError
+from cgactl.multivector import Multivector
+
+_N_SLOTS = ((NAME_TO_INDEX["e23"], 1.0), (NAME_TO_INDEX["e13"], -1.0), (NAME_TO_INDEX["e12"], 1.0))
+_M4 = tuple(NAME_TO_INDEX[f"e{i}4"] for i in (1, 2, 3))
+_M5 = tuple(NAME_TO_INDEX[f"e{i}5"] for i in (1, 2, 3))
+
+
+def _line_from_unit(n: FloatArray, m: FloatArray) -> Multivector:
+    arr = np.zeros(32)
+    for (idx, sign), value in zip(_N_SLOTS, n, strict=True):
+        arr[idx] = sign * value
+    for i in range(3):  # m_i e_i∧e∞ = m_i (e_i4 + e_i5)
+        arr[_M4[i]] = m[i]
+        arr[_M5[i]] = m[i]
+    return Multivector(arr)
+
+
+def line(point: Any, direction: Any) -> Multivector:
+    """Unit IPNS line through ``point`` [m] along ``direction`` (normalised)."""
+    p = vec3(point, "point")
+    n, _ = unit3(direction, "direction", "a line")
+    return _line_from_unit(n, np.cross(p, n))
+
+
+def line_through(a: Any, b: Any) -> Multivector:
+    """Unit IPNS line through points ``a`` and ``b`` [m], directed from a to b (eq. 13).
+
+    Raises:
+        DegenerateGeometryError: the points coincide.
+    """
+    pa, pb = vec3(a, "a"), vec3(b, "b")
+    length = float(np.linalg.norm(pb - pa))
+    if length <= DEGENERATE_RTOL * max(1.0, float(np.linalg.norm(pa))):
+        raise DegenerateGeometryError("a line through 2 points", "the points coincide")
+    return opns_to_ipns(up(pa) ^ up(pb) ^ einf) * (1.0 / length)
+
+
+def line_from_plucker(n: Any, m: Any = None) -> Multivector:
+    """Unit IPNS line from Plücker ``(n, m)`` (or one 6-vector ``(n1, n2, n3, m1, m2, m3)``).
+
+    ``n`` is normalised and ``m`` divided by the same length [m].
+
+    Raises:
+        DegenerateGeometryError: ``n`` is zero.
+        InvalidInputError: ``n·m ≠ 0`` (not a line).
+    """
+    if m is None:
+        six = np.asarray(n)
+        if six.shape != (6,):
+            raise ShapeError("plucker", "(6,) or n (3,) and m (3,)", tuple(six.shape))
+        n, m = six[:3], six[3:]
+    unit_n, length = unit3(n, "n", "a line from Plücker coordinates")
+    moment = vec3(m, "m") / length
+    tol = STRUCTURE_RTOL * max(1.0, float(np.linalg.norm(moment)))
+    if abs(float(np.dot(unit_n, moment))) > tol:
+        raise InvalidInputError(
+            f"Plücker coordinates of a line need n·m = 0, got n·m = {np.dot(unit_n, moment):.3g}"
+        )
+    return _line_from_unit(unit_n, moment)
+
+
+def line_plucker(L: Multivector) -> tuple[FloatArray, FloatArray]:
+    """Unit direction ``n`` and moment ``m = p×n`` [m] of a line (IPNS grade 2 or OPNS grade 3).
+
+    Raises:
+        InvalidInputError: the bivector has e0 or e4∧e5 parts (a circle or a point pair), or
+            n·m ≠ 0 (a screw, not a line).
+        DegenerateGeometryError: the direction part is zero.
+    """
+    L = multivector(L, "L")
+    if single_grade(L, (2, 3), "L", "a line") == 3:
+        L = opns_to_ipns(L)
+    c = L.coefficients
+    scale = scale_of(L)
+    off = float(np.max(np.abs((einf << L).coefficients)))
+    if off > STRUCTURE_RTOL * scale:
+        raise InvalidInputError(
+            f"L is not a line: e∞⌋L = {off:.3g} is not 0 (a circle or point pair; lines contain e∞)"
+        )
+    n = np.array([sign * c[idx] for idx, sign in _N_SLOTS])
+    m = np.array([c[i] for i in _M4])
+    length = float(np.linalg.norm(n))
+    if length <= DEGENERATE_RTOL * scale:
+        raise DegenerateGeometryError("line direction", "the direction part n Ie is zero")
+    n, m = n / length, m / length
+    if abs(float(np.dot(n, m))) > STRUCTURE_RTOL * max(1.0, float(np.linalg.norm(m))):
+        raise InvalidInputError(
+            f"L is not a line: n·m = {np.dot(n, m):.3g} ≠ 0 (a screw); use motor_log for twists"
+        )
+    return n, m

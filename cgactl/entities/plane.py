@@ -1,0 +1,76 @@
+"""Planes: IPNS ``π = n + d e∞`` (eq. 11), unit normal ``n``, Hesse distance ``d`` [m].
+
+Points ``x`` with ``n·x = d`` lie on the plane; ``up(x)·π = n·x - d`` is the signed distance.
+``plane_through(x1, x2, x3)`` is ``opns_to_ipns(x1∧x2∧x3∧e∞)`` (eq. 10) scaled by a positive
+factor to a unit normal, so ``n`` points along ``(x2 - x1)×(x3 - x1)`` (right-hand rule).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cgactl.conformal import e0, einf, point_weight, up
+from cgactl.entities._common import (
+    DEGENERATE_RTOL,
+    STRUCTURE_RTOL,
+    FloatArray,
+    finite_scalar,
+    multivector,
+    scale_of,
+    single_grade,
+    unit3,
+    vec3,
+)
+from cgactl.entities.duality import opns_to_ipns
+from cgactl.errors import DegenerateGeometryError, InvalidInputError
+from cgactl.multivector import Multivector
+
+
+def plane(normal: Any, distance: float) -> Multivector:
+    """IPNS plane ``n + d e∞`` with ``n = normal/|normal|`` and Hesse distance ``d`` [m]."""
+    n, _ = unit3(normal, "normal", "a plane")
+    d = finite_scalar(distance, "distance")
+    return Multivector.vector(n) + einf * d
+
+
+def plane_through(x1: Any, x2: Any, x3: Any) -> Multivector:
+    """Unit IPNS plane through three points [m] (eqs. 10-11), normal ∝ (x2-x1)×(x3-x1).
+
+    Raises:
+        DegenerateGeometryError: the points are collinear (or coincide).
+    """
+    p1, p2, p3 = (vec3(p, f"x{i + 1}") for i, p in enumerate((x1, x2, x3)))
+    cross = np.cross(p2 - p1, p3 - p1)
+    size = max(float(np.linalg.norm(p2 - p1)), float(np.linalg.norm(p3 - p1)), 1e-300)
+    if float(np.linalg.norm(cross)) <= DEGENERATE_RTOL * size**2:
+        raise DegenerateGeometryError(
+            "a plane through 3 points", "the points are collinear (or two coincide)"
+        )
+    pi = opns_to_ipns(up(p1) ^ up(p2) ^ up(p3) ^ einf)
+    return pi * (1.0 / float(np.linalg.norm(pi.coefficients[1:4])))
+
+
+def plane_normal_distance(pi: Multivector) -> tuple[FloatArray, float]:
+    """Unit normal and Hesse distance [m] of a plane in IPNS (grade 1) or OPNS (grade 4) form.
+
+    Raises:
+        InvalidInputError: the vector has a non-zero weight ``-π·e∞`` (it is a sphere).
+        DegenerateGeometryError: the normal is zero (``π ∝ e∞``, the plane at infinity).
+    """
+    pi = multivector(pi, "pi")
+    if single_grade(pi, (1, 4), "pi", "a plane") == 4:
+        pi = opns_to_ipns(pi)
+    scale = scale_of(pi)
+    normal = np.array(pi.coefficients[1:4], dtype=np.float64)
+    length = float(np.linalg.norm(normal))
+    if length <= DEGENERATE_RTOL * scale:
+        raise DegenerateGeometryError("plane normal", "the normal is zero (the plane at infinity)")
+    weight = float(point_weight(pi))
+    if abs(weight) > STRUCTURE_RTOL * scale:
+        raise InvalidInputError(
+            f"pi is not a plane: its weight -π·e∞ = {weight:.3g} is not 0 (it is a sphere)"
+        )
+    distance = -float((e0 | pi).coefficients[0])  # up(0)·π = -d
+    return normal / length, distance / length

@@ -1,0 +1,87 @@
+"""Spheres: IPNS ``s = up(c) - ½ρ² e∞`` (eq. 8) and through four points (eq. 9).
+
+``x·s = ½(ρ² - |x - c|²)`` for a normalised point ``x``, zero on the sphere. A sphere
+``s`` of weight ``-s·e∞ = 1`` has ``s² = ρ²`` (negative for an imaginary sphere). The OPNS
+form is ``x1∧x2∧x3∧x4`` and ``sphere_through`` returns ``opns_to_ipns`` of it divided by its
+weight, so its weight is +1 whatever the order of the points.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cgactl.conformal import einf, point_weight, up
+from cgactl.entities._common import (
+    DEGENERATE_RTOL,
+    STRUCTURE_RTOL,
+    FloatArray,
+    finite_scalar,
+    multivector,
+    scale_of,
+    single_grade,
+    vec3,
+)
+from cgactl.entities.duality import opns_to_ipns
+from cgactl.errors import DegenerateGeometryError, InvalidInputError
+from cgactl.multivector import Multivector
+
+
+def sphere(center: Any, radius: float) -> Multivector:
+    """IPNS sphere of centre ``center`` [m] and radius ``radius`` ≥ 0 [m]."""
+    c = vec3(center, "center")
+    rho = finite_scalar(radius, "radius")
+    if rho < 0.0:
+        raise InvalidInputError(f"radius must be >= 0, got {rho}")
+    return up(c) - einf * (0.5 * rho * rho)
+
+
+def sphere_through(x1: Any, x2: Any, x3: Any, x4: Any) -> Multivector:
+    """IPNS sphere (weight 1) through four points [m]: the dual of ``x1∧x2∧x3∧x4`` (eq. 9).
+
+    Raises:
+        DegenerateGeometryError: the points are coplanar (or two coincide).
+    """
+    pts = [vec3(p, f"x{i + 1}") for i, p in enumerate((x1, x2, x3, x4))]
+    edges = np.array([p - pts[0] for p in pts[1:]])
+    size = max(float(np.max(np.linalg.norm(edges, axis=1))), 1e-300)
+    volume = float(np.linalg.det(edges))
+    if abs(volume) <= DEGENERATE_RTOL * size**3:
+        raise DegenerateGeometryError(
+            "a sphere through 4 points",
+            f"the points are coplanar (det of edge vectors {volume:.3g}); use plane_through",
+        )
+    blade = up(pts[0]) ^ up(pts[1]) ^ up(pts[2]) ^ up(pts[3])
+    s = opns_to_ipns(blade)
+    return s * (1.0 / float(point_weight(s)))
+
+
+def _as_ipns_sphere(s: Multivector) -> Multivector:
+    s = multivector(s, "s")
+    grade = single_grade(s, (1, 4), "s", "a sphere")
+    return opns_to_ipns(s) if grade == 4 else s
+
+
+def sphere_center_radius(s: Multivector) -> tuple[FloatArray, float]:
+    """Centre [m] and radius [m] of a sphere in IPNS (grade 1) or OPNS (grade 4) form.
+
+    Raises:
+        DegenerateGeometryError: the weight ``-s·e∞`` is zero (a plane) or the sphere is
+            imaginary (ρ² < 0).
+    """
+    s = _as_ipns_sphere(s)
+    weight = float(point_weight(s))
+    if abs(weight) <= DEGENERATE_RTOL * scale_of(s):
+        raise DegenerateGeometryError(
+            "sphere centre and radius", "the weight -s·e∞ is zero: this is a plane"
+        )
+    sn = s * (1.0 / weight)
+    center = np.array(sn.coefficients[1:4], dtype=np.float64)
+    rho_sq = float((sn * sn).coefficients[0])
+    tol = STRUCTURE_RTOL * max(1.0, float(np.dot(center, center)))
+    if rho_sq < -tol:
+        raise DegenerateGeometryError(
+            "sphere centre and radius", f"the sphere is imaginary (ρ² = {rho_sq:.6g} < 0)"
+        )
+    return center, float(np.sqrt(max(rho_sq, 0.0)))
