@@ -12,13 +12,17 @@ The default backend is OSQP used through its own API: the problem is set up once
 sparsity pattern (dense upper-triangular P, identity constraint matrix) and every later step
 only updates ``Px, q, l, u`` and warm-starts from the previous primal/dual solution. Any other
 installed ``qpsolvers`` backend (``daqp``, ``proxqp``, …) can be chosen by name.
+
+:class:`QPController` wraps the solver in the controller contract of docs/architecture.md
+(``cgactl.control`` is imported lazily, only when a controller steps).
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import osqp
@@ -34,6 +38,11 @@ from cgactl.errors import (
     ShapeError,
     UnknownNameError,
 )
+
+if TYPE_CHECKING:
+    from cgactl.chain_kinematics import ChainKinematics
+    from cgactl.control import ControlOutput, KinematicsProvider, SolveInfo, TaskLaw
+    from cgactl.control.references import ReferenceSample
 
 FloatArray = NDArray[np.float64]
 
@@ -82,7 +91,8 @@ def velocity_bounds(
     for the bound computation (so round-off after integrating onto a limit stays feasible).
     """
     if (q < lower - limit_tolerance).any() or (q > upper + limit_tolerance).any():
-        outside = np.flatnonzero((q < lower - limit_tolerance) | (q > upper + limit_tolerance))
+        mask = (q < lower - limit_tolerance) | (q > upper + limit_tolerance)
+        outside = [int(i) for i in np.flatnonzero(mask)]
         names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
         details = ", ".join(
             f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
@@ -391,7 +401,7 @@ def _refine_on_active_set(
     else:
         K, rhs = P, -p
     try:
-        candidate = np.linalg.solve(K, rhs)
+        candidate: FloatArray = np.linalg.solve(K, rhs).astype(np.float64, copy=False)
     except np.linalg.LinAlgError:
         return None
     feasibility = 1e-12 * (1.0 + float(np.abs(candidate).max()))
@@ -403,3 +413,119 @@ def _refine_on_active_set(
         if (gradient[at_lower] < -gradient_tol).any() or (gradient[at_upper] > gradient_tol).any():
             return None
     return candidate
+
+
+class QPController:
+    """Controller contract (``name``, ``dof``, ``step``) solving the law's task as a QP.
+
+    Each step builds the task ``(J, v) = law.task(kinematics(q), ref)`` (the same errors,
+    gains and feed-forward as the CGA and Pinocchio controllers) and solves it with
+    :class:`QPDifferentialIK` under hard position limits ``lower``/``upper`` [rad or m] over one
+    control period ``dt`` [s] and joint velocity limits ``velocity_limit`` [unit/s] (scalars or
+    ``(dof,)``). The law's pseudo-inverse is not used: the QP's Tikhonov weight
+    ``regularization`` plays the role of the DLS damping α (``(JᵀJ + εI)⁻¹Jᵀ = Jᵀ(JJᵀ + εI)⁻¹``)
+    and is reported as ``ControlOutput.alpha``. The limits hold exactly for the zero-order-hold
+    loop ``q + dt·q̇``; RK4 stages use the same per-period bounds.
+
+    Raises :class:`InvalidInputError` for a ``"priority"`` law (not one least-squares task),
+    and, from :meth:`step`, :class:`JointLimitError` when q is outside the limits and
+    :class:`QPSolveError` when the solver fails.
+    """
+
+    def __init__(
+        self,
+        kinematics: KinematicsProvider,
+        law: TaskLaw,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        velocity_limit: ArrayLike,
+        dt: float,
+        *,
+        solver: str = "osqp",
+        regularization: float = 1e-6,
+        name: str = "qp",
+        **solver_options: Any,
+    ) -> None:
+        if law.combination == "priority":
+            raise InvalidInputError(
+                "the QP baseline solves one weighted least-squares task and cannot express the "
+                "'priority' combination; use TaskLaw(combination='stacked') (or 'position', "
+                "'orientation')"
+            )
+        self.kinematics = kinematics
+        self.law = law
+        self.name = name
+        dof = int(kinematics.dof)
+        self.lower = _bound_array("lower", lower, dof)
+        self.upper = _bound_array("upper", upper, dof)
+        self.velocity_limit = _bound_array("velocity_limit", velocity_limit, dof)
+        if (self.lower > self.upper).any():
+            bad = np.flatnonzero(self.lower > self.upper).tolist()
+            raise InvalidInputError(f"joint limits have lower > upper at joints {bad}; swap them")
+        if not (np.isfinite(dt) and dt > 0.0):
+            raise InvalidInputError(f"dt must be a finite control period > 0 s, got {dt}")
+        self.dt = float(dt)
+        self.qp = QPDifferentialIK(
+            dof,
+            solver=solver,
+            regularization=regularization,
+            joint_names=list(kinematics.joint_names),
+            **solver_options,
+        )
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return self.qp.n
+
+    def __repr__(self) -> str:
+        return f"QPController(name={self.name!r}, dof={self.dof}, solver={self.qp.solver!r})"
+
+    def check_q(self, q: ArrayLike) -> FloatArray:
+        """Validate a configuration: shape ``(dof,)`` and finite."""
+        return _finite_array("q", q, (self.dof,), f"({self.dof},)")
+
+    def velocity(
+        self, q: FloatArray, ref: ReferenceSample
+    ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
+        """``(q̇, kinematics, SolveInfo)`` at configuration q for the reference sample ref."""
+        from cgactl.control import SolveInfo, manipulability
+
+        kin = self.kinematics.kinematics(q)
+        task = self.law.task(kin, ref)
+        qdot = self.qp.solve(
+            task.J, task.v, q, self.lower, self.upper, self.velocity_limit, self.dt
+        )
+        measure = task.J_x if self.law.h_measure == "position" else task.J_independent
+        return qdot, kin, SolveInfo(task, self.qp.regularization, manipulability(measure))
+
+    def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
+        """Evaluate the QP law at time t [s], configuration q and reference sample ref."""
+        from cgactl.control import ControlOutput, manipulability
+
+        q_arr = self.check_q(q)
+        start = time.perf_counter()
+        qdot, kin, info = self.velocity(q_arr, ref)
+        elapsed = time.perf_counter() - start
+        task = info.task
+        sv = np.linalg.svd(task.J_independent, compute_uv=False)
+        sigma_min = float(sv[-1]) if sv.size else 0.0
+        return ControlOutput(
+            qdot=qdot,
+            pose=kin.pose,
+            position=kin.position,
+            direction=kin.direction,
+            e_p=task.e_p,
+            e_o=task.e_o,
+            V_p=task.V_p,
+            V_o=task.V_o,
+            alpha=info.alpha,
+            h=info.h,
+            manipulability=(
+                info.h if self.law.h_measure == "position" else manipulability(task.J_x)
+            ),
+            sigma_min=sigma_min,
+            condition=float(sv[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
+            compute_time=elapsed,
+            info=info,
+        )

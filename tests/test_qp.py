@@ -256,3 +256,68 @@ def test_osqp_set_up_once_over_100_steps(monkeypatch):
     assert ik.setup_count == 1
     assert calls["warm_start"] == 99
     assert worst <= 1e-9
+
+
+# ------------------------------------------------------------------------- QPController
+def _paper_arm():
+    from test_control_fixtures import paper_arm_poe  # independent numpy POE provider
+
+    return paper_arm_poe()
+
+
+Q0 = np.array([0.1, 0.3, -0.4, 0.2, 0.5, 0.1])
+
+
+@pytest.mark.parametrize("combination, tol", [("stacked", 1e-12), ("position", 1e-9)])
+@pytest.mark.parametrize("solver", ["osqp", "daqp"])
+def test_controller_equals_dls_controller_when_no_limit_is_active(combination, tol, solver):
+    """With ε = α and inactive bounds the QP is eq. 43's DLS: (JᵀJ+εI)⁻¹Jᵀ = Jᵀ(JJᵀ+εI)⁻¹."""
+    from baselines.qp import QPController
+    from cgactl.control import CircleReference, DampedPinv, TaskLaw, TrackingController
+
+    arm = _paper_arm()
+    # h_s = 1e12 makes the adaptive damping α = 1e-6 (1 − h/h_s) equal to 1e-6 to ~1e-18
+    law = TaskLaw(k1=5.0, k2=5.0, combination=combination, pinv=DampedPinv(1e-6, 1e12))
+    dls = TrackingController(arm, law, name="dls")
+    qp = QPController(arm, law, -np.pi, np.pi, 100.0, 1e-3, solver=solver, regularization=1e-6)
+    reference = CircleReference()
+    for t in (0.0, 0.3, 0.7):
+        sample = reference.sample(t)
+        a, b = dls.step(t, Q0, sample), qp.step(t, Q0, sample)
+        assert np.max(np.abs(a.qdot - b.qdot)) <= tol
+        np.testing.assert_array_equal(a.e_p, b.e_p)
+        assert b.alpha == 1e-6
+        assert b.h == pytest.approx(a.h, rel=1e-14)
+        assert b.sigma_min == pytest.approx(a.sigma_min, rel=1e-12)
+    assert qp.name == "qp" and qp.dof == 6
+
+
+def test_controller_closed_loop_respects_position_and_velocity_limits():
+    from baselines.qp import QPController
+    from cgactl.control import CircleReference, TaskLaw, simulate
+
+    arm = _paper_arm()
+    lower = np.full(6, -np.pi)
+    upper = np.full(6, np.pi)
+    lower[1] = Q0[1] - 0.05  # joint j2 (which runs 0.23 rad down when free) must stop at 0.25
+    dt, vlim = 1e-3, 1.0
+    qp = QPController(arm, TaskLaw(k1=5.0, k2=5.0), lower, upper, vlim, dt)
+    result = simulate(qp, CircleReference(), Q0, dt=dt, duration=0.5)
+    assert np.max(np.abs(result.qdot)) <= vlim
+    assert np.max(np.abs(result.qdot)) == pytest.approx(vlim, abs=1e-12)  # the limit binds
+    assert np.all(result.q[:, 1] >= lower[1] - 1e-15)
+    assert np.min(result.q[:, 1]) == pytest.approx(lower[1], abs=1e-12)  # and j2 reaches it
+    assert qp.qp.setup_count == 1
+
+
+def test_controller_rejects_priority_law_and_starts_outside_limits():
+    from baselines.qp import QPController
+    from cgactl.control import CircleReference, TaskLaw
+
+    arm = _paper_arm()
+    with pytest.raises(InvalidInputError, match="priority"):
+        QPController(arm, TaskLaw(combination="priority"), -np.pi, np.pi, 1.0, 1e-3)
+    qp = QPController(arm, TaskLaw(), -0.2, 0.2, 1.0, 1e-3)
+    with pytest.raises(JointLimitError) as info:
+        qp.step(0.0, Q0, CircleReference().sample(0.0))
+    assert info.value.joints == ["j2", "j3", "j5"]
