@@ -20,6 +20,15 @@ def rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
 
 
+def cross_cols(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Column-wise cross product of (3, n) arrays (or a (3,) broadcast against them)."""
+    a = a.reshape(3, -1)
+    b = b.reshape(3, -1)
+    return np.stack(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 class PoeArm:
     """Revolute chain: joint j rotates about ``axes[j]`` through ``points[j]`` (home pose)."""
 
@@ -44,12 +53,12 @@ class PoeArm:
         x = R @ self.tool_point + p
         n = R @ self.tool_direction
         W = np.array(cur_axes).T
-        J_x = np.cross(W.T, x - np.array(cur_points)).T
-        J_n = np.cross(W.T, n).T
-        J_m = np.cross(J_x.T, n).T + np.cross(x, J_n.T).T
+        J_x = cross_cols(W, x[:, None] - np.array(cur_points).T)
+        J_n = cross_cols(W, n)
+        J_m = cross_cols(J_x, n) + cross_cols(x, J_n)
         pose = np.eye(4)
         pose[:3, :3], pose[:3, 3] = R, x
-        line = np.concatenate([n, np.cross(x, n)])
+        line = np.concatenate([n, cross_cols(x, n)[:, 0]])
         return ChainKinematics(pose, x, line, J_x, np.vstack([J_n, J_m]), W)
 
 

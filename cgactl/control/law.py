@@ -86,8 +86,11 @@ def tangent_basis(n: FloatArray) -> FloatArray:
     """``(3, 2)`` orthonormal basis of the plane perpendicular to the unit vector n."""
     a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     b1 = a - (a @ n) * n
-    b1 /= np.linalg.norm(b1)
-    return np.stack([b1, np.cross(n, b1)], axis=1)
+    b1 /= np.sqrt(b1 @ b1)
+    b2 = np.array(
+        [n[1] * b1[2] - n[2] * b1[1], n[2] * b1[0] - n[0] * b1[2], n[0] * b1[1] - n[1] * b1[0]]
+    )
+    return np.column_stack([b1, b2])
 
 
 def _gain(name: str, value: ArrayLike, sizes: tuple[int, ...]) -> FloatArray:

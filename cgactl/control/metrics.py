@@ -21,13 +21,19 @@ FloatArray = NDArray[np.float64]
 
 
 def fit_decay_rate(
-    t: FloatArray, error: FloatArray, *, floor: float | None = None, floor_factor: float = 20.0
+    t: FloatArray,
+    error: FloatArray,
+    *,
+    floor: float | None = None,
+    floor_factor: float = 20.0,
+    max_efolds: float = 3.0,
 ) -> float:
     """Exponential decay rate λ [1/s] of ``error ≈ e₀ exp(−λ t)``: log-linear least squares.
 
     The fit uses the transient from the first sample until the error first drops below
-    ``max(floor_factor · floor, 1e-9 · e₀)``, where ``floor`` is the steady-state level (by
-    default the largest error over the last 20% of the run). Returns ``nan`` when the run has
+    ``max(floor_factor · floor, e₀ · exp(−max_efolds))``, where ``floor`` is the steady-state
+    level (by default the largest error over the last 20% of the run): far enough above the
+    floor that a steady tracking error does not bend the fit. Returns ``nan`` when the run has
     no transient of at least 3 samples above that level.
     """
     t = np.asarray(t, dtype=np.float64)
@@ -36,7 +42,7 @@ def fit_decay_rate(
         raise InvalidInputError(f"t and error must be equal 1-D arrays, got {t.shape}, {err.shape}")
     if floor is None:
         floor = float(np.max(err[int(0.8 * err.size) :])) if err.size else 0.0
-    level = max(floor_factor * floor, 1e-9 * float(err[0]) if err.size else 0.0)
+    level = max(floor_factor * floor, float(err[0]) * math.exp(-max_efolds) if err.size else 0.0)
     below = np.flatnonzero(err <= level)
     end = int(below[0]) if below.size else err.size
     if end < 3 or not np.all(err[:end] > 0):
