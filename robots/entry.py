@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.errors import NonFiniteError, ShapeError, UnknownNameError
+from cgactl.errors import FrameNotFoundError, NonFiniteError, ShapeError, UnknownNameError
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     import pinocchio as pin
@@ -130,8 +130,6 @@ class RobotEntry:
         """``(4, 4)`` placement of a frame in the model root's coordinates (Pinocchio)."""
         import pinocchio as pin
 
-        from cgactl.errors import FrameNotFoundError
-
         if not self.model.existFrame(frame):
             raise FrameNotFoundError(frame, [f.name for f in self.model.frames])
         data = self.model.createData()
@@ -153,7 +151,7 @@ class RobotEntry:
 
     def cga_chain(self, chain_name: str) -> Any:
         """The CGA chain ``cgactl.SerialChain`` of ``chain_name`` (base-frame coordinates)."""
-        from cgactl import SerialChain
+        from cgactl.chain import SerialChain
 
         spec = self.chain(chain_name)
         return SerialChain.from_pinocchio(self.model, spec.tip_frame, spec.base_frame)
