@@ -32,7 +32,7 @@ import base64
 import html
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -87,7 +87,7 @@ def write_replay(
     ``up_axis`` "z" or "y" (the data's up direction, turned to MeshCat's z). The animation is
     subsampled to at most ``fps`` frames per second and lasts ``times[-1] - times[0]``.
     """
-    commands = replay_commands(
+    scene = replay_scene(
         model,
         visual_model,
         times,
@@ -102,11 +102,18 @@ def write_replay(
     )
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(replay_html(commands, title), encoding="utf-8")
+    out.write_text(replay_html(scene, title), encoding="utf-8")
     return out
 
 
-def replay_commands(
+class ReplayScene(NamedTuple):
+    """Lowered MeshCat commands of a replay and the point [m] (MeshCat world) the camera orbits."""
+
+    commands: list[dict[str, Any]]
+    camera_target: NDArray[np.float64]
+
+
+def replay_scene(
     model: Any,
     visual_model: Any,
     times: ArrayLike,
@@ -119,8 +126,8 @@ def replay_commands(
     up_axis: str = "z",
     fps: float = MAX_FPS,
     max_triangles: int = MAX_TRIANGLES,
-) -> list[dict[str, Any]]:
-    """The lowered MeshCat commands of a replay (see :func:`write_replay` for arguments)."""
+) -> ReplayScene:
+    """The MeshCat commands of a replay (see :func:`write_replay` for the arguments)."""
     import meshcat.geometry as mg
 
     t = _array("times", times, (None,))
@@ -189,9 +196,10 @@ def replay_commands(
         commands.append(_set_transform(TARGET_PATH, _translation(world[0])))
         clips[TARGET_PATH] = _position_clip(frames, world, fps)
 
-    commands += _view_commands(low, high, extent)
+    centre = 0.5 * (low + high)
+    commands += _view_commands(centre, low[2], extent)
     commands.append(_set_animation(clips))
-    return commands
+    return ReplayScene(commands, centre)
 
 
 def frame_indices(times: NDArray[np.float64], fps: float) -> NDArray[np.int64]:
@@ -245,7 +253,7 @@ def node_names(visual_model: Any) -> list[str]:
     return names
 
 
-def replay_html(commands: list[dict[str, Any]], title: str = "") -> str:
+def replay_html(scene: ReplayScene, title: str = "") -> str:
     """Standalone HTML page: the meshcat viewer bundle plus the msgpack-encoded commands."""
     import meshcat
     import umsgpack
@@ -254,7 +262,8 @@ def replay_html(commands: list[dict[str, Any]], title: str = "") -> str:
     script = bundle.read_text(encoding="utf-8")
     if "</script" in script.lower():
         raise InvalidInputError(f"{bundle} contains '</script' and cannot be inlined")
-    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in commands]
+    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in scene.commands]
+    x, y, z = (float(c) for c in scene.camera_target)
     heading = html.escape(title)
     return _PAGE.format(
         title=heading or "MeshCat replay",
@@ -262,6 +271,7 @@ def replay_html(commands: list[dict[str, Any]], title: str = "") -> str:
         bundle=script,
         element=COMMANDS_ELEMENT_ID,
         commands=json.dumps(encoded),
+        target=json.dumps([x, z, -y]),  # three.js world: MeshCat's scene is turned -90 deg about x
     )
 
 
@@ -341,21 +351,22 @@ def _position_clip(frames: NDArray[np.float64], positions: NDArray[np.float64], 
 
 
 def _view_commands(
-    low: NDArray[np.float64], high: NDArray[np.float64], extent: float
+    centre: NDArray[np.float64], ground: float, extent: float
 ) -> list[dict[str, Any]]:
-    """Ground grid under the lowest point of the run and a camera that frames the whole run."""
+    """Ground grid at height ``ground`` [m] and a camera looking at ``centre`` from afar."""
     from meshcat.commands import SetProperty
 
-    centre = 0.5 * (low + high)
-    grid = _set_transform("/Grid", _translation(np.array([0.0, 0.0, low[2]])))
-    pivot = _set_transform("/Cameras/default", _translation(centre))
-    offset = 0.9 * extent * np.array([0.8, 0.55, 0.35]) / np.linalg.norm([0.8, 0.55, 0.35])
-    # the camera's parent "rotated" turns MeshCat's y-up camera frame by +90 deg about x
-    camera_position = [float(offset[0]), float(offset[2]), float(-offset[1])]
+    grid = _set_transform("/Grid", _translation(np.array([0.0, 0.0, ground])))
+    direction = np.array([0.8, 0.55, 0.35]) / np.linalg.norm([0.8, 0.55, 0.35])
+    x, y, z = centre + 0.9 * extent * direction
+    # the camera's parents ("rotated", then the scene) cancel: its position is in three.js
+    # world coordinates, y up
     camera = SetProperty(
-        "position", camera_position, _meshcat_path("/Cameras/default/rotated/<object>")
+        "position",
+        [float(x), float(z), float(-y)],
+        _meshcat_path("/Cameras/default/rotated/<object>"),
     )
-    return [grid, pivot, camera.lower()]
+    return [grid, camera.lower()]
 
 
 def _meshcat_path(node: str) -> Any:
@@ -417,6 +428,10 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
     for (var j = 0; j < text.length; j++) {{ bytes[j] = text.charCodeAt(j); }}
     viewer.handle_command_bytearray(bytes);
   }}
+  var target = {target};
+  viewer.controls.target.set(target[0], target[1], target[2]);
+  viewer.controls.update();
+  viewer.set_dirty();
   window.replay_ready = true;
 }})();
 </script>

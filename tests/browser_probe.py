@@ -87,38 +87,53 @@ class PageReport:
     request_urls: list[str] = field(default_factory=list)
 
 
-def probe_replay(
-    page_file: Path,
-    *,
-    paths: dict[str, str],
-    seek_times: list[float],
-    screenshot_time: float,
-    screenshot: Path | None = None,
-) -> PageReport:
-    """Load ``page_file`` from file://, wait for the scene, seek the animation, read it back.
+class ReplayBrowser:
+    """Headless Chromium session that opens replay pages from file:// and reads them back."""
 
-    ``paths`` holds the scene paths ``robot``, ``ee`` (node of the end-effector geometry),
-    ``reference``, ``trace`` and ``target``.
-    """
-    from playwright.sync_api import sync_playwright
+    def __enter__(self) -> ReplayBrowser:
+        from playwright.sync_api import sync_playwright
 
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(
-            executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS
-        )
+        self._playwright = sync_playwright().start()
         try:
-            page = browser.new_page(viewport={"width": 900, "height": 700})
-            console_errors: list[str] = []
-            page_errors: list[str] = []
-            requests: list[str] = []
-            page.on(
-                "console", lambda m: console_errors.append(m.text) if m.type == "error" else None
+            self._browser = self._playwright.chromium.launch(
+                executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS
             )
-            page.on("pageerror", lambda e: page_errors.append(str(e)))
-            page.on("request", lambda r: requests.append(r.url))
+        except Exception:
+            self._playwright.stop()
+            raise
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._browser.close()
+        self._playwright.stop()
+
+    def probe(
+        self,
+        page_file: Path,
+        *,
+        paths: dict[str, str],
+        seek_times: list[float],
+        screenshot_time: float,
+        screenshot: Path | None = None,
+    ) -> PageReport:
+        """Load ``page_file``, wait for the scene, seek the animation and read the scene back.
+
+        ``paths`` holds the scene paths ``robot``, ``ee`` (node of the end-effector
+        geometry), ``reference``, ``trace`` and ``target``; ``seek_times`` [s] are the
+        animation times at which the end-effector node's position is read.
+        """
+        page = self._browser.new_page(viewport={"width": 900, "height": 700})
+        try:
+            report = PageReport(scene={})
+            page.on(
+                "console",
+                lambda m: report.console_errors.append(m.text) if m.type == "error" else None,
+            )
+            page.on("pageerror", lambda e: report.page_errors.append(str(e)))
+            page.on("request", lambda r: report.request_urls.append(r.url))
             page.goto(page_file.resolve().as_uri(), wait_until="load")
             page.wait_for_function("window.replay_ready === true", timeout=30_000)
-            scene = page.evaluate(
+            report.scene = page.evaluate(
                 _SCENE_JS, {**paths, "times": seek_times, "screenshot_time": screenshot_time}
             )
             # let the viewer render the seeked frame before the picture is taken
@@ -128,6 +143,6 @@ def probe_replay(
             )
             if screenshot is not None:
                 page.screenshot(path=str(screenshot))
-            return PageReport(scene, console_errors, page_errors, requests)
+            return report
         finally:
-            browser.close()
+            page.close()
