@@ -151,16 +151,16 @@ class RobotEntry:
 
     def cga_chain(self, chain_name: str) -> Any:
         """The CGA chain ``cgactl.SerialChain`` of ``chain_name`` (base-frame coordinates)."""
+        spec = self.chain(chain_name)
         from cgactl.chain import SerialChain
 
-        spec = self.chain(chain_name)
         return SerialChain.from_pinocchio(self.model, spec.tip_frame, spec.base_frame)
 
     def pinocchio_kinematics(self, chain_name: str) -> Any:
         """The Pinocchio kinematics provider of ``chain_name`` (base-frame coordinates)."""
+        spec = self.chain(chain_name)
         from baselines.pinocchio_kinematics import PinocchioKinematics
 
-        spec = self.chain(chain_name)
         return PinocchioKinematics(self.model, spec.tip_frame, spec.base_frame)
 
 

@@ -14,7 +14,7 @@ import pinocchio as pin
 import pytest
 
 import robots
-from cgactl.errors import NonFiniteError, ShapeError, UnknownNameError
+from cgactl.errors import FrameNotFoundError, NonFiniteError, ShapeError, UnknownNameError
 from robots.entry import RobotEntry
 
 NAMES = ["panda", "paper_arm", "paper_biped", "talos_legs", "ur5"]
@@ -202,3 +202,14 @@ def test_arm_nominal_is_away_from_singularities(name: str) -> None:
     assert np.all(chain.q_nominal > chain.lower + 0.1) and np.all(
         chain.q_nominal < chain.upper - 0.1
     )
+
+
+def test_unknown_frame_and_chain_names() -> None:
+    arm = robots.load("paper_arm")
+    with pytest.raises(FrameNotFoundError) as info:
+        arm.frame_placement({}, "tool1")
+    assert "tool" in info.value.valid
+    for method in (arm.chain, arm.cga_chain, arm.pinocchio_kinematics):
+        with pytest.raises(UnknownNameError) as unknown:
+            method("leg")
+        assert unknown.value.valid == ["arm"]
