@@ -8,6 +8,10 @@ Sections:
    daqp, and the effect of the OSQP tolerance on q̇ against daqp's exact active-set answer.
 2. ``baselines.qp`` vs pink's ``solve_ik`` on the same ur5 frame task, same kinematics
    (pink's ``Configuration``), same cost and bounds, same backend (osqp, daqp).
+3. Controllers on the ur5 arm chain with one law (stacked position + tool direction): the CGA
+   ``TrackingController`` vs the ``pinocchio`` one, and ``QPController`` (osqp, daqp; over
+   either provider) vs pink's ``solve_ik`` step (its ``Configuration.update`` + pose task).
+   Skipped, with the reason, while ``cgactl.SerialChain`` or ``PinocchioKinematics`` is missing.
 Ratios are ours / peer (< 1 means we are faster). Times are medians over the steps.
 """
 
@@ -172,6 +176,52 @@ def section_solver_timing(record: dict[str, Any]) -> None:
             )
 
 
+def interleaved_median_us(steppers: dict[str, Callable[[int], float]], steps: int) -> dict:
+    """Median [µs] of each closed loop's timed step, the loops advanced in turn every step.
+
+    Alternating the methods step by step exposes them to the same machine load (the box is
+    shared), so their ratio is steadier than back-to-back runs.
+    """
+    times = {name: np.empty(steps) for name in steppers}
+    for k in range(steps):
+        for name, step in steppers.items():
+            times[name][k] = step(k)
+    return {name: float(np.median(t) * 1e6) for name, t in times.items()}
+
+
+def pink_stepper(
+    solver: str, check: Callable[[Any, Any, np.ndarray], None] | None = None, ours: Any = None
+) -> Callable[[int], float]:
+    """One closed loop on ur5: times Configuration.update + pink solve_ik (or ``ours``)."""
+    from pink import solve_ik
+
+    model, configuration, task, (limits, pin) = ur5_setup()
+    start = configuration.get_transform_frame_to_world("tool0").copy()
+    kwargs = {"eps_abs": SOLVE_TOLERANCE, "eps_rel": SOLVE_TOLERANCE} if solver == "osqp" else {}
+
+    def step(k: int) -> float:
+        task.set_target(target_at(start, k * DT, pin))
+        q = configuration.q.copy()
+        tic = time.perf_counter()
+        configuration.update(q)
+        if ours is None:
+            qdot = solve_ik(
+                configuration, [task], DT, solver, damping=DAMPING, limits=limits, **kwargs
+            )
+        else:
+            J = task.compute_jacobian(configuration)
+            v = -task.gain * task.compute_error(configuration) / DT
+            lb, ub = pink_equivalent_bounds(model, q)
+            qdot = ours.solve_bounded(J, v, lb, ub)
+        elapsed = time.perf_counter() - tic
+        if check is not None:
+            check(configuration, task, qdot)
+        configuration.update(pin.integrate(model, q, qdot * DT))
+        return elapsed
+
+    return step
+
+
 def section_vs_pink(steps: int) -> None:
     from pink import solve_ik
 
@@ -181,45 +231,98 @@ def section_vs_pink(steps: int) -> None:
         f"\n[2] baselines.qp vs pink solve_ik: ur5 tool0 frame task, {steps} closed-loop steps,"
         f" dt = {DT} s, same Configuration kinematics, cost and bounds"
     )
+    model, _, _, (limits, _) = ur5_setup()
     for solver in ("osqp", "daqp"):
-        kwargs = (
-            {"eps_abs": SOLVE_TOLERANCE, "eps_rel": SOLVE_TOLERANCE, "polishing": False}
-            if solver == "osqp"
-            else {}
+        worst: list[float] = []
+
+        def check(configuration: Any, task: Any, qdot: np.ndarray, worst: list = worst) -> None:
+            exact = solve_ik(configuration, [task], DT, "daqp", damping=DAMPING, limits=limits)
+            worst.append(float(np.max(np.abs(qdot - exact))))
+
+        ik = QPDifferentialIK(model.nv, solver=solver, regularization=DAMPING)
+        t = interleaved_median_us(
+            {"pink": pink_stepper(solver), "ours": pink_stepper(solver, check, ik)}, steps
         )
-        times: dict[str, list[float]] = {"pink": [], "ours": []}
-        worst = 0.0
-        for method in ("pink", "ours"):
-            model, configuration, task, (limits, pin) = ur5_setup()
-            start = configuration.get_transform_frame_to_world("tool0").copy()
-            ik = QPDifferentialIK(model.nv, solver=solver, regularization=DAMPING)
-            for k in range(steps):
-                task.set_target(target_at(start, k * DT, pin))
-                q = configuration.q.copy()
-                tic = time.perf_counter()
-                configuration.update(q)
-                if method == "pink":
-                    qdot = solve_ik(
-                        configuration, [task], DT, solver, damping=DAMPING, limits=limits, **kwargs
-                    )
-                else:
-                    J = task.compute_jacobian(configuration)
-                    v = -task.gain * task.compute_error(configuration) / DT
-                    lb, ub = pink_equivalent_bounds(model, q)
-                    qdot = ik.solve_bounded(J, v, lb, ub)
-                times[method].append(time.perf_counter() - tic)
-                if method == "ours":
-                    reference = solve_ik(
-                        configuration, [task], DT, "daqp", damping=DAMPING, limits=limits
-                    )
-                    worst = max(worst, float(np.max(np.abs(qdot - reference))))
-                configuration.update(pin.integrate(model, q, qdot * DT))
-        t_pink, t_ours = (float(np.median(times[m])) * 1e6 for m in ("pink", "ours"))
         print(
-            f"  {solver:5}: ours {t_ours:7.1f} µs/step   pink {t_pink:7.1f} µs/step"
-            f"   ratio ours/pink = {t_ours / t_pink:.2f}x   (goal ≤ 1.0x)"
-            f"   max |q̇ − pink-daqp q̇| = {worst:.1e} rad/s"
+            f"  {solver:5}: ours {t['ours']:7.1f} µs/step   pink {t['pink']:7.1f} µs/step"
+            f"   ratio ours/pink = {t['ours'] / t['pink']:.2f}x   (goal ≤ 1.0x)"
+            f"   max |q̇ − pink-daqp q̇| = {max(worst):.1e} rad/s"
         )
+
+
+def controller_stepper(controller: Any, reference: Any, q0: np.ndarray) -> Callable[[int], float]:
+    """One zero-order-hold closed loop; times ``controller.step`` (kinematics + law + solve)."""
+    state = {"q": q0.copy()}
+
+    def step(k: int) -> float:
+        sample = reference.sample(k * DT)
+        tic = time.perf_counter()
+        out = controller.step(k * DT, state["q"], sample)
+        elapsed = time.perf_counter() - tic
+        state["q"] = state["q"] + DT * out.qdot
+        return elapsed
+
+    return step
+
+
+def section_controllers(steps: int) -> None:
+    print(
+        f"\n[3] controllers on the ur5 arm chain, one law, {steps} closed-loop steps, dt = {DT} s"
+    )
+    try:
+        import robots
+        from baselines.qp import QPController
+        from cgactl.control import CircleReference, TaskLaw, TrackingController
+
+        entry = robots.load("ur5")
+        spec = entry.chain("arm")
+        providers = {"cga": entry.cga_chain("arm"), "pinocchio": entry.pinocchio_kinematics("arm")}
+    except (ImportError, AttributeError) as exc:
+        print(f"  skipped: {type(exc).__name__}: {exc}")
+        return
+    q0 = np.array(spec.q_nominal, dtype=np.float64)
+    kin = providers["pinocchio"].kinematics(q0)
+    reference = CircleReference(
+        centre=kin.position - np.array([0.05, 0.0, 0.0]),
+        radius=0.05,
+        omega=np.pi,
+        plane="xy",
+        direction=kin.direction,
+    )
+    law = TaskLaw(k1=5.0, k2=5.0)
+    t = interleaved_median_us(
+        {
+            name: controller_stepper(TrackingController(p, law, name=name), reference, q0)
+            for name, p in providers.items()
+        },
+        steps,
+    )
+    print(
+        f"  TrackingController  cga {t['cga']:7.1f} µs/step   pinocchio {t['pinocchio']:7.1f}"
+        f" µs/step   ratio cga/pinocchio = {t['cga'] / t['pinocchio']:.2f}x   (goal ≤ 1.0x)"
+    )
+    vlim = np.minimum(spec.velocity_limit, VELOCITY_LIMIT)
+    for solver in ("osqp", "daqp"):
+        steppers = {"pink": pink_stepper(solver)}
+        for name, provider in providers.items():
+            controller = QPController(
+                provider,
+                law,
+                spec.lower,
+                spec.upper,
+                vlim,
+                DT,
+                solver=solver,
+                regularization=DAMPING,
+            )
+            steppers[name] = controller_stepper(controller, reference, q0)
+        t = interleaved_median_us(steppers, steps)
+        for name in providers:
+            print(
+                f"  QPController {solver:4} over {name:9}: {t[name]:7.1f} µs/step   pink "
+                f"{t['pink']:7.1f} µs/step   ratio qp/pink = {t[name] / t['pink']:.2f}x"
+                "   (goal ≤ 1.0x)"
+            )
 
 
 def main() -> None:
@@ -229,6 +332,7 @@ def main() -> None:
     record = record_closed_loop(args.steps)
     section_solver_timing(record)
     section_vs_pink(args.steps)
+    section_controllers(args.steps)
 
 
 if __name__ == "__main__":
