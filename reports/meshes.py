@@ -157,7 +157,7 @@ def _revolved(
     vertices = np.vstack([*rings, [[0.0, 0.0, bottom_z], [0.0, 0.0, top_z]]])
     bottom, top = len(profile) * segments, len(profile) * segments + 1
     faces: list[list[int]] = []
-    nxt = (np.arange(segments) + 1) % segments
+    nxt = [(i + 1) % segments for i in range(segments)]
     for ring in range(len(profile) - 1):
         a, b = ring * segments, (ring + 1) * segments
         for i, j in zip(range(segments), nxt, strict=True):

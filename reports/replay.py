@@ -188,7 +188,7 @@ def replay_scene(
 
     bounds = np.vstack(points) if points else np.zeros((1, 3))
     low, high = bounds.min(axis=0), bounds.max(axis=0)
-    extent = float(max(np.linalg.norm(high - low), 0.1))
+    extent = max(float(np.linalg.norm(high - low)), 0.1)
     if marker is not None:
         world = marker[kept] @ up[:3, :3].T
         sphere = mg.Mesh(mg.Sphere(0.012 * extent), mg.MeshPhongMaterial(color=TARGET_COLOR))
@@ -313,9 +313,8 @@ def _swept_box(mesh: TriangleMesh, poses: NDArray[np.float64]) -> NDArray[np.flo
     """World corners of the mesh's local bounding box at every pose, ``(K * 8, 3)`` [m]."""
     low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
     corners = np.array([[(low, high)[(c >> a) & 1][a] for a in range(3)] for c in range(8)])
-    return (np.einsum("kij,cj->kci", poses[:, :3, :3], corners) + poses[:, None, :3, 3]).reshape(
-        -1, 3
-    )
+    world: NDArray[np.float64] = np.einsum("kij,cj->kci", poses[:, :3, :3], corners)
+    return (world + poses[:, None, :3, 3]).reshape(-1, 3)
 
 
 def _hex_color(rgb: NDArray[np.float64]) -> int:
