@@ -116,7 +116,9 @@ class QPDifferentialIK:
         n: number of joint velocities (columns of J).
         solver: ``"osqp"`` (persistent OSQP object, default) or any name in
             ``qpsolvers.available_solvers`` such as ``"daqp"`` or ``"proxqp"``.
-        regularization: ε ≥ 0, Tikhonov weight on ‖q̇‖² [task units² / (rad/s)²].
+        regularization: ε ≥ 0, Tikhonov weight on ‖q̇‖² [task units² / (rad/s)²]. ε > 0
+            makes the minimiser unique; with ε = 0 and a redundant task the backends may
+            return different minimisers (daqp can also fail on the singular P).
         eps_abs, eps_rel: OSQP convergence tolerances (proxqp uses eps_abs = 1e-12 unless
             ``solver_options`` says otherwise; daqp is an exact active-set method).
         refine: after OSQP converges, re-solve the equality-constrained QP on OSQP's active set
