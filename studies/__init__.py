@@ -1,0 +1,11 @@
+"""Study side of cgactl: TOML study specifications, the case runner and its command line.
+
+``studies.spec.load_study(path)`` reads and validates one ``studies/*.toml`` file,
+``studies.runner.run_study(...)`` runs its cases in parallel with atomic, resumable writes,
+and ``studies.cli.main(argv)`` is ``cgactl study run paper | studies/<file>.toml``.
+"""
+
+from pathlib import Path
+
+STUDIES_DIR = Path(__file__).resolve().parent
+"""Directory holding the shipped study files (``studies/*.toml``)."""

@@ -1,0 +1,228 @@
+"""Build and run one study case: robot + reference + method → time series + metrics.
+
+``run_case(case, progress)`` is the runner's case function. It loads the robot, builds the
+reference in the world frame (the chain's base frame for ``frame = "base"``), checks that it
+stays within a conservative reach bound, builds the controller of the method's kind
+(``cga``: CGA chain kinematics; ``pinocchio``: the same law on Pinocchio kinematics; ``qp``:
+the QP differential-IK baseline) and simulates it with :func:`cgactl.control.simulate`
+(two-leg robots with :func:`cgactl.control.simulate_biped`). Simulation conventions are those
+of ``simulate``: step k sees the reference sampled at t_k = k·dt, the feed-forward ẋ_ref(t_k)
+enters inside the law, and the command is held for the period (zero-order hold).
+
+Saved arrays are subsampled every ``study.store_every`` steps; metrics use every step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl.errors import JointLimitError, UnknownNameError
+from studies.results import CaseResult
+from studies.spec import CaseSpec, MethodSpec, StudySpec
+from studies.world import build_reference, chain_limits, initial_configuration, reach_check
+
+FloatArray = NDArray[np.float64]
+ProgressFn = Callable[[float], None]
+
+#: Metrics combined over the two legs by taking the minimum (the rest: max, or sum below).
+_MIN_COMBINED = ("min_h", "min_sigma_min")
+_SUM_COMBINED = ("control_effort", "limit_violation_steps")
+
+
+class _ProgressReference:
+    """Wrap a reference so that sampling it reports the simulated fraction of the run.
+
+    ``parts`` runs use it one after the other (the biped's legs); a time that jumps back to
+    the start marks the next run.
+    """
+
+    def __init__(self, reference: Any, progress: ProgressFn, duration: float, parts: int):
+        self.reference, self.progress, self.duration = reference, progress, duration
+        self.parts, self.index, self.calls, self.last_t = parts, 0, 0, 0.0
+
+    def sample(self, t: float) -> Any:
+        if t < self.last_t - 0.5 * self.duration:
+            self.index = min(self.index + 1, self.parts - 1)
+        self.last_t = t
+        self.calls += 1
+        if self.calls % 250 == 0:
+            self.progress((self.index + min(t / self.duration, 1.0)) / self.parts)
+        return self.reference.sample(t)
+
+
+def make_law(method: MethodSpec) -> Any:
+    """The :class:`cgactl.control.TaskLaw` of a method."""
+    from cgactl.control import DampedPinv, PlainPinv, TaskLaw
+
+    p = method.pinv
+    pinv = PlainPinv() if p.type == "plain" else DampedPinv(p.alpha0, p.h_s, p.schedule)  # type: ignore[arg-type]
+    return TaskLaw(
+        k1=np.asarray(method.k1, dtype=float),
+        k2=np.asarray(method.k2, dtype=float),
+        orientation_mode=method.orientation_mode,
+        combination=method.combination,
+        pinv=pinv,
+        h_measure=method.h_measure,
+    )
+
+
+def make_controller(
+    method: MethodSpec, entry: Any, chain: str, lower: FloatArray, upper: FloatArray, dt: float
+) -> Any:
+    """The controller of ``method`` for one chain of a loaded robot."""
+    from cgactl.control import TrackingController
+
+    law = make_law(method)
+    if method.kind == "cga":
+        return TrackingController(entry.cga_chain(chain), law, name=method.name)
+    if method.kind == "pinocchio":
+        return TrackingController(entry.pinocchio_kinematics(chain), law, name=method.name)
+    if method.kind == "qp":
+        from baselines.qp import QPController
+
+        kin = (
+            entry.cga_chain(chain)
+            if method.kinematics == "cga"
+            else entry.pinocchio_kinematics(chain)
+        )
+        spec = entry.chain(chain)
+        return QPController(
+            kin, law, lower, upper, spec.velocity_limit, dt, solver=method.solver,
+            regularization=method.regularization, name=method.name,
+        )  # fmt: skip
+    raise UnknownNameError("method kind", method.kind, ["cga", "pinocchio", "qp"])
+
+
+def _combine(per_leg: list[dict[str, float]]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for key in per_leg[0]:
+        values = [m[key] for m in per_leg]
+        if key in _MIN_COMBINED:
+            out[key] = min(values)
+        elif key in _SUM_COMBINED:
+            out[key] = float(sum(values))
+        else:
+            out[key] = max(values)
+    return out
+
+
+def _pose_discrepancy(entry: Any, chain: str, q: FloatArray, pose: FloatArray) -> float:
+    """Max |position difference| [length] between the run's poses and Pinocchio's at the same q."""
+    pin_kin = entry.pinocchio_kinematics(chain)
+    worst = 0.0
+    for qk, pk in zip(q, pose, strict=True):
+        worst = max(worst, float(np.linalg.norm(pin_kin.kinematics(qk).pose - pk)))
+    return worst
+
+
+def _store(study: StudySpec, chain: str, run: Any, base: FloatArray) -> dict[str, FloatArray]:
+    """Subsampled arrays of one chain's run, positions mapped to the world frame."""
+    idx = np.arange(0, run.t.size, study.store_every)
+    if idx[-1] != run.t.size - 1:
+        idx = np.append(idx, run.t.size - 1)
+    R, p = base[:3, :3], base[:3, 3]
+    arrays = {
+        "q": run.q[idx],
+        "qdot": run.qdot[idx],
+        "position": run.position[idx] @ R.T + p,
+        "ref_position": run.ref_position[idx] @ R.T + p,
+        "direction": run.direction[idx] @ R.T,
+        "ref_direction": run.ref_direction[idx] @ R.T,
+        "position_error": run.position_error[idx],
+        "orientation_angle": run.orientation_angle[idx],
+        "alpha": run.alpha[idx],
+        "h": run.h[idx],
+        "sigma_min": run.sigma_min[idx],
+        "pose": run.pose[idx],
+    }
+    out = {f"{chain}.{key}": np.ascontiguousarray(value) for key, value in arrays.items()}
+    out["t"] = run.t[idx]
+    if run.limit_margin is not None:
+        out[f"{chain}.min_limit_margin"] = run.limit_margin[idx].min(axis=1)
+    return out
+
+
+def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
+    """Simulate one case and compute its metrics (raises a CgaError on a bad case)."""
+    import robots
+    from cgactl.control import Leg, biped_metrics, metrics, simulate, simulate_biped
+
+    study, method = case.study, case.method
+    entry = robots.load(study.robot)
+    chains = list(study.chains or entry.chains)
+    for chain in chains:
+        entry.chain(chain)  # UnknownNameError lists the robot's chains
+    q0 = initial_configuration(study, entry, chains)
+    world_reference = build_reference(study, entry, chains[0], q0)
+    limits = {chain: chain_limits(study, entry, chain) for chain in chains}
+    for chain in chains:
+        lower, upper = limits[chain]
+        joints = entry.chain(chain).joint_names
+        inside = (lower <= q0[chain]) & (q0[chain] <= upper)
+        outside = [name for name, ok in zip(joints, inside, strict=True) if not ok]
+        if outside and method.kind == "qp":
+            raise JointLimitError(outside, q0[chain], "the QP baseline must start inside them")
+        if study.reference["check_reach"]:
+            reach_check(study, entry, chain, world_reference)
+    kwargs = {"dt": study.dt, "duration": study.duration, "integrator": study.integrator}
+    metric_args = {"transient": study.transient}
+    arrays: dict[str, FloatArray] = {}
+    if len(chains) == 1:
+        chain = chains[0]
+        spec = entry.chain(chain)
+        controller = make_controller(method, entry, chain, *limits[chain], study.dt)
+        from cgactl.control import in_base_frame
+
+        ref = _ProgressReference(
+            in_base_frame(world_reference, spec.base_in_world), progress, study.duration, 1
+        )
+        lower, upper = limits[chain]
+        run = simulate(controller, ref, q0[chain], lower=lower, upper=upper, **kwargs)
+        values = metrics(run, **metric_args)
+        arrays.update(_store(study, chain, run, spec.base_in_world))
+        runs = {chain: run}
+    else:
+        legs = [
+            Leg(
+                chain,
+                make_controller(method, entry, chain, *limits[chain], study.dt),
+                q0[chain],
+                entry.chain(chain).base_in_world,
+                *limits[chain],
+            )
+            for chain in chains
+        ]
+        ref = _ProgressReference(world_reference, progress, study.duration, len(legs))
+        result = simulate_biped(legs, ref, **kwargs)
+        runs = result.legs
+        raw = biped_metrics(result, **metric_args)
+        per_leg = [
+            {k.split(".", 1)[1]: v for k, v in raw.items() if k.startswith(f"{c}.")} for c in chains
+        ]
+        values = _combine(per_leg)
+        values.update({k: v for k, v in raw.items() if k.startswith("closure_")})
+        for chain in chains:
+            arrays.update(_store(study, chain, runs[chain], entry.chain(chain).base_in_world))
+        stride = study.store_every
+        idx = np.unique(np.append(np.arange(0, result.t.size, stride), result.t.size - 1))
+        arrays["closure_position"] = result.closure_position[idx]
+        arrays["closure_angle"] = result.closure_angle[idx]
+    if method.kind == "cga":
+        values["pose_discrepancy_max"] = max(
+            _pose_discrepancy(entry, c, arrays[f"{c}.q"], arrays[f"{c}.pose"]) for c in chains
+        )
+    progress(1.0)
+    info = {
+        "robot": study.robot,
+        "chains": chains,
+        "length_unit": entry.length_unit,
+        "method": method.name,
+        "kind": method.kind,
+        "variant": dict(case.variant),
+        "steps": int(next(iter(runs.values())).t.size),
+    }
+    return CaseResult(arrays, dict(values), info)

@@ -1,0 +1,115 @@
+"""``cgactl study run paper | studies/<file>.toml [--out DIR] [--force] [--jobs N]``.
+
+``paper`` runs every shipped study (``studies/*.toml``). Finished cases are reused on a rerun
+(``--force`` recomputes them); the report (tables, figures, replays, ``index.html``) is
+rebuilt at the end of every run. A study file that does not validate is listed in the report
+with its error and the other studies still run. Also runnable as ``python -m studies.cli``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one BLAS thread per process: results do not depend on it
+
+from cgactl.errors import StudySpecError  # noqa: E402
+from studies import STUDIES_DIR  # noqa: E402
+from studies.runner import CaseFn, run_studies  # noqa: E402
+from studies.spec import StudySpec, load_study  # noqa: E402
+
+DEFAULT_OUT = Path("reports") / "out"
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="cgactl study", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run studies and write the report")
+    run.add_argument("targets", nargs="+", help="'paper' (every shipped study) or study files")
+    run.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output directory")
+    run.add_argument("--force", action="store_true", help="recompute finished cases")
+    run.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
+    run.add_argument("--no-report", action="store_true", help="only run the cases")
+    run.add_argument("--quiet", action="store_true", help="no progress bars")
+    run.add_argument(
+        "--case-fn",
+        default="studies.cases:run_case",
+        help="module:function that runs one case (for tests and extensions)",
+    )
+    return parser
+
+
+def study_files(targets: list[str]) -> list[Path]:
+    """Expand ``paper`` to the shipped studies; keep other targets as paths (in order)."""
+    files: list[Path] = []
+    for target in targets:
+        found = sorted(STUDIES_DIR.glob("*.toml")) if target == "paper" else [Path(target)]
+        files += [f for f in found if f not in files]
+    return files
+
+
+def _case_fn(spec: str) -> CaseFn:
+    module, _, name = spec.partition(":")
+    fn: CaseFn = getattr(importlib.import_module(module), name)
+    return fn
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status (0 ok, 1 cases missing or studies invalid, 2 usage)."""
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    if args_list[:1] == ["study"]:
+        args_list = args_list[1:]
+    args = _parser().parse_args(args_list)
+    if args.jobs < 1:
+        print("--jobs must be at least 1", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+    studies: list[StudySpec] = []
+    invalid: list[tuple[str, str]] = []
+    for file in study_files(args.targets):
+        try:
+            studies.append(load_study(file))
+        except StudySpecError as exc:
+            invalid.append((str(file), str(exc)))
+            print(f"study skipped: {exc}", file=sys.stderr)
+    names = [s.name for s in studies]
+    if len(set(names)) != len(names):
+        print(f"two study files share a name: {sorted(names)}", file=sys.stderr)
+        return 2
+    outcomes = run_studies(
+        studies, args.out, case_fn=_case_fn(args.case_fn), jobs=args.jobs, force=args.force,
+        progress=not args.quiet,
+    )  # fmt: skip
+    cases_time = time.perf_counter() - start
+    failed = [(o.study.name, n, r.reason) for o in outcomes for n, r in o.records.items()
+              if r.status != "ok"]  # fmt: skip
+    missing = [(o.study.name, n) for o in outcomes for n in o.missing]
+    if not args.no_report:
+        from reports.index import write_report
+
+        index = write_report(args.out, outcomes, invalid, jobs=args.jobs, cases_time=cases_time)
+        print(f"report: {index.resolve()}")
+    computed = sum(len(o.computed) for o in outcomes)
+    reused = sum(len(o.reused) for o in outcomes)
+    print(
+        f"{len(studies)} studies, {computed} cases computed, {reused} reused, "
+        f"{len(failed)} failed, {len(missing)} missing, {len(invalid)} invalid study files; "
+        f"{time.perf_counter() - start:.1f} s"
+    )
+    for study, case, reason in failed:
+        print(f"  failed {study}/{case}: {reason}")
+    return 1 if (missing or invalid) else 0
+
+
+def _entry() -> Any:  # pragma: no cover - python -m studies.cli
+    raise SystemExit(main())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _entry()

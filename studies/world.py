@@ -1,0 +1,178 @@
+"""A study's world: its reference object, start configuration, joint limits and a reach bound.
+
+References are built in the world frame of the robot entry (``frame = "world"``) or in a
+chain's base frame (``frame = "base"``, mapped to the world by ``base_in_world``). Lengths are
+in the robot's unit, times in s, angles in rad.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError, UnreachableReferenceError
+from studies.spec import StudySpec
+
+FloatArray = NDArray[np.float64]
+REACH_SAMPLES = 400
+
+
+@dataclass(frozen=True)
+class OscillationReference:
+    """``x(t) = centre + amplitude · sin(ω t) · axis`` with a fixed unit tool direction."""
+
+    centre: FloatArray
+    axis: FloatArray
+    amplitude: float
+    omega: float
+    direction: FloatArray
+
+    def sample(self, t: float) -> Any:
+        """Position and velocity at t [s] as a :class:`cgactl.control.ReferenceSample`."""
+        from cgactl.control import ReferenceSample
+
+        s, c = np.sin(self.omega * t), np.cos(self.omega * t)
+        position = self.centre + self.amplitude * s * self.axis
+        velocity = self.amplitude * self.omega * c * self.axis
+        return ReferenceSample(float(t), position, velocity, self.direction, np.zeros(3))
+
+
+def _unit(name: str, vector: Any) -> FloatArray:
+    v = np.asarray(vector, dtype=float)
+    norm = float(np.linalg.norm(v))
+    if norm < 1e-12:
+        raise InvalidInputError(f"{name} {v.tolist()} has zero length: give a direction")
+    return v / norm
+
+
+def tip_in_world(entry: Any, chain: str, q: FloatArray) -> FloatArray:
+    """``(4, 4)`` world placement of the chain's tip at chain coordinates q [rad]."""
+    spec = entry.chain(chain)
+    chain_q = {chain: q}
+    root = entry.root_in_world(chain_q, chain)
+    return np.asarray(root @ entry.frame_placement(chain_q, spec.tip_frame))
+
+
+def build_reference(study: StudySpec, entry: Any, chain: str, q0: dict[str, FloatArray]) -> Any:
+    """The study's reference in the world frame."""
+    from cgactl.control import BipedHipReference, CircleReference, SetPoint, transformed
+
+    r = dict(study.reference)
+    kind = r["type"]
+    base = np.asarray(entry.chain(chain).base_in_world)
+    centre = r.get("centre")
+    if centre == "tip":
+        tip = tip_in_world(entry, chain, q0[chain])[:3, 3]
+        if r["frame"] == "base":  # the tip expressed in the base frame
+            tip = base[:3, :3].T @ (tip - base[:3, 3])
+        centre = tip + np.asarray(r.get("centre_offset", (0.0, 0.0, 0.0)))
+    if kind == "circle":
+        ref: Any = CircleReference(
+            centre=np.asarray(centre if centre is not None else (0.75, 0.0, 0.75)),
+            radius=float(r.get("radius", 0.45)),
+            omega=float(r.get("omega", 2.0)),
+            plane=str(r.get("plane", "yz")),
+            phase=float(r.get("phase", 0.0)),
+            direction=np.asarray(r.get("direction", (0.0, 0.0, -1.0))),
+        )
+    elif kind in ("biped_vertical", "biped_lateral", "biped_elliptical"):
+        ref = getattr(BipedHipReference, kind.split("_")[1])()
+        if "direction" in r:
+            ref = replace(ref, direction=np.asarray(r["direction"]))
+    elif kind == "hip":
+        omega = r.get("omega", 1.0)
+        ref = BipedHipReference(
+            np.asarray(r.get("offset", (0.0, 0.0, 0.0))),
+            np.asarray(r.get("amplitude", (0.0, 0.0, 0.0))),
+            np.broadcast_to(np.asarray(omega, dtype=float), (3,)).copy(),
+            tuple(r.get("kinds", ("sin", "sin", "sin"))),  # type: ignore[arg-type]
+            np.asarray(r.get("direction", (0.0, 0.0, 1.0))),
+        )
+    elif kind == "setpoint":
+        ref = SetPoint(np.asarray(r["position"]), np.asarray(r.get("direction", (0, 0, -1.0))))
+    elif kind == "oscillation":
+        ref = OscillationReference(
+            centre=np.asarray(centre if centre is not None else (0.0, 0.0, 0.0), dtype=float),
+            axis=_unit("reference.axis", r.get("axis", (1.0, 0.0, 0.0))),
+            amplitude=float(r.get("amplitude", 0.1)),
+            omega=float(r.get("omega", 1.0)),
+            direction=_unit("reference.direction", r.get("direction", (0.0, 0.0, -1.0))),
+        )
+    else:  # spec validation makes this unreachable
+        raise UnknownNameError("reference type", kind, ["circle", "hip", "setpoint"])
+    return transformed(ref, base) if r["frame"] == "base" else ref
+
+
+def initial_configuration(study: StudySpec, entry: Any, chains: list[str]) -> dict[str, FloatArray]:
+    """Start configuration [rad] per chain: nominal, or the study's explicit q."""
+    out = {c: np.array(entry.chain(c).q_nominal, dtype=float) for c in chains}
+    if study.initial["configuration"] == "explicit":
+        given = dict(study.initial["q"])
+        if "*" in given:
+            if len(chains) != 1:
+                raise InvalidInputError(
+                    f"{study.file}: initial.q is one list but the robot has chains {chains}; "
+                    "give a table chain → list"
+                )
+            given = {chains[0]: given.pop("*")}
+        for chain, q in given.items():
+            if chain not in out:
+                raise UnknownNameError(f"chain of robot {study.robot!r}", chain, chains)
+            arr = np.asarray(q, dtype=float)
+            if arr.shape != out[chain].shape:
+                raise ShapeError(f"initial.q[{chain}]", str(out[chain].shape), arr.shape)
+            out[chain] = arr
+    return out
+
+
+def chain_limits(study: StudySpec, entry: Any, chain: str) -> tuple[FloatArray, FloatArray]:
+    """``(lower, upper)`` [rad] of a chain with the study's ``[limits]`` overrides applied."""
+    spec = entry.chain(chain)
+    lower, upper = np.array(spec.lower, dtype=float), np.array(spec.upper, dtype=float)
+    names = list(spec.joint_names)
+    for side, arr in (("lower", lower), ("upper", upper)):
+        for joint, value in study.limits.get(side, {}).items():
+            if joint not in names:
+                raise UnknownNameError(f"joint of chain {chain!r} in limits.{side}", joint, names)
+            arr[names.index(joint)] = value
+    if np.any(lower >= upper):
+        raise InvalidInputError(f"{study.file}: limits give lower >= upper for chain {chain}")
+    return lower, upper
+
+
+def chain_reach(entry: Any, chain: str) -> tuple[FloatArray, float]:
+    """``(origin, reach)``: a point fixed to the base on the first joint axis (world) and an
+    upper bound on the tip's distance from it (sum of the joint-to-joint lengths) [length]."""
+    import pinocchio as pin
+
+    spec = entry.chain(chain)
+    model = entry.model
+    data = model.createData()
+    q_full = entry.configuration({chain: spec.q_nominal})
+    pin.framesForwardKinematics(model, data, q_full)
+    root = entry.root_in_world({chain: spec.q_nominal}, chain)
+    points = [np.asarray(data.oMi[model.getJointId(j)].translation) for j in spec.joint_names]
+    points.append(np.asarray(data.oMf[model.getFrameId(spec.tip_frame)].translation))
+    world = [root[:3, :3] @ p + root[:3, 3] for p in points]
+    reach = sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(world))
+    return world[0], reach
+
+
+def reach_check(study: StudySpec, entry: Any, chain: str, reference: Any) -> None:
+    """Raise UnreachableReferenceError if the reference leaves the chain's reach bound."""
+    origin, reach = chain_reach(entry, chain)
+    times = np.linspace(0.0, study.duration, REACH_SAMPLES)
+    dist = np.array([np.linalg.norm(reference.sample(t).position - origin) for t in times])
+    limit = reach + float(study.reference["reach_margin"])
+    worst = int(np.argmax(dist))
+    if dist[worst] > limit:
+        raise UnreachableReferenceError(
+            f"{study.robot} chain {chain!r} reaches at most {reach:.4g} from its first joint at "
+            f"{np.round(origin, 4).tolist()}, but the reference is {dist[worst]:.4g} away at "
+            f"t = {times[worst]:.3g} s; move or shrink the reference (reference.centre, radius)",
+            float(dist[worst] - reach),
+        )
