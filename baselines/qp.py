@@ -429,6 +429,8 @@ class QPController:
     and is reported as ``ControlOutput.alpha``. The limits hold exactly for the zero-order-hold
     loop ``q + dt·q̇``; RK4 stages use the same per-period bounds.
 
+    ``qp_options`` go to :class:`QPDifferentialIK` (``eps_abs``, ``refine``, ``solver_options``…).
+
     Raises :class:`InvalidInputError` for a ``"priority"`` law (not one least-squares task),
     and, from :meth:`step`, :class:`JointLimitError` when q is outside the limits and
     :class:`QPSolveError` when the solver fails.
@@ -446,7 +448,7 @@ class QPController:
         solver: str = "osqp",
         regularization: float = 1e-6,
         name: str = "qp",
-        **solver_options: Any,
+        **qp_options: Any,
     ) -> None:
         if law.combination == "priority":
             raise InvalidInputError(
@@ -472,7 +474,7 @@ class QPController:
             solver=solver,
             regularization=regularization,
             joint_names=list(kinematics.joint_names),
-            **solver_options,
+            **qp_options,
         )
 
     @property
