@@ -1,0 +1,411 @@
+"""Serial-chain kinematics by motors (paper section 5, eqs. 23-27, with ERRATA's signs).
+
+Each joint j has a generator G_j at the home configuration: its unit line
+``L_j = n1 e23 + n2 e31 + n3 e12 + m1 e1∞ + m2 e2∞ + m3 e3∞`` (Plücker ``(n, m)``, m = p × n)
+for a revolute joint, ``(0, d)`` = d e∞ for a prismatic joint along the unit direction d. The
+joint motor is ``M_j = exp(-q_j G_j / 2)`` (``cos(q/2) - sin(q/2) L_j``, right-handed by +q;
+``1 - ½ q d e∞`` for a prismatic joint) and the end effector moves by
+``M(q) = M_1 … M_n M_home`` (eq. 23). Jacobians follow eqs. 25-27: J_x column ``x'·L'_j``,
+J_L column ``L' ×̄ L'_j`` with ``L'_j = M_1…M_{j-1} L_j M̃_{j-1}…M̃_1``.
+
+Two evaluations of the same algebra: the compiled fast path on motor coefficients
+(:mod:`cgactl.chain_kernels`, used by ``pose``/``kinematics``) and the generic
+:class:`~cgactl.Multivector` path (``motor``, ``carry``, ``position_jacobian_conformal``,
+``multivector_kinematics``, and ``symbolic_*`` on casadi SX symbols).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl import chain_kernels as ck
+from cgactl.basis import N_BLADES, blade_index
+from cgactl.chain_kinematics import ChainKinematics
+from cgactl.conformal import up
+from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
+from cgactl.multivector import Multivector
+
+FloatArray = NDArray[np.float64]
+_F64 = np.dtype(np.float64)
+_TYPES = {"revolute": ck.REVOLUTE, "prismatic": ck.PRISMATIC}
+
+
+def _entry_point(dispatcher: Any, signature: str) -> Any:
+    """The compiled function behind a numba dispatcher, called without type dispatch (the
+    arguments must match ``signature``; the callers below guarantee it)."""
+    dispatcher.compile(signature)
+    for sig, result in dispatcher.overloads.items():
+        if str(sig) == str(dispatcher.signatures[-1]) or len(dispatcher.overloads) == 1:
+            return getattr(result, "entry_point", dispatcher)
+    return dispatcher  # pragma: no cover - numba internals changed
+
+
+_SIG_POSE = "int64(float64[::1], float64[:], float64[:, ::1])"
+_SIG_POSE_N = "int64(float64[::1], float64[:, :], float64[:, :, ::1])"
+_SIG_KIN = (
+    "int64(float64[::1], float64[:], float64[:, ::1], float64[::1], float64[::1],"
+    " float64[:, ::1], float64[:, ::1], float64[:, ::1], float64[:, ::1])"
+)
+_SIG_KIN_N = (
+    "int64(float64[::1], float64[:, :], float64[:, :, ::1], float64[:, ::1], float64[:, ::1],"
+    " float64[:, :, ::1], float64[:, :, ::1], float64[:, :, ::1], float64[:, :, ::1])"
+)
+_pose_one = _entry_point(ck.pose_one, _SIG_POSE)
+_pose_batch = _entry_point(ck.pose_batch, _SIG_POSE_N)
+_kin_one = _entry_point(ck.kinematics_one, _SIG_KIN)
+_kin_batch = _entry_point(ck.kinematics_batch, _SIG_KIN_N)
+
+
+def _finite_array(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
+    arr = np.array(value, dtype=np.float64)
+    if arr.shape != shape:
+        raise ShapeError(name, str(shape), tuple(arr.shape))
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise NonFiniteError(name, int(bad[0]))
+    return arr
+
+
+class SerialChain:
+    """Kinematics of a serial chain from its home joint lines (see the module docstring).
+
+    Args:
+        lines_home: ``(dof, 6)`` Plücker ``(n, m)`` of each joint axis at q = 0 in the base
+            frame; unit n [1], moment m = p × n [m] (ignored for a prismatic joint, which slides
+            along n).
+        joint_types: ``"revolute"`` or ``"prismatic"`` per joint.
+        tip_home: ``(4, 4)`` base → tip pose at q = 0.
+        joint_names: one name per joint.
+        ee_point: end-effector point in the tip frame [m] (default its origin).
+        ee_line: end-effector line ``(n, m)`` in the tip frame (default its z axis).
+        lower, upper: joint limits [rad or m] (default ∓inf).
+    """
+
+    def __init__(
+        self,
+        lines_home: Any,
+        joint_types: Sequence[str],
+        tip_home: Any,
+        *,
+        joint_names: Sequence[str],
+        ee_point: Any = None,
+        ee_line: Any = None,
+        lower: Any = None,
+        upper: Any = None,
+    ) -> None:
+        lines = np.array(lines_home, dtype=np.float64)
+        if lines.ndim != 2 or lines.shape[1] != 6 or lines.shape[0] == 0:
+            raise ShapeError("lines_home", "(dof, 6) with dof >= 1", tuple(lines.shape))
+        dof = lines.shape[0]
+        lines = _finite_array(lines, "lines_home", (dof, 6))
+        if len(joint_types) != dof or len(joint_names) != dof:
+            raise InvalidInputError(
+                f"need one joint type and one joint name per line ({dof}), got "
+                f"{len(joint_types)} types and {len(joint_names)} names"
+            )
+        kinds = np.empty(dof)
+        generators = np.zeros((dof, 6))
+        for j, (kind, line) in enumerate(zip(joint_types, lines, strict=True)):
+            if kind not in _TYPES:
+                raise InvalidInputError(
+                    f"joint {joint_names[j]!r}: type {kind!r} is not 'revolute' or 'prismatic'"
+                )
+            kinds[j] = _TYPES[kind]
+            generators[j] = _unit_generator(line, kind, str(joint_names[j]))
+        pose0 = _finite_array(tip_home, "tip_home", (4, 4))
+        point = np.zeros(3) if ee_point is None else _finite_array(ee_point, "ee_point", (3,))
+        tip_line = (
+            np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+            if ee_line is None
+            else _unit_generator(_finite_array(ee_line, "ee_line", (6,)), "revolute", "ee_line")
+        )
+        self.dof = dof
+        self.joint_names: tuple[str, ...] = tuple(str(n) for n in joint_names)
+        self.joint_types: tuple[str, ...] = tuple(joint_types)
+        self.generators = generators
+        self.tip_home = pose0
+        self.ee_point = point
+        self.ee_line = tip_line
+        self.lower = np.full(dof, -np.inf) if lower is None else _finite_limits(lower, dof)
+        self.upper = np.full(dof, np.inf) if upper is None else _finite_limits(upper, dof)
+        home = ck.motor_from_pose(pose0)
+        home_point = ck.motor_mul(home, (1.0, 0.0, 0.0, 0.0, *(-0.5 * point), 0.0))
+        home_line = np.array(ck.sandwich_line(home, *tip_line))
+        self._home = home
+        self._data = ck.pack_chain(
+            generators, kinds, np.array(home_point), np.array(home), home_line
+        )
+        self._shape = (dof,)
+        self.pinocchio_map: Any = None  # set by from_pinocchio (see chain_from_pinocchio)
+
+    @classmethod
+    def from_pinocchio(
+        cls, model: Any, tip_frame: str, base_frame: str | None = None, **options: Any
+    ) -> SerialChain:
+        """Chain from a Pinocchio model, base frame (default the root) → tip frame.
+
+        See :func:`cgactl.chain_from_pinocchio.chain_from_pinocchio` (imports pinocchio)."""
+        from cgactl.chain_from_pinocchio import chain_from_pinocchio
+
+        return chain_from_pinocchio(model, tip_frame, base_frame, **options)
+
+    # ----------------------------------------------------------------- fast path
+    def _q(self, q: Any) -> FloatArray:
+        if type(q) is not np.ndarray or q.dtype is not _F64:
+            q = np.asarray(q, dtype=np.float64)
+        if q.ndim not in (1, 2) or q.shape[-1] != self.dof:
+            raise ShapeError("q", f"({self.dof},) or (N, {self.dof})", tuple(q.shape))
+        return q
+
+    def pose(self, q: Any) -> FloatArray:
+        """``(…, 4, 4)`` base → tip pose at q ``(dof,)`` or ``(N, dof)`` [rad, m]."""
+        if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != self._shape:
+            q = self._q(q)
+        if q.ndim == 1:
+            out = np.empty((4, 4))
+            bad = _pose_one(self._data, q, out)
+        else:
+            out = np.empty((q.shape[0], 4, 4))
+            bad = _pose_batch(self._data, q, out)
+        if bad >= 0:
+            raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
+        return out
+
+    def kinematics(self, q: Any) -> ChainKinematics:
+        """Pose, end-effector point and line, J_x, J_L and J_w at q ``(dof,)`` or ``(N, dof)``
+        in one compiled call (eqs. 23-27)."""
+        return self._evaluate(q)[0]
+
+    def _evaluate(self, q: Any) -> tuple[ChainKinematics, FloatArray]:
+        if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != self._shape:
+            q = self._q(q)
+        d = self.dof
+        lead = q.shape[:-1]
+        pose = np.empty((*lead, 4, 4))
+        position = np.empty((*lead, 3))
+        line = np.empty((*lead, 6))
+        J_x = np.empty((*lead, 3, d))
+        J_L = np.empty((*lead, 6, d))
+        J_w = np.empty((*lead, 3, d))
+        lines = np.empty((*lead, d, 6))
+        kernel = _kin_one if q.ndim == 1 else _kin_batch
+        bad = kernel(self._data, q, pose, position, line, J_x, J_L, J_w, lines)
+        if bad >= 0:
+            raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
+        result = object.__new__(ChainKinematics)  # frozen dataclass: fill without __init__
+        result.__dict__.update(pose=pose, position=position, line=line, J_x=J_x, J_L=J_L, J_w=J_w)
+        return result, lines
+
+    def position_jacobian(self, q: Any) -> FloatArray:
+        """``(…, 3, dof)`` d x'/d q (Euclidean rows of x'·L'_j, eq. 25)."""
+        return self.kinematics(q).J_x
+
+    def line_jacobian(self, q: Any) -> FloatArray:
+        """``(…, 6, dof)`` d(n, m)/d q of the end-effector line (L' ×̄ L'_j, eq. 26)."""
+        return self.kinematics(q).J_L
+
+    def joint_lines(self, q: Any) -> FloatArray:
+        """``(…, dof, 6)`` current joint generators L'_j (eq. 27) as Plücker ``(n, m)``:
+        the joint's line for a revolute joint, ``(0, d')`` for a prismatic one."""
+        return self._evaluate(q)[1]
+
+    # ----------------------------------------------------------------- Multivector path
+    def _check_one(self, q: Any) -> Any:
+        """One configuration: a float64 (dof,) array, or an object array / casadi SX column
+        of symbols (returned as an object array)."""
+        if type(q).__module__.startswith("casadi"):
+            if q.shape not in ((self.dof, 1), (1, self.dof)):
+                raise ShapeError("q", f"({self.dof},)", tuple(q.shape))
+            arr = np.empty(self.dof, dtype=object)
+            for j in range(self.dof):
+                arr[j] = q[j]
+            return arr
+        arr = np.asarray(q)
+        if arr.shape != self._shape:
+            raise ShapeError("q", f"({self.dof},)", tuple(arr.shape))
+        if arr.dtype == object:
+            return arr
+        return _finite_array(arr, "q", self._shape)
+
+    def _chain_motors(self, q: Any) -> list[Multivector]:
+        """Partial products S_0 = 1, S_j = M_1 … M_j as Multivectors."""
+        qv = self._check_one(q)
+        partial = [Multivector.scalar(1.0)]
+        for j in range(self.dof):
+            mj = joint_motor_multivector(self.generators[j], self.joint_types[j], qv[j])
+            partial.append(partial[-1] * mj)
+        return partial
+
+    def motor(self, q: Any) -> Multivector:
+        """End-effector motor ``M_1 … M_n M_home`` (eq. 23); q may hold casadi symbols."""
+        return self._chain_motors(q)[-1] * motor_multivector(self._home)
+
+    def carry(self, entity: Multivector, q: Any) -> Multivector:
+        """``M X M̃``: a point, line, plane, circle or sphere given in the tip frame, carried by
+        the end effector at q into the base frame (eq. 23)."""
+        if not isinstance(entity, Multivector):
+            raise InvalidInputError(f"entity must be a Multivector, got {type(entity).__name__}")
+        return self.motor(q).sandwich(entity)
+
+    def joint_lines_multivector(self, q: Any) -> list[Multivector]:
+        """Current joint generators L'_j = S_{j-1} L_j S̃_{j-1} (eq. 27) as Multivectors."""
+        partial = self._chain_motors(q)
+        return [partial[j].sandwich(generator_multivector(self.generators[j])) for j in
+                range(self.dof)]  # fmt: skip
+
+    def _point_and_line(self, q: Any) -> tuple[Multivector, Multivector, list[Multivector]]:
+        motor = self.motor(q)
+        point = motor.sandwich(up(self.ee_point))
+        line = motor.sandwich(generator_multivector(self.ee_line))
+        return point, line, self.joint_lines_multivector(q)
+
+    def position_jacobian_conformal(self, q: Any) -> Any:
+        """``(5, dof)`` columns x'·L'_j = ½(x' L'_j - L'_j x') (eq. 25) on the rows
+        (e1, e2, e3, e∞, e0): d x'/d q, then x'·(d x'/d q), then the identically zero e0 row."""
+        point, _, lines = self._point_and_line(q)
+        columns = [(point * lj - lj * point) * 0.5 for lj in lines]
+        return _stack([_null_vector_rows(c) for c in columns])
+
+    def multivector_kinematics(self, q: Any) -> ChainKinematics:
+        """:meth:`kinematics` at one configuration computed by generic Multivector products."""
+        point, line, lines = self._point_and_line(q)
+        x = np.array(point.coefficients[1:4] / -(point.coefficients[4] - point.coefficients[5]))
+        J_x = np.array([(point * lj - lj * point).coefficients[1:4] * 0.5 for lj in lines]).T
+        J_L = np.array([plucker_of(line.commutator(lj)) for lj in lines]).T
+        J_w = np.array([plucker_of(lj)[:3] for lj in lines]).T
+        pose = np.array(_pose_of_motor(self.motor(q)), dtype=np.float64)
+        return ChainKinematics(pose, x.astype(np.float64), np.array(plucker_of(line), dtype=float),
+                               J_x.astype(float), J_L.astype(float), J_w.astype(float))  # fmt: skip
+
+    def symbolic_point(self, q: Any) -> Any:
+        """End-effector point x' as a ``(3,)`` object array of casadi expressions of q."""
+        point = self.motor(q).sandwich(up(self.ee_point))
+        c = point.coefficients
+        return c[1:4] / -(c[4] - c[5])
+
+    def symbolic_line(self, q: Any) -> Any:
+        """End-effector line L' = M L M̃ as ``(6,)`` Plücker object array of expressions of q."""
+        return plucker_of(self.motor(q).sandwich(generator_multivector(self.ee_line)))
+
+    # ----------------------------------------------------------------- Pinocchio q mapping
+    def to_pinocchio_q(self, q: Any, q_full: Any = None) -> FloatArray:
+        """Pinocchio configuration vector for chain coordinates q ``(dof,)``; joints not on the
+        chain come from ``q_full`` (default the model's neutral configuration)."""
+        return self._require_map().to_pinocchio(self._check_one(q), q_full)
+
+    def from_pinocchio_q(self, q_pin: Any) -> FloatArray:
+        """Chain coordinates from a Pinocchio configuration vector (θ = atan2(sin, cos) for a
+        continuous joint)."""
+        return self._require_map().from_pinocchio(q_pin)
+
+    def _require_map(self) -> Any:
+        if self.pinocchio_map is None:
+            raise InvalidInputError(
+                "this chain was not built by SerialChain.from_pinocchio, so it has no mapping "
+                "to a Pinocchio configuration vector"
+            )
+        return self.pinocchio_map
+
+    def __repr__(self) -> str:
+        joints = ", ".join(f"{n}:{t[0]}" for n, t in zip(self.joint_names, self.joint_types))
+        return f"SerialChain(dof={self.dof}, joints=[{joints}])"
+
+
+def _unit_generator(line: FloatArray, kind: str, name: str) -> FloatArray:
+    n, m = line[:3], line[3:]
+    norm = float(np.linalg.norm(n))
+    if abs(norm - 1.0) > 1e-9:
+        raise DegenerateGeometryError(
+            f"the axis of joint {name!r}", f"direction norm is {norm:.6g}, expected 1"
+        )
+    if kind == "prismatic":
+        return np.concatenate([np.zeros(3), n / norm])
+    if abs(float(n @ m)) > 1e-9 * max(1.0, float(np.linalg.norm(m))):
+        raise DegenerateGeometryError(
+            f"the line of joint {name!r}", "moment m is not orthogonal to n (m must be p × n)"
+        )
+    n = n / norm
+    return np.concatenate([n, m - (n @ m) * n])
+
+
+def _finite_limits(value: Any, dof: int) -> FloatArray:
+    arr = np.array(value, dtype=np.float64)
+    if arr.shape != (dof,):
+        raise ShapeError("limits", f"({dof},)", tuple(arr.shape))
+    if np.any(np.isnan(arr)):
+        raise NonFiniteError("limits")
+    return arr
+
+
+def _null_vector_rows(v: Multivector) -> list[Any]:
+    """Coefficients of a vector on (e1, e2, e3, e∞, e0): c4 e4 + c5 e5 = ½(c4 + c5) e∞ +
+    (c5 - c4) e0."""
+    c = v.coefficients
+    return [c[1], c[2], c[3], 0.5 * (c[4] + c[5]), c[5] - c[4]]
+
+
+def _stack(columns: list[list[Any]]) -> Any:
+    """Columns → (rows, dof) array: float64 for numbers, object for casadi expressions."""
+    numeric = all(isinstance(x, (float, np.floating)) for col in columns for x in col)
+    return np.array(columns, dtype=np.float64 if numeric else object).T
+
+
+def _pose_of_motor(motor: Multivector) -> FloatArray:
+    """4×4 pose of a unit motor Multivector (its eight motor coefficients, see chain_kernels)."""
+    out = np.empty((4, 4))
+    ck.write_pose(tuple(float(x) for x in _motor_coefficients(motor.coefficients)), out)
+    return out
+
+
+# Blades (e1..e5 basis) of the motor subalgebra: e_i∞ = e_i4 + e_i5, e123∞ = e1234 + e1235.
+_MOTOR_BLADES = (("1",), ("e23",), ("e31",), ("e12",), ("e14", "e15"), ("e24", "e25"),
+                 ("e34", "e35"), ("e1234", "e1235"))  # fmt: skip
+_MOTOR_INDEX = [[blade_index(n) for n in names] for names in _MOTOR_BLADES]
+
+
+def _motor_coefficients(c: Any) -> list[Any]:
+    """The eight motor coefficients of a 32-blade array (e∞ parts read from the e_i4 blade)."""
+    return [sign * c[idx] for (idx, sign), *_ in _MOTOR_INDEX]
+
+
+def motor_multivector(coefficients: Sequence[Any]) -> Multivector:
+    """Multivector of an element of the motor subalgebra given by its eight coefficients on
+    (1, e23, e31, e12, e1∞, e2∞, e3∞, e123∞) (numbers or casadi expressions)."""
+    symbolic = any(type(x).__module__.startswith("casadi") for x in coefficients)
+    arr: NDArray[Any] = np.zeros(N_BLADES, dtype=object if symbolic else np.float64)
+    for value, blades in zip(coefficients, _MOTOR_INDEX, strict=True):
+        for idx, sign in blades:
+            arr[idx] = sign * value
+    return Multivector._wrap(arr)
+
+
+def generator_multivector(plucker: Sequence[Any]) -> Multivector:
+    """Bivector n1 e23 + n2 e31 + n3 e12 + m1 e1∞ + m2 e2∞ + m3 e3∞ of Plücker (n, m)."""
+    return motor_multivector([0.0, *plucker, 0.0])
+
+
+def plucker_of(bivector: Multivector) -> Any:
+    """``(6,)`` Plücker (n, m) of a line bivector: n from e23, e31, e12; m_i = ½(c_i4 + c_i5)
+    (the e_i∞ part; an e_i∧e0 part would show as c_i5 - c_i4)."""
+    c = bivector.coefficients
+    out = [sign * c[idx] for (idx, sign), *_ in _MOTOR_INDEX[1:4]]
+    out += [0.5 * (s4 * c[i4] + s5 * c[i5]) for (i4, s4), (i5, s5) in _MOTOR_INDEX[4:7]]
+    return np.array(out, dtype=c.dtype)
+
+
+def joint_motor_multivector(generator: FloatArray, kind: str, q: Any) -> Multivector:
+    """``exp(-q G/2)``: ``cos(q/2) - sin(q/2) L`` (revolute) or ``1 - ½ q d e∞`` (prismatic)."""
+    if kind == "prismatic":
+        return motor_multivector([1.0, *(-0.5 * q * g for g in generator), 0.0])
+    if type(q).__module__.startswith("casadi"):
+        import casadi
+
+        c, s = casadi.cos(0.5 * q), casadi.sin(0.5 * q)
+    else:
+        c, s = math.cos(0.5 * q), math.sin(0.5 * q)
+    return motor_multivector([c, *(-s * g for g in generator), 0.0])
