@@ -28,24 +28,38 @@ the viewer in the global JavaScript variable ``viewer``.
 
 from __future__ import annotations
 
-import base64
-import html
-import json
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
 from reports.meshes import TriangleMesh, decimate, triangle_mesh
+from reports.replay_page import COMMANDS_ELEMENT_ID, ReplayScene, decode_commands, replay_html
+
+__all__ = [
+    "COMMANDS_ELEMENT_ID",
+    "MAX_FPS",
+    "MAX_TRIANGLES",
+    "REFERENCE_PATH",
+    "ROBOT_PATH",
+    "TARGET_PATH",
+    "TRACE_PATH",
+    "ReplayScene",
+    "decode_commands",
+    "frame_indices",
+    "geometry_placements",
+    "node_names",
+    "replay_html",
+    "replay_scene",
+    "write_replay",
+]
 
 ROBOT_PATH = "/meshcat/robot"
 REFERENCE_PATH = "/meshcat/reference"
 TRACE_PATH = "/meshcat/trace"
 TARGET_PATH = "/meshcat/target"
-#: id of the ``<script type="application/json">`` element holding the base64 commands.
-COMMANDS_ELEMENT_ID = "replay-commands"
 #: Highest animation frame rate kept from the run [frames/s].
 MAX_FPS = 30.0
 #: Triangle budget for the whole robot; meshes are decimated beyond it.
@@ -104,13 +118,6 @@ def write_replay(
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(replay_html(scene, title), encoding="utf-8")
     return out
-
-
-class ReplayScene(NamedTuple):
-    """Lowered MeshCat commands of a replay and the point [m] (MeshCat world) the camera orbits."""
-
-    commands: list[dict[str, Any]]
-    camera_target: NDArray[np.float64]
 
 
 def replay_scene(
@@ -253,41 +260,6 @@ def node_names(visual_model: Any) -> list[str]:
     return names
 
 
-def replay_html(scene: ReplayScene, title: str = "") -> str:
-    """Standalone HTML page: the meshcat viewer bundle plus the msgpack-encoded commands."""
-    import meshcat
-    import umsgpack
-
-    bundle = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
-    script = bundle.read_text(encoding="utf-8")
-    if "</script" in script.lower():
-        raise InvalidInputError(f"{bundle} contains '</script' and cannot be inlined")
-    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in scene.commands]
-    x, y, z = (float(c) for c in scene.camera_target)
-    heading = html.escape(title)
-    return _PAGE.format(
-        title=heading or "MeshCat replay",
-        heading=heading,
-        bundle=script,
-        element=COMMANDS_ELEMENT_ID,
-        commands=json.dumps(encoded),
-        target=json.dumps([x, z, -y]),  # three.js world: MeshCat's scene is turned -90 deg about x
-    )
-
-
-def decode_commands(page: str) -> list[dict[str, Any]]:
-    """The MeshCat commands embedded in a replay page (inverse of :func:`replay_html`)."""
-    import umsgpack
-
-    marker = f'<script id="{COMMANDS_ELEMENT_ID}" type="application/json">'
-    start = page.find(marker)
-    if start < 0:
-        raise InvalidInputError(f"the page has no {COMMANDS_ELEMENT_ID!r} element")
-    start += len(marker)
-    encoded = json.loads(page[start : page.index("</script>", start)])
-    return [umsgpack.unpackb(base64.b64decode(item)) for item in encoded]
-
-
 def _robot_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMesh]:
     meshes = [triangle_mesh(g) for g in visual_model.geometryObjects]
     total = sum(m.triangle_count for m in meshes)
@@ -396,44 +368,3 @@ def _set_animation(clips: dict[str, Any]) -> dict[str, Any]:
     animation = Animation(clips={_meshcat_path(node): clip for node, clip in clips.items()})
     lowered: dict[str, Any] = SetAnimation(animation, play=True, repetitions=1).lower()
     return lowered
-
-
-_PAGE = """<!DOCTYPE html>
-<html>
-<head>
-<meta charset="utf-8">
-<title>{title}</title>
-<style>
-body {{ margin: 0; }}
-#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#replay-title {{ position: absolute; left: 12px; top: 8px; color: #fff;
-  font: 16px sans-serif; text-shadow: 0 0 3px #000; pointer-events: none; }}
-</style>
-</head>
-<body>
-<div id="meshcat-pane"></div>
-<div id="replay-title">{heading}</div>
-<script>
-{bundle}
-</script>
-<script id="{element}" type="application/json">{commands}</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-(function () {{
-  var encoded = JSON.parse(document.getElementById("{element}").textContent);
-  for (var i = 0; i < encoded.length; i++) {{
-    var text = atob(encoded[i]);
-    var bytes = new Uint8Array(text.length);
-    for (var j = 0; j < text.length; j++) {{ bytes[j] = text.charCodeAt(j); }}
-    viewer.handle_command_bytearray(bytes);
-  }}
-  var target = {target};
-  viewer.controls.target.set(target[0], target[1], target[2]);
-  viewer.controls.update();
-  viewer.set_dirty();
-  window.replay_ready = true;
-}})();
-</script>
-</body>
-</html>
-"""
