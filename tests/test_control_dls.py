@@ -35,7 +35,9 @@ def test_undamped_equals_moore_penrose_even_with_a_dependent_row() -> None:
     np.testing.assert_allclose(PlainPinv()(J).matrix, np.linalg.pinv(J, rcond=1e-10), atol=1e-10)
 
 
-@pytest.mark.parametrize(("schedule", "expected"), [("linear", 0.5 * 0.25), ("squared", 0.5 * 0.0625)])
+@pytest.mark.parametrize(
+    ("schedule", "expected"), [("linear", 0.5 * 0.25), ("squared", 0.5 * 0.0625)]
+)
 def test_schedules(schedule: str, expected: float) -> None:
     dls = DampedPinv(alpha0=0.5, h_s=0.2, schedule=schedule)  # type: ignore[arg-type]
     assert dls.damping(0.15) == pytest.approx(expected, rel=1e-15)

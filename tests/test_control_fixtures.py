@@ -43,7 +43,7 @@ class PoeArm:
     def kinematics(self, q: np.ndarray) -> ChainKinematics:
         R, p = np.eye(3), np.zeros(3)
         cur_axes, cur_points = [], []
-        for axis, point, angle in zip(self.axes, self.points, q):
+        for axis, point, angle in zip(self.axes, self.points, q, strict=True):
             cur_axes.append(R @ axis)
             cur_points.append(R @ point + p)
             Rj = rodrigues(axis, angle)

@@ -30,7 +30,9 @@ def test_circle_is_eq46(t: float) -> None:
     np.testing.assert_allclose(
         s.position, [0.75, 0.45 * np.cos(2 * t), 0.75 + 0.45 * np.sin(2 * t)], atol=1e-15
     )
-    np.testing.assert_allclose(s.velocity, [0, -0.9 * np.sin(2 * t), 0.9 * np.cos(2 * t)], atol=1e-15)
+    np.testing.assert_allclose(
+        s.velocity, [0, -0.9 * np.sin(2 * t), 0.9 * np.cos(2 * t)], atol=1e-15
+    )
     np.testing.assert_array_equal(s.direction, [0, 0, -1])
     np.testing.assert_array_equal(s.direction_rate, [0, 0, 0])
 
@@ -38,7 +40,10 @@ def test_circle_is_eq46(t: float) -> None:
 @pytest.mark.parametrize(
     ("ref", "formula"),
     [
-        (BipedHipReference.vertical(), lambda t: [0.3238, 4.2 - 0.3 * np.sin(0.5 * np.pi * t), 1.1]),
+        (
+            BipedHipReference.vertical(),
+            lambda t: [0.3238, 4.2 - 0.3 * np.sin(0.5 * np.pi * t), 1.1],
+        ),
         (BipedHipReference.lateral(), lambda t: [0.32, 4.0, 1.1 - 0.4 * np.sin(2 * t)]),
         (
             BipedHipReference.elliptical(),

@@ -9,7 +9,12 @@ Public names: references (:class:`ReferenceSample`, :class:`CircleReference`,
 """
 
 from cgactl.control.biped import BipedResult, Leg, simulate_biped
-from cgactl.control.controller import ControlOutput, KinematicsProvider, TrackingController
+from cgactl.control.controller import (
+    Controller,
+    ControlOutput,
+    KinematicsProvider,
+    TrackingController,
+)
 from cgactl.control.dls import DampedPinv, PinvResult, PlainPinv, manipulability
 from cgactl.control.law import SolveInfo, Task, TaskLaw
 from cgactl.control.metrics import biped_metrics, fit_decay_rate, metrics
@@ -32,6 +37,7 @@ __all__ = [
     "CallableReference",
     "CircleReference",
     "ControlOutput",
+    "Controller",
     "DampedPinv",
     "KinematicsProvider",
     "Leg",

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cgactl.control.controller import TrackingController
+from cgactl.control.controller import Controller
 from cgactl.control.references import Reference, in_base_frame
 from cgactl.control.simulate import SimulationResult, simulate
 from cgactl.errors import InvalidInputError
@@ -33,7 +33,7 @@ class Leg:
     """
 
     name: str
-    controller: TrackingController
+    controller: Controller
     q0: ArrayLike
     base_in_world: ArrayLike
     lower: ArrayLike | None = None

@@ -38,6 +38,30 @@ class KinematicsProvider(Protocol):
     def kinematics(self, q: FloatArray) -> ChainKinematics: ...
 
 
+class Controller(Protocol):
+    """What :func:`cgactl.control.simulate` drives: :class:`TrackingController` or a baseline.
+
+    ``velocity`` is the continuous-time law without diagnostics (used by RK4 stages);
+    ``step`` adds the diagnostics and the compute time.
+    """
+
+    name: str
+
+    @property
+    def dof(self) -> int: ...
+
+    @property
+    def kinematics(self) -> KinematicsProvider: ...
+
+    def check_q(self, q: ArrayLike) -> FloatArray: ...
+
+    def velocity(
+        self, q: FloatArray, ref: ReferenceSample
+    ) -> tuple[FloatArray, ChainKinematics, SolveInfo]: ...
+
+    def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput: ...
+
+
 @dataclass(frozen=True)
 class ControlOutput:
     """One controller step.
@@ -99,8 +123,9 @@ class TrackingController:
             raise NonFiniteError("q", int(bad[0]), "the joint state diverged or was invalid")
         return arr
 
-    def velocity(self, q: FloatArray, ref: ReferenceSample) -> tuple[FloatArray, ChainKinematics,
-                                                                      SolveInfo]:
+    def velocity(
+        self, q: FloatArray, ref: ReferenceSample
+    ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
         """q̇ [rad/s] only (no diagnostics): the continuous-time law for integrators."""
         kin = self.kinematics.kinematics(q)
         qdot, info = self.law.solve(kin, ref)
@@ -132,9 +157,7 @@ class TrackingController:
             V_o=task.V_o,
             alpha=info.alpha,
             h=info.h,
-            manipulability=info.h if self.law.h_measure == "position" else manipulability(
-                task.J_x
-            ),
+            manipulability=info.h if self.law.h_measure == "position" else manipulability(task.J_x),
             sigma_min=sigma_min,
             condition=condition,
             compute_time=elapsed,

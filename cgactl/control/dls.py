@@ -109,7 +109,8 @@ class PlainPinv:
     def __call__(self, J: FloatArray, measure: FloatArray | None = None) -> PinvResult:
         """Invert J without damping."""
         h = manipulability(J if measure is None else measure)
-        return PinvResult(np.linalg.pinv(J, rtol=self.rtol), 0.0, h)
+        matrix: FloatArray = np.asarray(np.linalg.pinv(J, rtol=self.rtol), dtype=np.float64)
+        return PinvResult(matrix, 0.0, h)
 
 
 Pinv = DampedPinv | PlainPinv

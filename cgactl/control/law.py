@@ -217,6 +217,6 @@ class TaskLaw:
         if isinstance(pinv, DampedPinv):
             sec_pinv = svd_pinv(J_sec, first.alpha, pinv.rtol)
         else:
-            sec_pinv = np.linalg.pinv(J_sec, rtol=pinv.rtol)
+            sec_pinv = np.asarray(np.linalg.pinv(J_sec, rtol=pinv.rtol), dtype=np.float64)
         qdot = qdot_p + sec_pinv @ (task.v_o - task.J_o @ qdot_p)
         return qdot, SolveInfo(task, first.alpha, first.h)

@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
+import importlib
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cgactl.control.controller import ControlOutput, TrackingController
+from cgactl.control.controller import Controller, ControlOutput
 from cgactl.control.references import Reference, ReferenceSample
 from cgactl.control.task_errors import orientation_angle
 from cgactl.errors import CgaError, InvalidInputError, ShapeError, SimulationError, UnknownNameError
-
-if TYPE_CHECKING:
-    import pandas as pd
 
 FloatArray = NDArray[np.float64]
 INTEGRATORS = ("zoh", "rk4")
@@ -67,9 +65,9 @@ class SimulationResult:
         """``(N+1,)`` angle between tool and reference directions [rad]."""
         return orientation_angle(self.direction, self.ref_direction)
 
-    def to_dataframe(self) -> pd.DataFrame:
-        """One row per sample; pandas is imported here (study side only)."""
-        import pandas as pd
+    def to_dataframe(self) -> Any:
+        """A ``pandas.DataFrame``, one row per sample; pandas is imported here (study side)."""
+        pd = importlib.import_module("pandas")  # lazily: cgactl needs only numpy
 
         cols: dict[str, Any] = {"t": self.t}
         for j, name in enumerate(self.joint_names):
@@ -102,7 +100,7 @@ def _limits(name: str, value: ArrayLike | None, dof: int) -> FloatArray | None:
 
 
 def simulate(
-    controller: TrackingController,
+    controller: Controller,
     reference: Reference,
     q0: ArrayLike,
     *,
@@ -138,7 +136,7 @@ def simulate(
     if q.shape != (dof,):
         raise ShapeError("q0", f"({dof},)", q.shape)
     lo, hi = _limits("lower", lower, dof), _limits("upper", upper, dof)
-    n = int(round(duration / dt)) + 1
+    n = round(duration / dt) + 1
     rec: dict[str, FloatArray] = {}
 
     def record(k: int, out: ControlOutput, ref: ReferenceSample, qk: FloatArray) -> None:
@@ -209,7 +207,7 @@ def simulate(
         integrator=integrator,
         dt=float(dt),
         joint_names=names,
-        t=np.arange(n) * dt,
+        t=np.arange(n, dtype=np.float64) * float(dt),
         lower=lo,
         upper=hi,
         limit_margin=margin,

@@ -38,9 +38,7 @@ def position_error(position: FloatArray, ref_position: FloatArray) -> FloatArray
     return position - ref_position
 
 
-def orientation_error(
-    mode: str, line: FloatArray, ref_line: FloatArray
-) -> FloatArray:
+def orientation_error(mode: str, line: FloatArray, ref_line: FloatArray) -> FloatArray:
     """Eq. 38 on Plücker coordinates: ``n − n_ref`` (direction) or ``L − L_ref`` (line, 6)."""
     if mode == "direction":
         return line[:3] - ref_line[:3]
@@ -125,9 +123,7 @@ def line_coefficients(L: Multivector) -> FloatArray:
     return np.concatenate([n, m])
 
 
-def orientation_error_cga(
-    mode: str, line: FloatArray, ref_line: FloatArray
-) -> FloatArray:
+def orientation_error_cga(mode: str, line: FloatArray, ref_line: FloatArray) -> FloatArray:
     """Eq. 38 with Multivectors, ``ε_L = L'_p − L_ref``, read back as Plücker coefficients."""
     eps = line_coefficients(line_multivector(line) - line_multivector(ref_line))
     if mode == "direction":
