@@ -6,7 +6,9 @@ Usage::
     from reports.replay import write_replay
 
     model = pin.buildModelFromUrdf(urdf)
-    visual_model = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs)
+    visual_model = pin.buildGeomFromUrdf(
+        model, urdf, pin.GeometryType.VISUAL, package_dirs=package_dirs
+    )
     write_replay(
         "reports/out/ur5_cga.html", model, visual_model,
         times,                     # (T,) [s]
@@ -16,6 +18,7 @@ Usage::
         target=ref_xyz_at_times,   # (T, 3) [m] small sphere following the reference
         title="ur5 - CGA controller",
     )
+    # a y-up biped whose pelvis root moves: root_placements (T, 4, 4), up_axis="y"
 
 The page embeds the JavaScript viewer shipped inside the ``meshcat`` pip package and the
 msgpack-encoded MeshCat commands (``set_object``, ``set_transform``, ``set_property``,
