@@ -286,7 +286,11 @@ class SerialChain:
         """End-effector point x' as a ``(3,)`` object array of casadi expressions of q."""
         point = self.motor(q).sandwich(up(self.ee_point))
         c = point.coefficients
-        return c[1:4] / -(c[4] - c[5])
+        weight = -(c[4] - c[5])  # -x'·e∞
+        out = np.empty(3, dtype=object)
+        for k in range(3):
+            out[k] = c[1 + k] / weight
+        return out
 
     def symbolic_line(self, q: Any) -> Any:
         """End-effector line L' = M L M̃ as ``(6,)`` Plücker object array of expressions of q."""
@@ -395,7 +399,10 @@ def plucker_of(bivector: Multivector) -> Any:
     c = bivector.coefficients
     out = [sign * c[idx] for (idx, sign), *_ in _MOTOR_INDEX[1:4]]
     out += [0.5 * (s4 * c[i4] + s5 * c[i5]) for (i4, s4), (i5, s5) in _MOTOR_INDEX[4:7]]
-    return np.array(out, dtype=c.dtype)
+    arr: NDArray[Any] = np.empty(6, dtype=c.dtype)
+    for k in range(6):
+        arr[k] = out[k]
+    return arr
 
 
 def joint_motor_multivector(generator: FloatArray, kind: str, q: Any) -> Multivector:
