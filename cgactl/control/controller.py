@@ -97,6 +97,15 @@ class ControlOutput:
     info: SolveInfo
 
 
+def check_kinematics(kin: ChainKinematics) -> None:
+    """Raise NonFiniteError naming the field if the provider returned NaN/inf."""
+    for name in ("position", "line", "J_x", "J_L"):
+        value = getattr(kin, name)
+        if not np.isfinite(value).all():
+            index = int(np.flatnonzero(~np.isfinite(value.ravel()))[0])
+            raise NonFiniteError(f"kinematics {name}", index, "the kinematics provider failed")
+
+
 class TrackingController:
     """Closed-loop kinematic tracking controller over any kinematics provider."""
 
@@ -128,6 +137,7 @@ class TrackingController:
     ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
         """q̇ [rad/s] only (no diagnostics): the continuous-time law for integrators."""
         kin = self.kinematics.kinematics(q)
+        check_kinematics(kin)
         qdot, info = self.law.solve(kin, ref)
         return qdot, kin, info
 

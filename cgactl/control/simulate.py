@@ -163,13 +163,13 @@ def simulate(
         try:
             ref = reference.sample(t)
             return controller.step(t, qk, ref), ref
-        except CgaError as exc:
+        except (CgaError, np.linalg.LinAlgError) as exc:
             raise SimulationError(k, t, str(exc)) from exc
 
     def rate(k: int, t: float, qk: FloatArray) -> FloatArray:
         try:
             qdot = controller.velocity(controller.check_q(qk), reference.sample(t))[0]
-        except CgaError as exc:
+        except (CgaError, np.linalg.LinAlgError) as exc:
             raise SimulationError(k, t, f"inside the RK4 stage at t = {t:.6g} s: {exc}") from exc
         if not np.isfinite(qdot).all():
             raise SimulationError(k, t, f"q̇ is NaN/inf inside the RK4 stage at t = {t:.6g} s")
