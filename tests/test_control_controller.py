@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from test_control_fixtures import paper_arm_poe
 
-from cgactl.control import CircleReference, DampedPinv, TaskLaw, TrackingController
+from cgactl.control import CircleReference, DampedPinv, TaskLaw, TrackingController, simulate
 from cgactl.errors import NonFiniteError, ShapeError
 
 ARM = paper_arm_poe()
@@ -51,3 +51,19 @@ def test_bad_state_is_rejected() -> None:
         ctl.step(0.0, [0, 0, np.nan, 0, 0, 0], ref)
     with pytest.raises(ShapeError):
         ctl.step(0.0, np.zeros(5), ref)
+
+
+def test_pinocchio_and_cga_controllers_give_the_same_arm_trajectory() -> None:
+    """10 s of the eq. 46 circle at dt = 1 ms from q = 0 (a 0.45 m initial error)."""
+    robots = pytest.importorskip("robots")
+    entry = robots.load("paper_arm")
+    law = TaskLaw(k1=1.0, k2=2.0)
+    runs = {}
+    providers = {"cga": entry.cga_chain("arm"), "pinocchio": entry.pinocchio_kinematics("arm")}
+    for name, kin in providers.items():
+        ctl = TrackingController(kin, law, name=name)
+        runs[name] = simulate(ctl, CircleReference(), np.zeros(6), dt=1e-3, duration=10.0)
+    assert runs["pinocchio"].controller == "pinocchio"
+    assert np.abs(runs["cga"].q - runs["pinocchio"].q).max() <= 1e-9
+    assert runs["cga"].position_error[0] > 0.1  # a real transient, not a trivial run
+    assert runs["cga"].position_error[-1] < 1e-3
