@@ -23,7 +23,13 @@ from numpy.typing import NDArray
 from cgactl.errors import JointLimitError, UnknownNameError
 from studies.results import CaseResult
 from studies.spec import CaseSpec, MethodSpec, StudySpec
-from studies.world import build_reference, chain_limits, initial_configuration, reach_check
+from studies.world import (
+    build_reference,
+    chain_limits,
+    initial_configuration,
+    reach_check,
+    solve_start,
+)
 
 FloatArray = NDArray[np.float64]
 ProgressFn = Callable[[float], None]
@@ -149,7 +155,7 @@ def _store(study: StudySpec, chain: str, run: Any, base: FloatArray) -> dict[str
 def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
     """Simulate one case and compute its metrics (raises a CgaError on a bad case)."""
     import robots
-    from cgactl.control import Leg, biped_metrics, metrics, simulate, simulate_biped
+    from cgactl.control import Leg, biped_metrics, in_base_frame, metrics, simulate, simulate_biped
 
     study, method = case.study, case.method
     entry = robots.load(study.robot)
@@ -158,6 +164,10 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         entry.chain(chain)  # UnknownNameError lists the robot's chains
     q0 = initial_configuration(study, entry, chains)
     world_reference = build_reference(study, entry, chains[0], q0)
+    if study.initial["configuration"] == "ik":
+        for chain in chains:
+            base_ref = in_base_frame(world_reference, entry.chain(chain).base_in_world)
+            q0[chain] = solve_start(entry, chain, base_ref, q0[chain])
     limits = {chain: chain_limits(study, entry, chain) for chain in chains}
     for chain in chains:
         lower, upper = limits[chain]
@@ -175,8 +185,6 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         chain = chains[0]
         spec = entry.chain(chain)
         controller = make_controller(method, entry, chain, *limits[chain], study.dt)
-        from cgactl.control import in_base_frame
-
         ref = _ProgressReference(
             in_base_frame(world_reference, spec.base_in_world), progress, study.duration, 1
         )

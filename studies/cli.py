@@ -35,6 +35,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output directory")
     run.add_argument("--force", action="store_true", help="recompute finished cases")
     run.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
+    run.add_argument("--retry-failed", action="store_true", help="rerun cases that failed")
     run.add_argument("--no-report", action="store_true", help="only run the cases")
     run.add_argument("--quiet", action="store_true", help="no progress bars")
     run.add_argument(
@@ -84,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     outcomes = run_studies(
         studies, args.out, case_fn=_case_fn(args.case_fn), jobs=args.jobs, force=args.force,
-        progress=not args.quiet,
+        retry_failed=args.retry_failed, progress=not args.quiet,
     )  # fmt: skip
     cases_time = time.perf_counter() - start
     failed = [(o.study.name, n, r.reason) for o in outcomes for n, r in o.records.items()

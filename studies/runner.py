@@ -1,7 +1,8 @@
 """Run a study's cases in parallel local processes, resumably, with a progress bar per case.
 
 ``run_study(study, out_dir, case_fn=...)`` expands the study into cases, skips every case whose
-finished record (same fingerprint) is already on disk unless ``force``, runs the rest on a
+finished record (same fingerprint) is already on disk unless ``force`` (a recorded failure
+counts as finished unless ``retry_failed``), runs the rest on a
 ``ProcessPoolExecutor`` (``jobs`` processes; in-process for ``jobs == 1``) and writes each
 result atomically as soon as it finishes (see :mod:`studies.results`). A case function that
 raises ends only that case: its readable reason is written like a result.
@@ -114,10 +115,17 @@ class _Bars:
             bar.close()
 
 
-def _pending(study_dir: Path, cases: list[CaseSpec], force: bool) -> Iterator[CaseSpec]:
+def _pending(
+    study_dir: Path, cases: list[CaseSpec], force: bool, retry_failed: bool
+) -> Iterator[CaseSpec]:
     for case in cases:
         record = read_case(study_dir / "cases", case.name)
-        if force or record is None or record.fingerprint != case.fingerprint():
+        if (
+            force
+            or record is None
+            or record.fingerprint != case.fingerprint()
+            or (retry_failed and record.status != "ok")
+        ):
             yield case
 
 
@@ -128,11 +136,15 @@ def run_study(
     case_fn: CaseFn,
     jobs: int = 2,
     force: bool = False,
+    retry_failed: bool = False,
     progress: bool = True,
 ) -> StudyOutcome:
     """Run (or resume) every case of ``study`` into ``out_dir/<study.name>/``."""
-    return run_studies([study], out_dir, case_fn=case_fn, jobs=jobs, force=force,
-                       progress=progress)[0]  # fmt: skip
+    outcomes = run_studies(
+        [study], out_dir, case_fn=case_fn, jobs=jobs, force=force, retry_failed=retry_failed,
+        progress=progress,
+    )  # fmt: skip
+    return outcomes[0]
 
 
 def run_studies(
@@ -142,6 +154,7 @@ def run_studies(
     case_fn: CaseFn,
     jobs: int = 2,
     force: bool = False,
+    retry_failed: bool = False,
     progress: bool = True,
 ) -> list[StudyOutcome]:
     """Run (or resume) the cases of several studies on one pool of ``jobs`` processes."""
@@ -152,7 +165,7 @@ def run_studies(
         cases_dir.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(cases_dir)
         outcome = StudyOutcome(study, study_dir)
-        pending = list(_pending(study_dir, expand_cases(study), force))
+        pending = list(_pending(study_dir, expand_cases(study), force, retry_failed))
         names = {c.name for c in pending}
         outcome.reused = [c.name for c in expand_cases(study) if c.name not in names]
         todo += [(case, cases_dir, outcome) for case in pending]

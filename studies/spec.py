@@ -43,9 +43,11 @@ REFERENCE_KEYS: dict[str, tuple[str, ...]] = {
     "hip": ("offset", "amplitude", "omega", "kinds", "direction"),
     "setpoint": ("position", "direction"),
     "oscillation": ("centre", "centre_offset", "axis", "amplitude", "omega", "direction"),
+    "out_and_back": ("centre", "centre_offset", "axis", "amplitude", "period", "direction"),
 }
 REFERENCE_COMMON = ("type", "frame", "check_reach", "reach_margin")
 REFERENCE_FRAMES = ("world", "base")
+_TIP_KEYS = ("centre", "offset", "position", "direction")
 _VECTOR_KEYS = ("centre", "centre_offset", "offset", "amplitude", "axis", "direction", "position")
 TOP_KEYS = (
     "name", "title", "description", "conventions", "robot", "chains", "dt", "duration",
@@ -288,8 +290,10 @@ def _reference(file: str, table: Any) -> dict[str, Any]:
         if not r.has(key):
             continue
         value = table[key]
-        if key == "centre" and value == "tip":
-            out[key] = "tip"
+        if key in _TIP_KEYS and value == "tip":
+            out[key] = "tip"  # resolved from the start configuration when the case runs
+        elif key == "amplitude" and kind in ("oscillation", "out_and_back"):
+            out[key] = r.number(key)
         elif key in _VECTOR_KEYS or (key == "omega" and isinstance(value, list)):
             out[key] = r.vector(key, (3,))
         elif key == "kinds":
@@ -305,12 +309,17 @@ def _reference(file: str, table: Any) -> dict[str, Any]:
 
 
 def _initial(file: str, table: Any, chains: tuple[str, ...] | None) -> dict[str, Any]:
-    r = _Reader(file, table, "initial", ("configuration", "q"))
-    config = r.string("configuration", "nominal", ("nominal", "explicit"))
+    r = _Reader(file, table, "initial", ("configuration", "q", "seed"))
+    config = r.string("configuration", "nominal", ("nominal", "explicit", "ik"))
+    if config != "explicit" and r.has("q"):
+        raise r.error("q", "only with configuration = 'explicit'")
+    if config != "ik" and r.has("seed"):
+        raise r.error("seed", "only with configuration = 'ik'")
     if config == "nominal":
-        if r.has("q"):
-            raise r.error("q", "only with configuration = 'explicit'")
         return {"configuration": "nominal"}
+    if config == "ik":  # regulate to the reference's start from the seed (or nominal) q
+        seed = r.vector("seed", range(1, 64)) if r.has("seed") else None
+        return {"configuration": "ik", "seed": seed}
     q = table.get("q")
     if isinstance(q, list):
         return {"configuration": "explicit", "q": {"*": r.vector("q", range(1, 64))}}

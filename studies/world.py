@@ -64,12 +64,15 @@ def build_reference(study: StudySpec, entry: Any, chain: str, q0: dict[str, Floa
     r = dict(study.reference)
     kind = r["type"]
     base = np.asarray(entry.chain(chain).base_in_world)
+    tip = tip_in_world(entry, chain, q0[chain])
+    if r["frame"] == "base":  # the tip expressed in the base frame
+        tip = np.linalg.inv(base) @ tip
+    for key in ("centre", "offset", "position"):  # "tip": the tip point at the start
+        if r.get(key) == "tip":
+            r[key] = tip[:3, 3] + np.asarray(r.get("centre_offset", (0.0, 0.0, 0.0)))
+    if r.get("direction") == "tip":  # the tool direction at the start (pose z axis)
+        r["direction"] = tip[:3, 2]
     centre = r.get("centre")
-    if centre == "tip":
-        tip = tip_in_world(entry, chain, q0[chain])[:3, 3]
-        if r["frame"] == "base":  # the tip expressed in the base frame
-            tip = base[:3, :3].T @ (tip - base[:3, 3])
-        centre = tip + np.asarray(r.get("centre_offset", (0.0, 0.0, 0.0)))
     if kind == "circle":
         ref: Any = CircleReference(
             centre=np.asarray(centre if centre is not None else (0.75, 0.0, 0.75)),
@@ -94,6 +97,14 @@ def build_reference(study: StudySpec, entry: Any, chain: str, q0: dict[str, Floa
         )
     elif kind == "setpoint":
         ref = SetPoint(np.asarray(r["position"]), np.asarray(r.get("direction", (0, 0, -1.0))))
+    elif kind == "out_and_back":
+        ref = OutAndBackReference(
+            centre=np.asarray(centre if centre is not None else (0.0, 0.0, 0.0), dtype=float),
+            axis=_unit("reference.axis", r.get("axis", (1.0, 0.0, 0.0))),
+            amplitude=float(r.get("amplitude", 0.1)),
+            period=float(r.get("period", 4.0)),
+            direction=_unit("reference.direction", r.get("direction", (0.0, 0.0, -1.0))),
+        )
     elif kind == "oscillation":
         ref = OscillationReference(
             centre=np.asarray(centre if centre is not None else (0.0, 0.0, 0.0), dtype=float),
@@ -107,9 +118,61 @@ def build_reference(study: StudySpec, entry: Any, chain: str, q0: dict[str, Floa
     return transformed(ref, base) if r["frame"] == "base" else ref
 
 
+@dataclass(frozen=True)
+class OutAndBackReference:
+    """``x(t) = centre + amplitude · sin²(π t / period) · axis`` for t < period, then centre.
+
+    Out along ``axis`` and back once, then hold (C¹: the velocity is continuous)."""
+
+    centre: FloatArray
+    axis: FloatArray
+    amplitude: float
+    period: float
+    direction: FloatArray
+
+    def sample(self, t: float) -> Any:
+        """Position and velocity at t [s] as a :class:`cgactl.control.ReferenceSample`."""
+        from cgactl.control import ReferenceSample
+
+        if t < self.period:
+            phase = np.pi * t / self.period
+            offset = self.amplitude * np.sin(phase) ** 2
+            rate = self.amplitude * (np.pi / self.period) * np.sin(2.0 * phase)
+        else:
+            offset, rate = 0.0, 0.0
+        position = self.centre + offset * self.axis
+        return ReferenceSample(float(t), position, rate * self.axis, self.direction, np.zeros(3))
+
+
+def solve_start(entry: Any, chain: str, reference: Any, seed: FloatArray) -> FloatArray:
+    """Configuration [rad] reaching the reference's start: set-point regulation from ``seed``
+    (CGA chain, k1 = k2 = 5, dt = 10 ms, 10 s). ``reference`` is in the chain's base frame."""
+    from cgactl.control import SetPoint, TaskLaw, TrackingController, simulate
+
+    start = reference.sample(0.0)
+    controller = TrackingController(entry.cga_chain(chain), TaskLaw(k1=5.0, k2=5.0))
+    target = SetPoint(start.position, start.direction)
+    run = simulate(controller, target, seed, dt=1e-2, duration=10.0)
+    if run.position_error[-1] > 1e-6 or run.orientation_angle[-1] > 1e-6:
+        raise UnreachableReferenceError(
+            f"no start configuration of chain {chain!r} reaches the reference at t = 0 "
+            f"(left {run.position_error[-1]:.3g} away after regulation from {seed.tolist()}); "
+            "give initial.seed or an explicit initial.q",
+            float(run.position_error[-1]),
+        )
+    return np.asarray(run.q[-1], dtype=float)
+
+
 def initial_configuration(study: StudySpec, entry: Any, chains: list[str]) -> dict[str, FloatArray]:
-    """Start configuration [rad] per chain: nominal, or the study's explicit q."""
+    """Start configuration [rad] per chain: nominal, the study's explicit q, or the seed of an
+    ``ik`` start (solved later by :func:`solve_start`, once the reference exists)."""
     out = {c: np.array(entry.chain(c).q_nominal, dtype=float) for c in chains}
+    if study.initial["configuration"] == "ik" and study.initial.get("seed") is not None:
+        seed = np.asarray(study.initial["seed"], dtype=float)
+        for chain in chains:
+            if seed.shape != out[chain].shape:
+                raise ShapeError(f"initial.seed for {chain}", str(out[chain].shape), seed.shape)
+            out[chain] = seed.copy()
     if study.initial["configuration"] == "explicit":
         given = dict(study.initial["q"])
         if "*" in given:
