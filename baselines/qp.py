@@ -13,8 +13,7 @@ sparsity pattern (dense upper-triangular P, identity constraint matrix) and ever
 only updates ``Px, q, l, u`` and warm-starts from the previous primal/dual solution. Any other
 installed ``qpsolvers`` backend (``daqp``, ``proxqp``, …) can be chosen by name.
 
-:class:`QPController` wraps the solver in the controller contract of docs/architecture.md
-(``cgactl.control`` is imported lazily, only when a controller steps).
+:class:`QPController` wraps the solver in the controller contract of docs/architecture.md.
 """
 
 from __future__ import annotations
@@ -30,6 +29,7 @@ import qpsolvers
 import scipy.sparse as sparse
 from numpy.typing import ArrayLike, NDArray
 
+from cgactl.control import ControlOutput, SolveInfo, manipulability
 from cgactl.errors import (
     InvalidInputError,
     JointLimitError,
@@ -41,7 +41,7 @@ from cgactl.errors import (
 
 if TYPE_CHECKING:
     from cgactl.chain_kinematics import ChainKinematics
-    from cgactl.control import ControlOutput, KinematicsProvider, SolveInfo, TaskLaw
+    from cgactl.control import KinematicsProvider, TaskLaw
     from cgactl.control.references import ReferenceSample
 
 FloatArray = NDArray[np.float64]
@@ -226,7 +226,7 @@ class QPDifferentialIK:
             joint_names=self.joint_names,
             limit_tolerance=self.limit_tolerance,
         )
-        return self.solve_bounded(J, v, lb, ub)
+        return self._solve_box(J, v, lb, ub)
 
     def solve_bounded(self, J: ArrayLike, v: ArrayLike, lb: ArrayLike, ub: ArrayLike) -> FloatArray:
         """q̇ ``(n,)`` minimising the task cost under the velocity box ``lb ≤ q̇ ≤ ub`` [unit/s].
@@ -235,14 +235,18 @@ class QPDifferentialIK:
         tolerance (``last_bound_violation`` holds what was clipped). An empty box (lb > ub)
         raises :class:`QPSolveError`.
         """
+        return self._solve_box(J, v, _bound_array("lb", lb, self.n), _bound_array("ub", ub, self.n))
+
+    def _solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
+        """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN."""
         n = self.n
         J_arr = np.asarray(J, dtype=np.float64)
         if J_arr.ndim != 2 or J_arr.shape[1] != n or J_arr.shape[0] < 1:
             raise ShapeError("J", f"(m, {n}) with m ≥ 1", J_arr.shape)
         J_arr = _finite_array("J", J_arr, J_arr.shape, f"(m, {n})")
         v_arr = _finite_array("v", v, (J_arr.shape[0],), f"({J_arr.shape[0]},) matching J")
-        lb_arr = np.maximum(_bound_array("lb", lb, n), -SOLVER_INFINITY)
-        ub_arr = np.minimum(_bound_array("ub", ub, n), SOLVER_INFINITY)
+        lb_arr = np.maximum(lb, -SOLVER_INFINITY)
+        ub_arr = np.minimum(ub, SOLVER_INFINITY)
         P = J_arr.T @ J_arr + self._regularization_matrix
         p = -(J_arr.T @ v_arr)
         if self.solver == "osqp":
@@ -466,6 +470,9 @@ class QPController:
         if (self.lower > self.upper).any():
             bad = np.flatnonzero(self.lower > self.upper).tolist()
             raise InvalidInputError(f"joint limits have lower > upper at joints {bad}; swap them")
+        if (self.velocity_limit < 0.0).any():
+            bad = np.flatnonzero(self.velocity_limit < 0.0).tolist()
+            raise InvalidInputError(f"velocity_limit must be ≥ 0 (inf for none); negative at {bad}")
         if not (np.isfinite(dt) and dt > 0.0):
             raise InvalidInputError(f"dt must be a finite control period > 0 s, got {dt}")
         self.dt = float(dt)
@@ -493,20 +500,23 @@ class QPController:
         self, q: FloatArray, ref: ReferenceSample
     ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
         """``(q̇, kinematics, SolveInfo)`` at configuration q for the reference sample ref."""
-        from cgactl.control import SolveInfo, manipulability
-
         kin = self.kinematics.kinematics(q)
         task = self.law.task(kin, ref)
-        qdot = self.qp.solve(
-            task.J, task.v, q, self.lower, self.upper, self.velocity_limit, self.dt
+        lb, ub = velocity_bounds(
+            q,
+            self.lower,
+            self.upper,
+            self.velocity_limit,
+            self.dt,
+            joint_names=self.qp.joint_names,
+            limit_tolerance=self.qp.limit_tolerance,
         )
+        qdot = self.qp._solve_box(task.J, task.v, lb, ub)
         measure = task.J_x if self.law.h_measure == "position" else task.J_independent
         return qdot, kin, SolveInfo(task, self.qp.regularization, manipulability(measure))
 
     def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
         """Evaluate the QP law at time t [s], configuration q and reference sample ref."""
-        from cgactl.control import ControlOutput, manipulability
-
         q_arr = self.check_q(q)
         start = time.perf_counter()
         qdot, kin, info = self.velocity(q_arr, ref)

@@ -250,16 +250,23 @@ def section_vs_pink(steps: int) -> None:
         )
 
 
-def controller_stepper(controller: Any, reference: Any, q0: np.ndarray) -> Callable[[int], float]:
-    """One zero-order-hold closed loop; times ``controller.step`` (kinematics + law + solve)."""
+def controller_stepper(
+    controller: Any, reference: Any, q0: np.ndarray, diagnostics: bool = True
+) -> Callable[[int], float]:
+    """One zero-order-hold closed loop; times ``controller.step`` (kinematics + law + solve +
+    diagnostics) or, with ``diagnostics=False``, ``controller.velocity`` (q̇ only, as RK4 does).
+    """
     state = {"q": q0.copy()}
 
     def step(k: int) -> float:
         sample = reference.sample(k * DT)
         tic = time.perf_counter()
-        out = controller.step(k * DT, state["q"], sample)
+        if diagnostics:
+            qdot = controller.step(k * DT, state["q"], sample).qdot
+        else:
+            qdot = controller.velocity(state["q"], sample)[0]
         elapsed = time.perf_counter() - tic
-        state["q"] = state["q"] + DT * out.qdot
+        state["q"] = state["q"] + DT * qdot
         return elapsed
 
     return step
@@ -302,25 +309,31 @@ def section_controllers(steps: int) -> None:
         f" µs/step   ratio cga/pinocchio = {t['cga'] / t['pinocchio']:.2f}x   (goal ≤ 1.0x)"
     )
     vlim = np.minimum(spec.velocity_limit, VELOCITY_LIMIT)
+    print("  (step = ControlOutput with σ_min, condition, h; velocity = q̇ only; pink: q̇ only)")
     for solver in ("osqp", "daqp"):
         steppers = {"pink": pink_stepper(solver)}
         for name, provider in providers.items():
-            controller = QPController(
-                provider,
-                law,
-                spec.lower,
-                spec.upper,
-                vlim,
-                DT,
-                solver=solver,
-                regularization=DAMPING,
-            )
-            steppers[name] = controller_stepper(controller, reference, q0)
+            for diagnostics in (True, False):
+                controller = QPController(
+                    provider,
+                    law,
+                    spec.lower,
+                    spec.upper,
+                    vlim,
+                    DT,
+                    solver=solver,
+                    regularization=DAMPING,
+                )
+                steppers[f"{name}/{diagnostics}"] = controller_stepper(
+                    controller, reference, q0, diagnostics
+                )
         t = interleaved_median_us(steppers, steps)
         for name in providers:
+            full, bare = t[f"{name}/True"], t[f"{name}/False"]
             print(
-                f"  QPController {solver:4} over {name:9}: {t[name]:7.1f} µs/step   pink "
-                f"{t['pink']:7.1f} µs/step   ratio qp/pink = {t[name] / t['pink']:.2f}x"
+                f"  QPController {solver:4} over {name:9}: step {full:6.1f}, velocity "
+                f"{bare:6.1f} µs   pink {t['pink']:6.1f} µs   ratio qp/pink = "
+                f"{full / t['pink']:.2f}x (step), {bare / t['pink']:.2f}x (velocity)"
                 "   (goal ≤ 1.0x)"
             )
 

@@ -321,3 +321,25 @@ def test_controller_rejects_priority_law_and_starts_outside_limits():
     with pytest.raises(JointLimitError) as info:
         qp.step(0.0, Q0, CircleReference().sample(0.0))
     assert info.value.joints == ["j2", "j3", "j5"]
+
+
+def test_controller_over_cga_and_pinocchio_providers_agree_on_ur5():
+    """The same QP law over the CGA chain and over Pinocchio gives the same q̇ (ur5 arm)."""
+    import robots
+    from baselines.qp import QPController
+    from cgactl.control import SetPoint, TaskLaw
+
+    entry = robots.load("ur5")
+    spec = entry.chain("arm")
+    providers = [entry.cga_chain("arm"), entry.pinocchio_kinematics("arm")]
+    q = np.array(spec.q_nominal) + 0.1
+    kin = providers[1].kinematics(q)
+    target = SetPoint(kin.position + np.array([0.05, -0.03, 0.02]), kin.direction)
+    vlim = np.full(6, 0.3)  # low enough that some joints saturate
+    qdots = []
+    for provider in providers:
+        qp = QPController(provider, TaskLaw(k1=5.0, k2=5.0), spec.lower, spec.upper, vlim, 0.01)
+        qdots.append(qp.step(0.0, q, target.sample(0.0)).qdot)
+    assert np.max(np.abs(qdots[0] - qdots[1])) <= 1e-9
+    assert np.any(np.abs(qdots[0]) == 0.3)
+    assert np.all(np.abs(qdots[0]) <= 0.3)
