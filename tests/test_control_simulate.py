@@ -230,3 +230,33 @@ def test_limits_margins_and_dataframe() -> None:
     assert m["worst_limit_violation"] == pytest.approx(-expected.min())
     df = run.to_dataframe()
     assert len(df) == 201 and "q[joint3]" in df.columns and "position_error" in df.columns
+
+
+def test_cga_error_path_run_equals_numpy_path_run() -> None:
+    runs = [
+        simulate(
+            TrackingController(CHAIN, TaskLaw(k1=1.0, k2=2.0, error_path=path)),
+            CIRCLE,
+            Q_AT_CENTRE,
+            dt=1e-3,
+            duration=1.0,
+        )
+        for path in ("numpy", "cga")
+    ]
+    np.testing.assert_allclose(runs[0].q, runs[1].q, atol=1e-12)
+    np.testing.assert_allclose(runs[0].e_p, runs[1].e_p, atol=1e-12)
+    np.testing.assert_allclose(runs[0].V_p, runs[1].V_p, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("combination", "mode"), [("priority", "direction"), ("stacked", "line"), ("priority", "line")]
+)
+def test_other_combinations_track_the_circle(combination: str, mode: str) -> None:
+    # equal gains: in line mode the moment rows m = x × n also carry the position error, and
+    # k₂ ≠ k₁ makes them pull against the position rows (a transient tilt of the tool)
+    law = TaskLaw(k1=10.0, k2=10.0, combination=combination, orientation_mode=mode)
+    run = simulate(TrackingController(CHAIN, law), CIRCLE, Q_AT_CENTRE, dt=1e-3, duration=3.0)
+    m = metrics(run, transient=2.0)
+    assert m["position_max_ss"] < 2e-4 and m["orientation_max_ss"] < 1e-3
+    if combination == "priority":  # position is solved exactly first: the rate is k₁
+        assert m["decay_rate"] == pytest.approx(10.0, rel=0.01)
