@@ -42,7 +42,8 @@ class Multivector:
     """A multivector of G(4,1): 32 coefficients on the blades 1, e1, ..., e12345."""
 
     __slots__ = ("coefficients",)
-    __array_priority__ = 1000  # numpy scalars defer to our operators
+    # numpy scalars and casadi symbols (SX.__array_priority__ = 1001) defer to our operators
+    __array_priority__ = 10_000
     __hash__ = None  # type: ignore[assignment]  # equality is approximate
 
     coefficients: NDArray[Any]
@@ -156,6 +157,8 @@ class Multivector:
         if _is_scalar_like(other):
             if not _is_symbol(other) and float(other) == 0.0:
                 raise NotInvertibleError("division of a multivector by zero")
+            if _is_symbol(other):
+                return Multivector._wrap(_scale(self.coefficients, 1.0 / other))
             return Multivector._wrap(self.coefficients / other)
         return NotImplemented
 
@@ -168,18 +171,18 @@ class Multivector:
     def _product(self, kind: str, other: Operand, reflected: bool = False) -> Multivector:
         if _is_scalar_like(other) and not isinstance(other, Multivector):
             if kind in ("gp", "outer"):
-                return Multivector._wrap(self.coefficients * other)
+                return Multivector._wrap(_scale(self.coefficients, other))
             if kind == "left":  # s ⌋ A = s A ; A ⌋ s = <A>_0 s
-                return Multivector._wrap(
-                    self.coefficients * other if reflected else _scalar_part(self) * other
-                )
-            if kind == "right":
-                return Multivector._wrap(
-                    _scalar_part(self) * other if reflected else self.coefficients * other
-                )
+                if reflected:
+                    return Multivector._wrap(_scale(self.coefficients, other))
+                return Multivector.scalar(_times(_scalar_part(self), other))
+            if kind == "right":  # A ⌊ s = s A ; s ⌊ A = <A>_0 s
+                if reflected:
+                    return Multivector.scalar(_times(_scalar_part(self), other))
+                return Multivector._wrap(_scale(self.coefficients, other))
             if kind == "inner":
                 return Multivector.zero()
-            return Multivector._wrap(_scalar_part(self) * other)
+            return Multivector.scalar(_times(_scalar_part(self), other))
         o = _coerce(other)
         if o is None:
             return NotImplemented  # type: ignore[no-any-return]
@@ -316,7 +319,7 @@ class Multivector:
             rr = self * ~self
             if all(kernels._is_zero(c) for c in rr.coefficients[1:]):
                 inv_scale = 1.0 / rr.coefficients[0]
-                return Multivector._wrap((~self).coefficients * inv_scale)
+                return Multivector._wrap(_scale((~self).coefficients, inv_scale))
             raise NotInvertibleError("symbolic inverse is only available for versors")
         c = self.coefficients
         rr = kernels.product("gp", c, c * REVERSE_SIGNS)
@@ -377,6 +380,24 @@ def _is_symbol(value: Any) -> bool:
 
 def _is_scalar_like(value: Any) -> bool:
     return isinstance(value, (int, float, np.floating, np.integer)) or _is_symbol(value)
+
+
+def _times(value: Any, factor: Any) -> Any:
+    """``value * factor`` with a casadi factor on the left of the operator (a numpy scalar on
+    the left would try to turn the symbol into an array)."""
+    return factor * value if _is_symbol(factor) else value * factor
+
+
+def _scale(coefficients: NDArray[Any], factor: Any) -> NDArray[Any]:
+    """Coefficients times a scalar; element by element (exact zeros kept) for a symbol,
+    since ``ndarray * SX`` would make casadi swallow the whole array into one SX column."""
+    if not _is_symbol(factor):
+        scaled: NDArray[Any] = coefficients * factor
+        return scaled
+    out = np.empty(N_BLADES, dtype=object)
+    for i, c in enumerate(coefficients):
+        out[i] = 0.0 if kernels._is_zero(c) else factor * c
+    return out
 
 
 def _scalar_part(mv: Multivector) -> Any:
