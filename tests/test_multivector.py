@@ -208,7 +208,7 @@ def test_constants_and_grades() -> None:
     assert (Ie * Ie).isclose(-1.0) and (E * E).isclose(1.0) and (I * I).isclose(-1.0)
     assert (Ie * E).isclose(I)
     assert (e1 + (e2 ^ e3)).grades() == (1, 2)
-    with pytest.raises(InvalidInputError, match="grade must be in 0..5"):
+    with pytest.raises(InvalidInputError, match=r"grade must be in 0\.\.5"):
         e1.grade(6)
 
 
