@@ -63,14 +63,14 @@ def plane_normal_distance(pi: Multivector) -> tuple[FloatArray, float]:
     if single_grade(pi, (1, 4), "pi", "a plane") == 4:
         pi = opns_to_ipns(pi)
     scale = scale_of(pi)
-    normal = np.array(pi.coefficients[1:4], dtype=np.float64)
-    length = float(np.linalg.norm(normal))
-    if length <= DEGENERATE_RTOL * scale:
-        raise DegenerateGeometryError("plane normal", "the normal is zero (the plane at infinity)")
     weight = float(point_weight(pi))
     if abs(weight) > STRUCTURE_RTOL * scale:
         raise InvalidInputError(
             f"pi is not a plane: its weight -π·e∞ = {weight:.3g} is not 0 (it is a sphere)"
         )
+    normal = np.array(pi.coefficients[1:4], dtype=np.float64)
+    length = float(np.linalg.norm(normal))
+    if length <= DEGENERATE_RTOL * scale:
+        raise DegenerateGeometryError("plane normal", "the normal is zero (the plane at infinity)")
     distance = -float((e0 | pi).coefficients[0])  # up(0)·π = -d
     return normal / length, distance / length
