@@ -48,17 +48,23 @@ def _entry_point(dispatcher: Any, signature: str) -> Any:
 _SIG_POSE = "int64(float64[::1], float64[:], float64[:, ::1])"
 _SIG_POSE_N = "int64(float64[::1], float64[:, :], float64[:, :, ::1])"
 _SIG_KIN = (
-    "int64(float64[::1], float64[:], float64[:, ::1], float64[::1], float64[::1],"
-    " float64[:, ::1], float64[:, ::1], float64[:, ::1], float64[:, ::1])"
+    "int64(float64[::1], float64[:], float64[:, ::1], float64[::1], float64[:, ::1],"
+    " float64[:, ::1])"
 )
 _SIG_KIN_N = (
-    "int64(float64[::1], float64[:, :], float64[:, :, ::1], float64[:, ::1], float64[:, ::1],"
-    " float64[:, :, ::1], float64[:, :, ::1], float64[:, :, ::1], float64[:, :, ::1])"
+    "int64(float64[::1], float64[:, :], float64[:, :, ::1], float64[:, ::1], float64[:, :, ::1],"
+    " float64[:, :, ::1])"
 )
+_SIG_LINES_N = "int64(float64[::1], float64[:, :], float64[:, :, ::1])"
+_new = object.__new__
+_empty = np.empty
+_ND = np.ndarray
+_S44 = (4, 4)
 _pose_one = _entry_point(ck.pose_one, _SIG_POSE)
 _pose_batch = _entry_point(ck.pose_batch, _SIG_POSE_N)
 _kin_one = _entry_point(ck.kinematics_one, _SIG_KIN)
 _kin_batch = _entry_point(ck.kinematics_batch, _SIG_KIN_N)
+_lines_batch = _entry_point(ck.joint_lines_batch, _SIG_LINES_N)
 
 
 def _finite_array(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
@@ -141,6 +147,7 @@ class SerialChain:
             generators, kinds, np.array(home_point), np.array(home), home_line
         )
         self._shape = (dof,)
+        self._shapes = ((4, 4), (6, dof))
         self.pinocchio_map: Any = None  # set by from_pinocchio (see chain_from_pinocchio)
 
     @classmethod
@@ -162,44 +169,78 @@ class SerialChain:
             raise ShapeError("q", f"({self.dof},) or (N, {self.dof})", tuple(q.shape))
         return q
 
-    def pose(self, q: Any) -> FloatArray:
-        """``(…, 4, 4)`` base → tip pose at q ``(dof,)`` or ``(N, dof)`` [rad, m]."""
-        if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != self._shape:
-            q = self._q(q)
-        if q.ndim == 1:
-            out = np.empty((4, 4))
-            bad = _pose_one(self._data, q, out)
-        else:
-            out = np.empty((q.shape[0], 4, 4))
-            bad = _pose_batch(self._data, q, out)
+    def pose(self, q: Any, out: FloatArray | None = None) -> FloatArray:
+        """``(…, 4, 4)`` base → tip pose at q ``(dof,)`` or ``(N, dof)`` [rad, m] (eq. 23).
+
+        ``out``: optional C-contiguous float64 array of that shape, overwritten and returned."""
+        if out is None and type(q) is _ND and q.shape == self._shape and q.dtype is _F64:
+            out = _empty(_S44)  # the common case first: one configuration, no checks left
+            if _pose_one(self._data, q, out) < 0:
+                return out
+            raise NonFiniteError("q", (int(np.flatnonzero(~np.isfinite(q))[0]),))
+        q = self._q(q)
+        shape = (4, 4) if q.ndim == 1 else (q.shape[0], 4, 4)
+        if out is None:
+            out = np.empty(shape)
+        elif not (
+            type(out) is np.ndarray
+            and out.dtype is _F64
+            and out.shape == shape
+            and out.flags.c_contiguous
+        ):
+            raise ShapeError("out", f"C-contiguous float64 {shape}", getattr(out, "shape", "?"))
+        bad = _pose_one(self._data, q, out) if q.ndim == 1 else _pose_batch(self._data, q, out)
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
         return out
 
-    def kinematics(self, q: Any) -> ChainKinematics:
+    def kinematics(self, q: Any, out: ChainKinematics | None = None) -> ChainKinematics:
         """Pose, end-effector point and line, J_x, J_L and J_w at q ``(dof,)`` or ``(N, dof)``
-        in one compiled call (eqs. 23-27)."""
-        return self._evaluate(q)[0]
+        in one compiled call (eqs. 23-27).
 
-    def _evaluate(self, q: Any) -> tuple[ChainKinematics, FloatArray]:
-        if type(q) is not np.ndarray or q.dtype is not _F64 or q.shape != self._shape:
+        ``out``: optional result of an earlier call of this chain for the same number of
+        configurations; its arrays are overwritten in place and it is returned (like
+        Pinocchio's ``Data``), which saves the allocation of six arrays per call."""
+        if type(q) is not _ND or q.shape != self._shape or q.dtype is not _F64:
             q = self._q(q)
-        d = self.dof
-        lead = q.shape[:-1]
-        pose = np.empty((*lead, 4, 4))
-        position = np.empty((*lead, 3))
-        line = np.empty((*lead, 6))
-        J_x = np.empty((*lead, 3, d))
-        J_L = np.empty((*lead, 6, d))
-        J_w = np.empty((*lead, 3, d))
-        lines = np.empty((*lead, d, 6))
+        if out is None:
+            out = self._allocate(q.shape[:-1])
+        elif out.__dict__.get("_owner") is not self or out.pose.shape[:-2] != q.shape[:-1]:
+            raise InvalidInputError(
+                "out must be a ChainKinematics returned by this chain's kinematics() for the "
+                "same number of configurations"
+            )
+        d = out.__dict__
         kernel = _kin_one if q.ndim == 1 else _kin_batch
-        bad = kernel(self._data, q, pose, position, line, J_x, J_L, J_w, lines)
+        bad = kernel(self._data, q, d["pose"], d["_point_line"], d["J_L"], d["_J_xw"])
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
-        result = object.__new__(ChainKinematics)  # frozen dataclass: fill without __init__
-        result.__dict__.update(pose=pose, position=position, line=line, J_x=J_x, J_L=J_L, J_w=J_w)
-        return result, lines
+        return out
+
+    def _allocate(self, lead: tuple[int, ...]) -> ChainKinematics:
+        """Uninitialised result arrays; the frozen dataclass is filled without __init__ (which
+        costs more than the kinematics), tagged with its owner for ``out=``. position and line
+        are views of one (…, 9) array, J_x and J_w of one (…, 6, dof) array."""
+        result = _new(ChainKinematics)
+        if not lead:  # one configuration: the hot path, plain slices
+            shapes = self._shapes
+            point_line = _empty(9)
+            J_xw = _empty(shapes[1])
+            result.__dict__.update({
+                "pose": _empty(_S44), "position": point_line[:3], "line": point_line[3:],
+                "J_x": J_xw[:3], "J_L": _empty(shapes[1]), "J_w": J_xw[3:],
+                "_owner": self, "_point_line": point_line, "_J_xw": J_xw,
+            })  # fmt: skip
+            return result
+        point_line = _empty((*lead, 9))
+        J_xw = _empty((*lead, 6, self.dof))
+        result.__dict__.update({
+            "pose": _empty((*lead, 4, 4)), "position": point_line[..., :3],
+            "line": point_line[..., 3:], "J_x": J_xw[..., :3, :],
+            "J_L": _empty((*lead, 6, self.dof)), "J_w": J_xw[..., 3:, :],
+            "_owner": self, "_point_line": point_line, "_J_xw": J_xw,
+        })  # fmt: skip
+        return result
 
     def position_jacobian(self, q: Any) -> FloatArray:
         """``(…, 3, dof)`` d x'/d q (Euclidean rows of x'·L'_j, eq. 25)."""
@@ -212,7 +253,13 @@ class SerialChain:
     def joint_lines(self, q: Any) -> FloatArray:
         """``(…, dof, 6)`` current joint generators L'_j (eq. 27) as Plücker ``(n, m)``:
         the joint's line for a revolute joint, ``(0, d')`` for a prismatic one."""
-        return self._evaluate(q)[1]
+        q = self._q(q)
+        batch = q if q.ndim == 2 else q[None, :]
+        lines = np.empty((batch.shape[0], self.dof, 6))
+        bad = _lines_batch(self._data, batch, lines)
+        if bad >= 0:
+            raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
+        return lines if q.ndim == 2 else lines[0]
 
     # ----------------------------------------------------------------- Multivector path
     def _check_one(self, q: Any) -> Any:

@@ -32,6 +32,9 @@ PRISMATIC = 1.0
 # Layout of the packed chain array: [dof, (type, generator n1 n2 n3 m1 m2 m3) * dof,
 #  home motor with the end-effector point translator (8), home motor (8), home line (6)].
 JOINT_STRIDE = 7
+# Let LLVM fuse multiply-adds and reassociate sums (differences ~1e-16); NaN/inf semantics are
+# kept ("nnan"/"ninf" are not set) so the finiteness checks stay valid.
+_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
 def pack_chain(
@@ -47,7 +50,7 @@ def pack_chain(
     return np.concatenate([[float(dof)], joints, home_point_motor, home_motor, home_line])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def even_mul(
     a0: float, a1: float, a2: float, a3: float, b0: float, b1: float, b2: float, b3: float
 ) -> tuple[float, float, float, float]:  # pragma: no cover - compiled
@@ -60,7 +63,7 @@ def even_mul(
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def motor_mul(
     x: tuple[float, float, float, float, float, float, float, float],
     y: tuple[float, float, float, float, float, float, float, float],
@@ -75,7 +78,7 @@ def motor_mul(
     )  # fmt: skip
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def motor_reverse(
     x: tuple[float, float, float, float, float, float, float, float],
 ) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
@@ -83,7 +86,7 @@ def motor_reverse(
     return (x[0], -x[1], -x[2], -x[3], -x[4], -x[5], -x[6], x[7])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def motor_translation(
     x: tuple[float, float, float, float, float, float, float, float],
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -96,7 +99,7 @@ def motor_translation(
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def joint_motor(
     kind: float, n1: float, n2: float, n3: float, m1: float, m2: float, m3: float, q: float
 ) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
@@ -111,7 +114,7 @@ def joint_motor(
     return (c, s * n1, s * n2, s * n3, s * m1, s * m2, s * m3, 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def sandwich_line(
     m: tuple[float, float, float, float, float, float, float, float],
     n1: float, n2: float, n3: float, m1: float, m2: float, m3: float,
@@ -121,33 +124,57 @@ def sandwich_line(
     return (r[1], r[2], r[3], r[4], r[5], r[6])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
+def rigid_map(
+    m: tuple[float, float, float, float, float, float, float, float],
+) -> tuple[float, float, float, float, float, float, float, float, float, float, float, float]:
+    """Rotation matrix (row-major, 9) and translation (3) of the action X ↦ M X ~M of a unit
+    motor M = T_a R on Euclidean vectors (the rotor A = s + b·(e23, e31, e12) is the quaternion
+    w = s, (x, y, z) = -b)."""  # pragma: no cover - compiled
+    w, x, y, z = m[0], -m[1], -m[2], -m[3]
+    a = motor_translation(m)
+    return (
+        1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+        2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+        2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y),
+        a[0], a[1], a[2],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
+def map_line(
+    g: tuple[float, float, float, float, float, float, float, float, float, float, float, float],
+    n1: float, n2: float, n3: float, m1: float, m2: float, m3: float,
+) -> tuple[float, float, float, float, float, float]:  # fmt: skip  # pragma: no cover
+    """``M L ~M`` of a line (n, m) written out with the motor's rigid map ``g``: n' = R n,
+    m' = R m + a × n' (equal to :func:`sandwich_line`, with half the multiplications)."""
+    p1 = g[0] * n1 + g[1] * n2 + g[2] * n3
+    p2 = g[3] * n1 + g[4] * n2 + g[5] * n3
+    p3 = g[6] * n1 + g[7] * n2 + g[8] * n3
+    a1, a2, a3 = g[9], g[10], g[11]
+    return (
+        p1, p2, p3,
+        g[0] * m1 + g[1] * m2 + g[2] * m3 + a2 * p3 - a3 * p2,
+        g[3] * m1 + g[4] * m2 + g[5] * m3 + a3 * p1 - a1 * p3,
+        g[6] * m1 + g[7] * m2 + g[8] * m3 + a1 * p2 - a2 * p1,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def write_pose(
     m: tuple[float, float, float, float, float, float, float, float], out: FloatArray
 ) -> None:  # pragma: no cover - compiled
-    """4×4 homogeneous matrix of a unit motor (rotor A = s + b·(e23, e31, e12) is the
-    quaternion w = s, (x, y, z) = -b)."""
-    w, x, y, z = m[0], -m[1], -m[2], -m[3]
-    out[0, 0] = 1.0 - 2.0 * (y * y + z * z)
-    out[0, 1] = 2.0 * (x * y - w * z)
-    out[0, 2] = 2.0 * (x * z + w * y)
-    out[1, 0] = 2.0 * (x * y + w * z)
-    out[1, 1] = 1.0 - 2.0 * (x * x + z * z)
-    out[1, 2] = 2.0 * (y * z - w * x)
-    out[2, 0] = 2.0 * (x * z - w * y)
-    out[2, 1] = 2.0 * (y * z + w * x)
-    out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
-    a = motor_translation(m)
-    out[0, 3] = a[0]
-    out[1, 3] = a[1]
-    out[2, 3] = a[2]
-    out[3, 0] = 0.0
-    out[3, 1] = 0.0
-    out[3, 2] = 0.0
+    """4×4 homogeneous matrix of a unit motor (its rigid map)."""
+    g = rigid_map(m)
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = g[3 * r + c]
+        out[r, 3] = g[9 + r]
+        out[3, r] = 0.0
     out[3, 3] = 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def _read_motor(
     data: FloatArray, start: int
 ) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
@@ -157,7 +184,7 @@ def _read_motor(
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FASTMATH)
 def first_non_finite(q: FloatArray) -> int:  # pragma: no cover - compiled
     """Flat index of the first NaN/inf entry of q, or -1."""
     flat = q.ravel()
@@ -167,7 +194,7 @@ def first_non_finite(q: FloatArray) -> int:  # pragma: no cover - compiled
     return -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def _chain_motor(
     data: FloatArray, q: FloatArray
 ) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
@@ -183,7 +210,7 @@ def _chain_motor(
     return acc
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FASTMATH)
 def pose_one(data: FloatArray, q: FloatArray, pose: FloatArray) -> int:  # pragma: no cover
     """End-effector pose (eq. 23) for one configuration; returns the index of a non-finite q
     entry (nothing written) or -1."""
@@ -196,7 +223,7 @@ def pose_one(data: FloatArray, q: FloatArray, pose: FloatArray) -> int:  # pragm
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FASTMATH)
 def pose_batch(data: FloatArray, q: FloatArray, pose: FloatArray) -> int:  # pragma: no cover
     """:func:`pose_one` over the rows of q ``(N, dof)``; returns a flat bad index or -1."""
     bad = first_non_finite(q)
@@ -209,16 +236,17 @@ def pose_batch(data: FloatArray, q: FloatArray, pose: FloatArray) -> int:  # pra
     return -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def _kinematics(
-    data: FloatArray, q: FloatArray, pose: FloatArray, position: FloatArray, line: FloatArray,
-    J_x: FloatArray, J_L: FloatArray, J_w: FloatArray, joint_lines: FloatArray,
+    data: FloatArray, q: FloatArray, pose: FloatArray, point_line: FloatArray, J_L: FloatArray,
+    J_xw: FloatArray,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
     """Forward and differential kinematics (eqs. 23-27) for one configuration.
 
-    The current joint lines L'_j = S_{j-1} L_j ~S_{j-1} (S_{j-1} = M_1…M_{j-1}) are built while
-    the motor product is accumulated. With L'_j = (a, b) and the end-effector point x' and line
-    L' = (n, m):
+    Writes ``pose (4, 4)``, ``point_line (9,)`` = (x', n, m), ``J_L (6, dof)`` and
+    ``J_xw (6, dof)`` = [J_x; J_w]. The current joint lines L'_j = S_{j-1} L_j ~S_{j-1}
+    (S_{j-1} = M_1…M_{j-1}) are built while the motor product is accumulated and parked in the
+    columns of J_L. With L'_j = (a, b) and the end-effector point x' and line L' = (n, m):
     - J_x column = x'·L'_j = ½(x' L'_j - L'_j x'), Euclidean part a × x' + b;
     - J_L column = L' ×̄ L'_j = ½(L' L'_j - L'_j L'), Plücker part (a × n, a × m + b × n);
     - J_w column = a (zero for a prismatic joint, whose generator is (0, d)).
@@ -227,11 +255,12 @@ def _kinematics(
     acc = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for j in range(dof):
         o = 1 + JOINT_STRIDE * j
-        lj = sandwich_line(
-            acc, data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5], data[o + 6]
-        )
+        lj = map_line(
+            rigid_map(acc), data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
+            data[o + 6],
+        )  # fmt: skip
         for k in range(6):
-            joint_lines[j, k] = lj[k]
+            J_L[k, j] = lj[k]
         mj = joint_motor(
             data[o], data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
             data[o + 6], q[j],
@@ -245,52 +274,78 @@ def _kinematics(
         acc, data[h], data[h + 1], data[h + 2], data[h + 3], data[h + 4], data[h + 5]
     )
     for k in range(3):
-        position[k] = x[k]
+        point_line[k] = x[k]
     for k in range(6):
-        line[k] = ln[k]
+        point_line[3 + k] = ln[k]
     n1, n2, n3, m1, m2, m3 = ln
     for j in range(dof):
-        a1, a2, a3 = joint_lines[j, 0], joint_lines[j, 1], joint_lines[j, 2]
-        b1, b2, b3 = joint_lines[j, 3], joint_lines[j, 4], joint_lines[j, 5]
-        J_x[0, j] = a2 * x[2] - a3 * x[1] + b1
-        J_x[1, j] = a3 * x[0] - a1 * x[2] + b2
-        J_x[2, j] = a1 * x[1] - a2 * x[0] + b3
+        a1, a2, a3 = J_L[0, j], J_L[1, j], J_L[2, j]
+        b1, b2, b3 = J_L[3, j], J_L[4, j], J_L[5, j]
+        J_xw[0, j] = a2 * x[2] - a3 * x[1] + b1
+        J_xw[1, j] = a3 * x[0] - a1 * x[2] + b2
+        J_xw[2, j] = a1 * x[1] - a2 * x[0] + b3
+        J_xw[3, j] = a1
+        J_xw[4, j] = a2
+        J_xw[5, j] = a3
         J_L[0, j] = a2 * n3 - a3 * n2
         J_L[1, j] = a3 * n1 - a1 * n3
         J_L[2, j] = a1 * n2 - a2 * n1
         J_L[3, j] = a2 * m3 - a3 * m2 + b2 * n3 - b3 * n2
         J_L[4, j] = a3 * m1 - a1 * m3 + b3 * n1 - b1 * n3
         J_L[5, j] = a1 * m2 - a2 * m1 + b1 * n2 - b2 * n1
-        J_w[0, j] = a1
-        J_w[1, j] = a2
-        J_w[2, j] = a3
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FASTMATH)
 def kinematics_one(
-    data: FloatArray, q: FloatArray, pose: FloatArray, position: FloatArray, line: FloatArray,
-    J_x: FloatArray, J_L: FloatArray, J_w: FloatArray, joint_lines: FloatArray,
+    data: FloatArray, q: FloatArray, pose: FloatArray, point_line: FloatArray, J_L: FloatArray,
+    J_xw: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """All outputs for one configuration; returns the index of a non-finite q entry or -1."""
     for j in range(q.shape[0]):
         if not math.isfinite(q[j]):
             return j
-    _kinematics(data, q, pose, position, line, J_x, J_L, J_w, joint_lines)
+    _kinematics(data, q, pose, point_line, J_L, J_xw)
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FASTMATH)
 def kinematics_batch(
-    data: FloatArray, q: FloatArray, pose: FloatArray, position: FloatArray, line: FloatArray,
-    J_x: FloatArray, J_L: FloatArray, J_w: FloatArray, joint_lines: FloatArray,
+    data: FloatArray, q: FloatArray, pose: FloatArray, point_line: FloatArray, J_L: FloatArray,
+    J_xw: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """:func:`kinematics_one` over the rows of q ``(N, dof)`` in one compiled loop."""
     bad = first_non_finite(q)
     if bad >= 0:
         return bad
     for i in range(q.shape[0]):
-        _kinematics(data, q[i], pose[i], position[i], line[i], J_x[i], J_L[i], J_w[i],
-                    joint_lines[i])  # fmt: skip
+        _kinematics(data, q[i], pose[i], point_line[i], J_L[i], J_xw[i])
+    return -1
+
+
+@njit(cache=True, fastmath=_FASTMATH)
+def joint_lines_batch(
+    data: FloatArray, q: FloatArray, lines: FloatArray
+) -> int:  # pragma: no cover
+    """Current joint generators L'_j (eq. 27) ``(N, dof, 6)`` for q ``(N, dof)``."""
+    bad = first_non_finite(q)
+    if bad >= 0:
+        return bad
+    dof = int(data[0])
+    for i in range(q.shape[0]):
+        acc = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        for j in range(dof):
+            o = 1 + JOINT_STRIDE * j
+            lj = map_line(
+                rigid_map(acc), data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
+                data[o + 6],
+            )  # fmt: skip
+            for k in range(6):
+                lines[i, j, k] = lj[k]
+            mj = joint_motor(
+                data[o], data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
+                data[o + 6], q[i, j],
+            )  # fmt: skip
+            acc = motor_mul(acc, mj)
     return -1
 
 

@@ -67,12 +67,14 @@ def test_batch_equals_single_calls(chain, configurations):
     assert batch.J_L.shape == (len(configurations), 6, chain.dof)
     for i, q in enumerate(configurations):
         one = chain.kinematics(q)
-        np.testing.assert_array_equal(poses[i], chain.pose(q))
-        np.testing.assert_allclose(poses[i], one.pose, atol=1e-15)
+        # same algebra, but the compiled single and batch loops may fuse operations differently
+        np.testing.assert_allclose(poses[i], chain.pose(q), atol=1e-14)
+        np.testing.assert_allclose(poses[i], one.pose, atol=1e-14)
         for field in FIELDS:
-            np.testing.assert_array_equal(getattr(batch, field)[i], getattr(one, field))
+            np.testing.assert_allclose(getattr(batch, field)[i], getattr(one, field), atol=1e-14)
     np.testing.assert_array_equal(chain.position_jacobian(configurations), batch.J_x)
     np.testing.assert_array_equal(chain.line_jacobian(configurations), batch.J_L)
+    np.testing.assert_allclose(chain.joint_lines(configurations)[3], chain.joint_lines(configurations[3]), atol=0)
 
 
 def test_revolute_motor_turns_right_handed_and_prismatic_translates():
