@@ -37,6 +37,8 @@ ProgressFn = Callable[[float], None]
 #: Metrics combined over the two legs by taking the minimum (the rest: max, or sum below).
 _MIN_COMBINED = ("min_h", "min_sigma_min")
 _SUM_COMBINED = ("control_effort", "limit_violation_steps")
+#: [rad] a joint angle beyond this means the closed loop diverged (the case fails).
+DIVERGED_Q = 1e3
 
 
 class _ProgressReference:
@@ -103,6 +105,20 @@ def make_controller(
     raise UnknownNameError("method kind", method.kind, ["cga", "pinocchio", "qp"])
 
 
+def check_divergence(chain: str, run: Any) -> None:
+    """Raise SimulationError at the first step where a joint angle exceeds DIVERGED_Q."""
+    from cgactl.errors import SimulationError
+
+    bad = np.flatnonzero(np.abs(run.q).max(axis=1) > DIVERGED_Q)
+    if bad.size:
+        k = int(bad[0])
+        raise SimulationError(
+            k, float(run.t[k]),
+            f"the run diverged: a joint angle of chain {chain!r} passed {DIVERGED_Q:g} rad "
+            "(lower the gains or the step dt; k·dt must stay below 1 for the zero-order hold)",
+        )  # fmt: skip
+
+
 def _combine(per_leg: list[dict[str, float]]) -> dict[str, float]:
     out: dict[str, float] = {}
     for key in per_leg[0]:
@@ -136,6 +152,7 @@ def _store(study: StudySpec, chain: str, run: Any, base: FloatArray) -> dict[str
         "qdot": run.qdot[idx],
         "position": run.position[idx] @ R.T + p,
         "ref_position": run.ref_position[idx] @ R.T + p,
+        "ref_velocity": run.ref_velocity[idx] @ R.T,
         "direction": run.direction[idx] @ R.T,
         "ref_direction": run.ref_direction[idx] @ R.T,
         "position_error": run.position_error[idx],
@@ -190,6 +207,7 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         )
         lower, upper = limits[chain]
         run = simulate(controller, ref, q0[chain], lower=lower, upper=upper, **kwargs)
+        check_divergence(chain, run)
         values = metrics(run, **metric_args)
         arrays.update(_store(study, chain, run, spec.base_in_world))
         runs = {chain: run}
@@ -207,6 +225,8 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         ref = _ProgressReference(world_reference, progress, study.duration, len(legs))
         result = simulate_biped(legs, ref, **kwargs)
         runs = result.legs
+        for chain in chains:
+            check_divergence(chain, runs[chain])
         raw = biped_metrics(result, **metric_args)
         per_leg = [
             {k.split(".", 1)[1]: v for k, v in raw.items() if k.startswith(f"{c}.")} for c in chains

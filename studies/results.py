@@ -98,10 +98,12 @@ def write_case(
     elapsed: float,
     result: CaseResult | None,
     failure: tuple[str, str, str] | None = None,
+    case_info: Mapping[str, Any] | None = None,
 ) -> None:
     """Write one case atomically: the arrays (if ok), then the JSON record.
 
-    ``failure`` is ``(error type, readable reason, traceback)`` for a failed case.
+    ``failure`` is ``(error type, readable reason, traceback)`` for a failed case;
+    ``case_info`` (method kind, name, variant) is recorded for failures too.
     """
     cases_dir.mkdir(parents=True, exist_ok=True)
     npz, js = case_paths(cases_dir, case_name)
@@ -113,7 +115,7 @@ def write_case(
         not_applicable = sorted(
             k for k, v in result.metrics.items() if v is not None and metrics[k] is None
         )
-        info = dict(result.info)
+        info = {**(case_info or {}), **result.info}
         if not_applicable:
             info["not_applicable"] = not_applicable
         record.update(status="ok", reason="", metrics=metrics, info=info)
@@ -121,7 +123,10 @@ def write_case(
         npz.unlink(missing_ok=True)
         error_type, reason, trace = failure or ("Error", "unknown failure", "")
         record.update(
-            status="failed", reason=f"{error_type}: {reason}", metrics={}, info={"traceback": trace}
+            status="failed",
+            reason=f"{error_type}: {reason}",
+            metrics={},
+            info={**(case_info or {}), "traceback": trace},
         )
     text = json.dumps(record, indent=1, sort_keys=True)  # ±inf as Infinity
     _atomic(js, lambda handle: handle.write(text.encode()))

@@ -51,6 +51,11 @@ class StudyOutcome:
     missing: list[str] = field(default_factory=list)
 
 
+def case_info(case: CaseSpec) -> dict[str, Any]:
+    """What every record carries about its case: method name, kind and swept values."""
+    return {"method": case.method.name, "kind": case.method.kind, "variant": dict(case.variant)}
+
+
 def execute_case(
     case: CaseSpec, case_fn: CaseFn, cases_dir: Path, progress: ProgressFn
 ) -> tuple[str, str, float]:
@@ -63,7 +68,7 @@ def execute_case(
     except Exception as exc:  # a failing case is recorded, the others go on
         failure = (type(exc).__name__, str(exc) or repr(exc), traceback.format_exc(limit=8))
     elapsed = time.perf_counter() - start
-    write_case(cases_dir, case.name, case.fingerprint(), elapsed, result, failure)
+    write_case(cases_dir, case.name, case.fingerprint(), elapsed, result, failure, case_info(case))
     status = "ok" if failure is None else "failed"
     append_log(cases_dir.parent, f"computed {case.name} {status} {elapsed:.3f}")
     return case.name, status, elapsed
@@ -214,6 +219,9 @@ def _run_parallel(
                 except Exception as exc:  # the write itself failed: record it if we can
                     status = "failed"
                     failure = (type(exc).__name__, str(exc), traceback.format_exc(limit=8))
-                    write_case(cases_dir, case.name, case.fingerprint(), 0.0, None, failure)
+                    write_case(
+                        cases_dir, case.name, case.fingerprint(), 0.0, None, failure,
+                        case_info(case),
+                    )  # fmt: skip
                 bars.close(f"{case.study.name}/{case.name}", status)
                 outcome.computed.append(case.name)

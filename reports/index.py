@@ -1,0 +1,187 @@
+"""The run's report: per-study tables, figures and replays, and one ``index.html`` linking them.
+
+``write_report(out_dir, outcomes, invalid, jobs=2)`` builds each study's files in parallel
+(``jobs`` processes), then writes ``out_dir/index.html`` with the "paper vs reproduction"
+section, every study's conventions, its summary table, failed cases with their reasons, its
+figures and its replays. A problem while building one study's report is listed on the page;
+it does not stop the others.
+"""
+
+from __future__ import annotations
+
+import html
+import os
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from reports.figures import write_figures
+from reports.paper_claims import paper_claims
+from reports.tables import summary_frame, to_html, write_tables
+from studies.runner import StudyOutcome
+
+CSS = """
+body { font-family: sans-serif; max-width: 1200px; margin: 1em auto; padding: 0 1em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
+th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; vertical-align: top; }
+td.text, table.claims td { text-align: left; }
+.failed { color: #a00; } .note { color: #555; font-size: 0.9em; white-space: pre-wrap; }
+img { max-width: 48%; border: 1px solid #ddd; margin: 2px; }
+"""
+
+
+@dataclass
+class StudyReport:
+    """Files written for one study (paths relative to the output directory) and any problems."""
+
+    name: str
+    tables: dict[str, str] = field(default_factory=dict)
+    figures: list[str] = field(default_factory=list)
+    replays: dict[str, str] = field(default_factory=dict)
+    problems: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
+    import robots
+    from reports.replay import write_replay
+
+    record = outcome.records[case]
+    arrays = record.arrays()
+    entry = robots.load(outcome.study.robot)
+    chains = list(record.info["chains"])
+    frames = [{c: arrays[f"{c}.q"][k] for c in chains} for k in range(arrays["t"].size)]
+    q = np.array([entry.configuration(f) for f in frames])
+    roots = np.array([entry.root_in_world(f) for f in frames])
+    write_replay(
+        path, entry.model, entry.visual_model, arrays["t"], q,
+        root_placements=roots,
+        reference_path=arrays[f"{chains[0]}.ref_position"],
+        ee_trace=arrays[f"{chains[0]}.position"],
+        target=arrays[f"{chains[0]}.ref_position"],
+        up_axis=entry.up_axis,
+        title=f"{outcome.study.title} — {case}",
+    )  # fmt: skip
+
+
+def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
+    """Tables, figures and replays of one study (replays for every ok, un-swept case)."""
+    start = time.perf_counter()
+    report = StudyReport(outcome.study.name)
+    directory = outcome.study_dir
+    rel = lambda p: os.path.relpath(p, out_dir)  # noqa: E731
+    try:
+        report.tables = {k: rel(p) for k, p in write_tables(outcome, directory).items()}
+        unit = next(iter(r.info.get("length_unit", "m") for r in outcome.records.values()), "m")
+        report.figures = [rel(p) for p in write_figures(outcome, directory / "figures", unit)]
+    except Exception as exc:  # one study's report problem must not stop the others
+        report.problems.append(f"tables/figures: {type(exc).__name__}: {exc}")
+    if outcome.study.replay:
+        for case, record in outcome.records.items():
+            if record.status != "ok" or record.info.get("variant"):
+                continue
+            path = directory / f"replay_{case}.html"
+            try:
+                _replay(outcome, case, path)
+                report.replays[case] = rel(path)
+            except Exception as exc:
+                trace = traceback.format_exc(limit=3)
+                report.problems.append(f"replay {case}: {type(exc).__name__}: {exc}\n{trace}")
+    report.seconds = time.perf_counter() - start
+    return report
+
+
+def _e(text: Any) -> str:
+    return html.escape(str(text))
+
+
+def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
+    study = outcome.study
+    parts = [f'<h2 id="{_e(study.name)}">{_e(study.title)}</h2>']
+    parts.append(f"<p>{_e(study.description)}</p>")
+    parts.append(f'<p class="note"><b>Conventions.</b> {_e(study.conventions)}</p>')
+    parts.append(
+        f'<p class="note">robot {_e(study.robot)}, dt = {study.dt:g} s, duration = '
+        f"{study.duration:g} s, transient = {study.transient:g} s, integrator "
+        f"{_e(study.integrator)}, stored every {study.store_every} steps; file "
+        f"{_e(os.path.basename(study.file))}</p>"
+    )
+    parts.append(to_html(summary_frame(outcome)))
+    links = " · ".join(f'<a href="{_e(p)}">{fmt.upper()}</a>' for fmt, p in report.tables.items())
+    parts.append(f"<p>Table: {links}</p>")
+    for name, record in outcome.records.items():
+        if record.status != "ok":
+            parts.append(f'<p class="failed">case {_e(name)} failed: {_e(record.reason)}</p>')
+    for name in outcome.missing:
+        parts.append(f'<p class="failed">case {_e(name)} is missing: rerun the study</p>')
+    if report.replays:
+        replay_links = " · ".join(
+            f'<a href="{_e(p)}">{_e(c)}</a>' for c, p in report.replays.items()
+        )
+        parts.append(f"<p>3-D replays (MeshCat, offline): {replay_links}</p>")
+    for fig in report.figures:
+        parts.append(f'<a href="{_e(fig)}"><img src="{_e(fig)}" alt="{_e(fig)}"></a>')
+    for problem in report.problems:
+        parts.append(f'<p class="failed note">report problem: {_e(problem)}</p>')
+    return "\n".join(parts)
+
+
+def write_report(
+    out_dir: str | Path,
+    outcomes: list[StudyOutcome],
+    invalid: list[tuple[str, str]],
+    *,
+    jobs: int = 2,
+    cases_time: float | None = None,
+) -> Path:
+    """Build every study's report files and ``index.html``; return the index path."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    if jobs > 1 and len(outcomes) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            reports = list(pool.map(build_study_report, outcomes, [out_dir] * len(outcomes)))
+    else:
+        reports = [build_study_report(o, out_dir) for o in outcomes]
+    claims = paper_claims({o.study.name: o for o in outcomes})
+    report_time = time.perf_counter() - start
+    computed = sum(len(o.computed) for o in outcomes)
+    reused = sum(len(o.reused) for o in outcomes)
+    timing = f"cases {cases_time:.1f} s, " if cases_time is not None else ""
+    body = [
+        "<h1>cgactl: the paper's experiments, reproduced beside the baselines</h1>",
+        f"<p>{len(outcomes)} studies; {computed} cases computed in this run, {reused} reused "
+        f"from earlier runs; {timing}report {report_time:.1f} s with {jobs} processes.</p>",
+        "<ul>"
+        + "".join(
+            f'<li><a href="#{_e(o.study.name)}">{_e(o.study.title)}</a></li>' for o in outcomes
+        )
+        + "</ul>",
+        '<h2 id="paper-vs-reproduction">Paper vs reproduction</h2>',
+        '<table class="claims"><tr><th>source</th><th>the paper</th><th>measured here</th>'
+        "<th>verdict</th></tr>",
+        *(
+            f"<tr><td>{_e(c.source)}</td><td>{_e(c.paper)}</td><td>{_e(c.measured)}</td>"
+            f"<td>{_e(c.verdict)}</td></tr>"
+            for c in claims
+        ),
+        "</table>",
+    ]
+    if invalid:
+        body.append("<h2>Study files that did not validate</h2>")
+        body += [f'<p class="failed">{_e(f)}: {_e(msg)}</p>' for f, msg in invalid]
+    body += [_study_section(o, r) for o, r in zip(outcomes, reports, strict=True)]
+    page = (
+        '<!DOCTYPE html><html><head><meta charset="utf-8"><title>cgactl study report</title>'
+        f"<style>{CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+    )
+    index = out_dir / "index.html"
+    tmp = index.with_suffix(".html.tmp")
+    tmp.write_text(page, encoding="utf-8")
+    os.replace(tmp, index)
+    return index
