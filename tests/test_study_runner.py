@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -84,20 +85,59 @@ def test_a_changed_method_reruns_only_that_case(tmp_path: Path) -> None:
     assert again.records["qp"].metrics["decay_rate"] == 4.0
 
 
-def _cli(study: Path, out: Path) -> list[str]:
-    return [sys.executable, "-m", "studies.cli", "run", str(study), "--out", str(out),
-            "--jobs", "1", "--no-report", "--quiet", "--case-fn", CASE_FN]  # fmt: skip
+REAL_STUDY = """
+name = "resume"
+conventions = "step k sees ref(t_k); the feed-forward enters inside the law (ZOH)"
+robot = "paper_arm"
+dt = 0.001
+duration = 1.5
+store_every = 5
+metrics = ["position_max"]
+replay = false
+[reference]
+type = "circle"
+"""
 
 
-def test_sigkill_part_way_then_rerun_completes_without_recomputing(tmp_path: Path) -> None:
+def _real_study(tmp_path: Path) -> Path:
+    kinds = ["cga", "pinocchio", "qp", "cga", "pinocchio", "qp"]
+    methods = "".join(
+        f'[[methods]]\nname = "{kind}{k}"\nkind = "{kind}"\nk1 = {1 + k}.0\n'
+        for k, kind in enumerate(kinds)
+    )
+    path = tmp_path / "resume.toml"
+    path.write_text(REAL_STUDY + methods)
+    return path
+
+
+def _standin_study(tmp_path: Path) -> Path:
     extra = "".join(f'[[methods]]\nname = "cga{k}"\nkind = "cga"\nk1 = {k}.5\n' for k in range(3))
-    study_file = write_study(tmp_path, name="resume", duration=1.2, extra=extra)
+    return write_study(tmp_path, name="resume", duration=1.2, extra=extra)
+
+
+def _cli(study: Path, out: Path, jobs: int, case_fn: str) -> list[str]:
+    return [sys.executable, "-m", "studies.cli", "run", str(study), "--out", str(out),
+            "--jobs", str(jobs), "--no-report", "--quiet", "--case-fn", case_fn]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("make_study", "jobs", "case_fn"),
+    [(_standin_study, 1, CASE_FN), (_real_study, 2, "studies.cases:run_case")],
+    ids=["standin-1-job", "paper-arm-2-jobs"],
+)
+def test_sigkill_part_way_then_rerun_completes_without_recomputing(
+    tmp_path: Path, make_study: Any, jobs: int, case_fn: str
+) -> None:
+    study_file = make_study(tmp_path)
     names = [c.name for c in expand_cases(load_study(study_file))]
     out = tmp_path / "killed"
     cases_dir = out / "resume" / "cases"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen(_cli(study_file, out), cwd=ROOT, env=env, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)  # fmt: skip
+    command = _cli(study_file, out, jobs, case_fn)
+    proc = subprocess.Popen(
+        command, cwd=ROOT, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )  # fmt: skip
     deadline = time.monotonic() + 60
     finished: list[Path] = []
     while time.monotonic() < deadline and proc.poll() is None:
@@ -112,9 +152,10 @@ def test_sigkill_part_way_then_rerun_completes_without_recomputing(tmp_path: Pat
     assert 1 <= len(finished) < len(names), "the kill must land between the first and last case"
     before = stamps(cases_dir)
     done_before = {p.stem for p in finished}
+    log_path = out / "resume" / "run.log"
+    logged_before = len(log_path.read_text().splitlines()) if log_path.exists() else 0
 
-    rerun = subprocess.run(_cli(study_file, out), cwd=ROOT, env=env, capture_output=True,
-                           text=True, timeout=120)  # fmt: skip
+    rerun = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr
     after = stamps(cases_dir)
     for name, stamp in before.items():
@@ -122,13 +163,14 @@ def test_sigkill_part_way_then_rerun_completes_without_recomputing(tmp_path: Pat
             assert after[name] == stamp, f"{name} was rewritten"
     assert sorted(p.stem for p in cases_dir.glob("*.json")) == sorted(names)
     assert not list(cases_dir.glob(".*.tmp"))
-    log = (out / "resume" / "run.log").read_text().split("\n")
-    computed = [line.split()[1] for line in log if line.startswith("computed")]
-    assert sorted(computed) == sorted(names), "each case computed exactly once over both runs"
+    rerun_log = log_path.read_text().splitlines()[logged_before:]
+    recomputed = [line.split()[1] for line in rerun_log if line.startswith("computed")]
+    assert not set(recomputed) & done_before, "a finished case was computed again"
+    assert sorted(recomputed) == sorted(set(names) - done_before)
 
     fresh = tmp_path / "fresh"
-    clean = subprocess.run(_cli(study_file, fresh), cwd=ROOT, env=env, capture_output=True,
-                           text=True, timeout=120)  # fmt: skip
+    command = _cli(study_file, fresh, jobs, case_fn)
+    clean = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
     assert clean.returncode == 0, clean.stderr
     resumed, uninterrupted = saved(cases_dir), saved(fresh / "resume" / "cases")
     assert resumed.keys() == uninterrupted.keys() == set(names)
