@@ -24,10 +24,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import example_robot_data as erd  # noqa: E402
-import pinocchio as pin  # noqa: E402
+import example_robot_data as erd
+import pinocchio as pin
 
-from cgactl.chain import SerialChain  # noqa: E402
+from cgactl.chain import SerialChain
 
 GOALS = {"a": 1.0, "b": 1.0, "c": 0.25, "d": 0.33}
 
@@ -129,6 +129,14 @@ def bench_pygafro(number: int, repeat: int) -> None:
         repeat,
     )
     row("(d)", "kinematics(q) vs getEEMotor + getEEGeomJac", *t, "d")
+    kin_out = chain.kinematics(q)
+    t = best_times(
+        lambda: chain.kinematics(q, kin_out),
+        lambda: (robot.getEEMotor(q_list), robot.getEEGeometricJacobian(q_list)),
+        number,
+        repeat,
+    )
+    row("(d)", "kinematics(q, out)", *t, "d")
 
 
 def main() -> None:

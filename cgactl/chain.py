@@ -140,8 +140,11 @@ class SerialChain:
         self.lower = np.full(dof, -np.inf) if lower is None else _finite_limits(lower, dof)
         self.upper = np.full(dof, np.inf) if upper is None else _finite_limits(upper, dof)
         home = ck.motor_from_pose(pose0)
-        home_point = ck.motor_mul(home, (1.0, 0.0, 0.0, 0.0, *(-0.5 * point), 0.0))
-        home_line = np.array(ck.sandwich_line(home, *tip_line))
+        shift = -0.5 * point
+        home_point = ck.motor_mul(
+            home, (1.0, 0.0, 0.0, 0.0, float(shift[0]), float(shift[1]), float(shift[2]), 0.0)
+        )
+        home_line: FloatArray = np.array(ck.sandwich_line(home, *tip_line), dtype=np.float64)
         self._home = home
         self._data = ck.pack_chain(
             generators, kinds, np.array(home_point), np.array(home), home_line
@@ -159,37 +162,35 @@ class SerialChain:
         See :func:`cgactl.chain_from_pinocchio.chain_from_pinocchio` (imports pinocchio)."""
         from cgactl.chain_from_pinocchio import chain_from_pinocchio
 
-        return chain_from_pinocchio(model, tip_frame, base_frame, **options)
+        chain: SerialChain = chain_from_pinocchio(model, tip_frame, base_frame, **options)
+        return chain
 
     # ----------------------------------------------------------------- fast path
     def _q(self, q: Any) -> FloatArray:
-        if type(q) is not np.ndarray or q.dtype is not _F64:
-            q = np.asarray(q, dtype=np.float64)
-        if q.ndim not in (1, 2) or q.shape[-1] != self.dof:
-            raise ShapeError("q", f"({self.dof},) or (N, {self.dof})", tuple(q.shape))
-        return q
+        """q as a float64 array of shape (dof,) or (N, dof) (finiteness is checked in the
+        compiled kernels before they compute anything)."""
+        arr: FloatArray = np.asarray(q, dtype=np.float64)
+        if arr.ndim not in (1, 2) or arr.shape[-1] != self.dof:
+            raise ShapeError("q", f"({self.dof},) or (N, {self.dof})", tuple(arr.shape))
+        return arr
 
     def pose(self, q: Any, out: FloatArray | None = None) -> FloatArray:
         """``(…, 4, 4)`` base → tip pose at q ``(dof,)`` or ``(N, dof)`` [rad, m] (eq. 23).
 
         ``out``: optional C-contiguous float64 array of that shape, overwritten and returned."""
-        if out is None and type(q) is _ND and q.shape == self._shape and q.dtype is _F64:
-            out = _empty(_S44)  # the common case first: one configuration, no checks left
-            if _pose_one(self._data, q, out) < 0:
-                return out
-            raise NonFiniteError("q", (int(np.flatnonzero(~np.isfinite(q))[0]),))
-        q = self._q(q)
-        shape = (4, 4) if q.ndim == 1 else (q.shape[0], 4, 4)
+        if type(q) is not _ND or q.shape != self._shape or q.dtype is not _F64:
+            q = self._q(q)
+        one = q.ndim == 1
         if out is None:
-            out = np.empty(shape)
-        elif not (
-            type(out) is np.ndarray
-            and out.dtype is _F64
-            and out.shape == shape
-            and out.flags.c_contiguous
+            out = _empty(_S44 if one else (q.shape[0], 4, 4))
+        elif (
+            type(out) is not _ND
+            or out.shape != ((4, 4) if one else (q.shape[0], 4, 4))
+            or out.dtype is not _F64
+            or not out.flags.c_contiguous
         ):
-            raise ShapeError("out", f"C-contiguous float64 {shape}", getattr(out, "shape", "?"))
-        bad = _pose_one(self._data, q, out) if q.ndim == 1 else _pose_batch(self._data, q, out)
+            raise ShapeError("out", "C-contiguous float64 (…, 4, 4)", getattr(out, "shape", "?"))
+        bad = _pose_one(self._data, q, out) if one else _pose_batch(self._data, q, out)
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
         return out
@@ -205,41 +206,45 @@ class SerialChain:
             q = self._q(q)
         if out is None:
             out = self._allocate(q.shape[:-1])
-        elif out.__dict__.get("_owner") is not self or out.pose.shape[:-2] != q.shape[:-1]:
+        d = out.__dict__
+        tag = d.get("_buffers")
+        if tag is None or tag[0] is not self or tag[1].shape[:-1] != q.shape[:-1]:
             raise InvalidInputError(
                 "out must be a ChainKinematics returned by this chain's kinematics() for the "
                 "same number of configurations"
             )
-        d = out.__dict__
         kernel = _kin_one if q.ndim == 1 else _kin_batch
-        bad = kernel(self._data, q, d["pose"], d["_point_line"], d["J_L"], d["_J_xw"])
+        bad = kernel(self._data, q, d["pose"], tag[1], d["J_L"], tag[2])
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
         return out
 
     def _allocate(self, lead: tuple[int, ...]) -> ChainKinematics:
-        """Uninitialised result arrays; the frozen dataclass is filled without __init__ (which
-        costs more than the kinematics), tagged with its owner for ``out=``. position and line
-        are views of one (…, 9) array, J_x and J_w of one (…, 6, dof) array."""
+        """Uninitialised result arrays, the frozen dataclass filled without __init__ (which
+        costs more than the kinematics). position and line are views of one (…, 9) array, J_x
+        and J_w of one (…, 6, dof) array; ``_buffers`` = (owner chain, those two) for out=."""
         result = _new(ChainKinematics)
+        d = result.__dict__
         if not lead:  # one configuration: the hot path, plain slices
-            shapes = self._shapes
+            shape = self._shapes[1]
             point_line = _empty(9)
-            J_xw = _empty(shapes[1])
-            result.__dict__.update({
-                "pose": _empty(_S44), "position": point_line[:3], "line": point_line[3:],
-                "J_x": J_xw[:3], "J_L": _empty(shapes[1]), "J_w": J_xw[3:],
-                "_owner": self, "_point_line": point_line, "_J_xw": J_xw,
-            })  # fmt: skip
-            return result
-        point_line = _empty((*lead, 9))
-        J_xw = _empty((*lead, 6, self.dof))
-        result.__dict__.update({
-            "pose": _empty((*lead, 4, 4)), "position": point_line[..., :3],
-            "line": point_line[..., 3:], "J_x": J_xw[..., :3, :],
-            "J_L": _empty((*lead, 6, self.dof)), "J_w": J_xw[..., 3:, :],
-            "_owner": self, "_point_line": point_line, "_J_xw": J_xw,
-        })  # fmt: skip
+            J_xw = _empty(shape)
+            d["pose"] = _empty(_S44)
+            d["position"] = point_line[:3]
+            d["line"] = point_line[3:]
+            d["J_x"] = J_xw[:3]
+            d["J_L"] = _empty(shape)
+            d["J_w"] = J_xw[3:]
+        else:
+            point_line = _empty((*lead, 9))
+            J_xw = _empty((*lead, 6, self.dof))
+            d["pose"] = _empty((*lead, 4, 4))
+            d["position"] = point_line[..., :3]
+            d["line"] = point_line[..., 3:]
+            d["J_x"] = J_xw[..., :3, :]
+            d["J_L"] = _empty((*lead, 6, self.dof))
+            d["J_w"] = J_xw[..., 3:, :]
+        d["_buffers"] = (self, point_line, J_xw)
         return result
 
     def position_jacobian(self, q: Any) -> FloatArray:
@@ -347,12 +352,14 @@ class SerialChain:
     def to_pinocchio_q(self, q: Any, q_full: Any = None) -> FloatArray:
         """Pinocchio configuration vector for chain coordinates q ``(dof,)``; joints not on the
         chain come from ``q_full`` (default the model's neutral configuration)."""
-        return self._require_map().to_pinocchio(self._check_one(q), q_full)
+        q_pin: FloatArray = self._require_map().to_pinocchio(self._check_one(q), q_full)
+        return q_pin
 
     def from_pinocchio_q(self, q_pin: Any) -> FloatArray:
         """Chain coordinates from a Pinocchio configuration vector (θ = atan2(sin, cos) for a
         continuous joint)."""
-        return self._require_map().from_pinocchio(q_pin)
+        q: FloatArray = self._require_map().from_pinocchio(q_pin)
+        return q
 
     def _require_map(self) -> Any:
         if self.pinocchio_map is None:
@@ -363,7 +370,9 @@ class SerialChain:
         return self.pinocchio_map
 
     def __repr__(self) -> str:
-        joints = ", ".join(f"{n}:{t[0]}" for n, t in zip(self.joint_names, self.joint_types))
+        joints = ", ".join(
+            f"{n}:{t[0]}" for n, t in zip(self.joint_names, self.joint_types, strict=True)
+        )
         return f"SerialChain(dof={self.dof}, joints=[{joints}])"
 
 
@@ -408,8 +417,9 @@ def _stack(columns: list[list[Any]]) -> Any:
 
 def _pose_of_motor(motor: Multivector) -> FloatArray:
     """4×4 pose of a unit motor Multivector (its eight motor coefficients, see chain_kernels)."""
+    c = [float(x) for x in _motor_coefficients(motor.coefficients)]
     out = np.empty((4, 4))
-    ck.write_pose(tuple(float(x) for x in _motor_coefficients(motor.coefficients)), out)
+    ck.write_pose((c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]), out)
     return out
 
 
@@ -424,7 +434,7 @@ def _motor_coefficients(c: Any) -> list[Any]:
     return [sign * c[idx] for (idx, sign), *_ in _MOTOR_INDEX]
 
 
-def motor_multivector(coefficients: Sequence[Any]) -> Multivector:
+def motor_multivector(coefficients: Sequence[Any] | NDArray[Any]) -> Multivector:
     """Multivector of an element of the motor subalgebra given by its eight coefficients on
     (1, e23, e31, e12, e1∞, e2∞, e3∞, e123∞) (numbers or casadi expressions)."""
     symbolic = any(type(x).__module__.startswith("casadi") for x in coefficients)
@@ -435,7 +445,7 @@ def motor_multivector(coefficients: Sequence[Any]) -> Multivector:
     return Multivector._wrap(arr)
 
 
-def generator_multivector(plucker: Sequence[Any]) -> Multivector:
+def generator_multivector(plucker: Sequence[Any] | NDArray[Any]) -> Multivector:
     """Bivector n1 e23 + n2 e31 + n3 e12 + m1 e1∞ + m2 e2∞ + m3 e3∞ of Plücker (n, m)."""
     return motor_multivector([0.0, *plucker, 0.0])
 

@@ -15,7 +15,7 @@ displacement [m]); a continuous joint's angle θ is ``(cos θ, sin θ)`` in Pino
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,6 +27,9 @@ from cgactl.errors import (
     ShapeError,
     UnsupportedJointError,
 )
+
+if TYPE_CHECKING:  # pragma: no cover - typing only
+    from cgactl.chain import SerialChain
 
 FloatArray = NDArray[np.float64]
 
@@ -193,7 +196,7 @@ def chain_from_pinocchio(
     *,
     ee_point: Any = None,
     ee_line: Any = None,
-) -> Any:
+) -> SerialChain:
     """:class:`~cgactl.chain.SerialChain` base frame (default the root) → tip frame of a
     Pinocchio model, with joint limits and the Pinocchio q mapping attached."""
     import pinocchio as pin

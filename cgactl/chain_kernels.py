@@ -26,6 +26,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+Motor = tuple[float, float, float, float, float, float, float, float]  # see the module docstring
 
 REVOLUTE = 0.0
 PRISMATIC = 1.0
@@ -65,9 +66,9 @@ def even_mul(
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
 def motor_mul(
-    x: tuple[float, float, float, float, float, float, float, float],
-    y: tuple[float, float, float, float, float, float, float, float],
-) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
+    x: Motor,
+    y: Motor,
+) -> Motor:  # pragma: no cover
     """Geometric product of two elements of the motor subalgebra (8-tuples)."""
     a = even_mul(x[0], x[1], x[2], x[3], y[0], y[1], y[2], y[3])
     c1 = even_mul(x[0], x[1], x[2], x[3], y[7], -y[4], -y[5], -y[6])
@@ -79,16 +80,38 @@ def motor_mul(
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
+def motor_mul_joint(
+    x: Motor,
+    y: Motor,
+) -> Motor:  # pragma: no cover
+    """:func:`motor_mul` for a right factor without e123∞ part (a joint motor: y[7] = 0)."""
+    a = even_mul(x[0], x[1], x[2], x[3], y[0], y[1], y[2], y[3])
+    b1, b2, b3 = x[1], x[2], x[3]
+    u1, u2, u3 = -y[4], -y[5], -y[6]
+    c1 = (
+        -(b1 * u1 + b2 * u2 + b3 * u3),
+        x[0] * u1 - (b2 * u3 - b3 * u2),
+        x[0] * u2 - (b3 * u1 - b1 * u3),
+        x[0] * u3 - (b1 * u2 - b2 * u1),
+    )
+    c2 = even_mul(x[7], -x[4], -x[5], -x[6], y[0], y[1], y[2], y[3])
+    return (
+        a[0], a[1], a[2], a[3],
+        -(c1[1] + c2[1]), -(c1[2] + c2[2]), -(c1[3] + c2[3]), c1[0] + c2[0],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
 def motor_reverse(
-    x: tuple[float, float, float, float, float, float, float, float],
-) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
+    x: Motor,
+) -> Motor:  # pragma: no cover
     """Reversion: grade 2 changes sign, grades 0 and 4 do not."""
     return (x[0], -x[1], -x[2], -x[3], -x[4], -x[5], -x[6], x[7])
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
 def motor_translation(
-    x: tuple[float, float, float, float, float, float, float, float],
+    x: Motor,
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
     """Translation a of a unit motor M = T_a R: a = -2 B ~A (vector part of 2 C ~A)."""
     s, b1, b2, b3, t1, t2, t3, p = x
@@ -102,7 +125,7 @@ def motor_translation(
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
 def joint_motor(
     kind: float, n1: float, n2: float, n3: float, m1: float, m2: float, m3: float, q: float
-) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
+) -> Motor:  # pragma: no cover
     """``exp(-q G/2)`` of a joint generator G = (n, m): ``cos(q/2) - sin(q/2) G`` for a
     revolute joint (G its unit line), ``1 - ½ q G = 1 - ½ q d e∞`` for a prismatic joint
     (G = (0, d), G² = 0)."""
@@ -116,7 +139,7 @@ def joint_motor(
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
 def sandwich_line(
-    m: tuple[float, float, float, float, float, float, float, float],
+    m: Motor,
     n1: float, n2: float, n3: float, m1: float, m2: float, m3: float,
 ) -> tuple[float, float, float, float, float, float]:  # fmt: skip  # pragma: no cover
     """``M L ~M`` for a line (or a prismatic generator) given by Plücker coordinates."""
@@ -126,7 +149,7 @@ def sandwich_line(
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
 def rigid_map(
-    m: tuple[float, float, float, float, float, float, float, float],
+    m: Motor,
 ) -> tuple[float, float, float, float, float, float, float, float, float, float, float, float]:
     """Rotation matrix (row-major, 9) and translation (3) of the action X ↦ M X ~M of a unit
     motor M = T_a R on Euclidean vectors (the rotor A = s + b·(e23, e31, e12) is the quaternion
@@ -161,9 +184,7 @@ def map_line(
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
-def write_pose(
-    m: tuple[float, float, float, float, float, float, float, float], out: FloatArray
-) -> None:  # pragma: no cover - compiled
+def write_pose(m: Motor, out: FloatArray) -> None:  # pragma: no cover - compiled
     """4×4 homogeneous matrix of a unit motor (its rigid map)."""
     g = rigid_map(m)
     for r in range(3):
@@ -175,9 +196,7 @@ def write_pose(
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
-def _read_motor(
-    data: FloatArray, start: int
-) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
+def _read_motor(data: FloatArray, start: int) -> Motor:  # pragma: no cover
     return (
         data[start], data[start + 1], data[start + 2], data[start + 3],
         data[start + 4], data[start + 5], data[start + 6], data[start + 7],
@@ -195,18 +214,16 @@ def first_non_finite(q: FloatArray) -> int:  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
-def _chain_motor(
-    data: FloatArray, q: FloatArray
-) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
+def _chain_motor(data: FloatArray, q: FloatArray) -> Motor:  # pragma: no cover
     dof = int(data[0])
-    acc = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    for j in range(dof):
+    acc = joint_motor(data[1], data[2], data[3], data[4], data[5], data[6], data[7], q[0])
+    for j in range(1, dof):
         o = 1 + JOINT_STRIDE * j
         mj = joint_motor(
             data[o], data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
             data[o + 6], q[j],
         )  # fmt: skip
-        acc = motor_mul(acc, mj)
+        acc = motor_mul_joint(acc, mj)
     return acc
 
 
@@ -252,8 +269,10 @@ def _kinematics(
     - J_w column = a (zero for a prismatic joint, whose generator is (0, d)).
     """
     dof = int(data[0])
-    acc = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    for j in range(dof):
+    for k in range(6):
+        J_L[k, 0] = data[2 + k]  # L'_1 = L_1
+    acc = joint_motor(data[1], data[2], data[3], data[4], data[5], data[6], data[7], q[0])
+    for j in range(1, dof):
         o = 1 + JOINT_STRIDE * j
         lj = map_line(
             rigid_map(acc), data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
@@ -265,7 +284,7 @@ def _kinematics(
             data[o], data[o + 1], data[o + 2], data[o + 3], data[o + 4], data[o + 5],
             data[o + 6], q[j],
         )  # fmt: skip
-        acc = motor_mul(acc, mj)
+        acc = motor_mul_joint(acc, mj)
     base = 1 + JOINT_STRIDE * dof
     x = motor_translation(motor_mul(acc, _read_motor(data, base)))
     write_pose(motor_mul(acc, _read_motor(data, base + 8)), pose)
@@ -349,7 +368,7 @@ def joint_lines_batch(
     return -1
 
 
-def motor_from_pose(pose: FloatArray) -> tuple[float, ...]:
+def motor_from_pose(pose: FloatArray) -> Motor:
     """Unit motor ``T_a R`` (8 coefficients) of a 4×4 homogeneous transform (rotation by
     Shepperd's quaternion extraction; the rotor is w - (x, y, z)·(e23, e31, e12))."""
     r = pose[:3, :3]
@@ -390,4 +409,8 @@ def motor_from_pose(pose: FloatArray) -> tuple[float, ...]:
     rotor = (w / norm, -x / norm, -y / norm, -z / norm, 0.0, 0.0, 0.0, 0.0)
     a = pose[:3, 3]
     translator = (1.0, 0.0, 0.0, 0.0, -0.5 * a[0], -0.5 * a[1], -0.5 * a[2], 0.0)
-    return tuple(float(v) for v in motor_mul(translator, rotor))
+    m = motor_mul(translator, rotor)
+    return (
+        float(m[0]), float(m[1]), float(m[2]), float(m[3]),
+        float(m[4]), float(m[5]), float(m[6]), float(m[7]),
+    )  # fmt: skip

@@ -44,7 +44,9 @@ def finite_difference_jacobians(
     return d_x.transpose(0, 2, 1), d_l.transpose(0, 2, 1)
 
 
-def compare_with_pinocchio(chain: Any, model: Any, tip: str, base: str | None, q: FloatArray) -> dict[str, float]:  # fmt: skip
+def compare_with_pinocchio(
+    chain: Any, model: Any, tip: str, base: str | None, q: FloatArray
+) -> dict[str, float]:
     """Maximum absolute errors of the chain against Pinocchio and finite differences."""
     import pinocchio as pin
 

@@ -74,7 +74,9 @@ def test_batch_equals_single_calls(chain, configurations):
             np.testing.assert_allclose(getattr(batch, field)[i], getattr(one, field), atol=1e-14)
     np.testing.assert_array_equal(chain.position_jacobian(configurations), batch.J_x)
     np.testing.assert_array_equal(chain.line_jacobian(configurations), batch.J_L)
-    np.testing.assert_allclose(chain.joint_lines(configurations)[3], chain.joint_lines(configurations[3]), atol=0)
+    np.testing.assert_allclose(
+        chain.joint_lines(configurations)[3], chain.joint_lines(configurations[3]), atol=0
+    )
 
 
 def test_revolute_motor_turns_right_handed_and_prismatic_translates():
@@ -170,7 +172,7 @@ def test_line_multivector_conventions():
     line = generator_multivector(np.r_[n, np.cross(p, n)])
     # the line passes through up(p): x·L = 0 there, not elsewhere
     assert np.abs((up(p) | line).coefficients).max() < 1e-15
-    assert np.abs((up(p + [1, 0, 0]) | line).coefficients).max() > 0.1
+    assert np.abs((up(p + np.array([1.0, 0.0, 0.0])) | line).coefficients).max() > 0.1
     np.testing.assert_allclose(plucker_of(line), np.r_[n, np.cross(p, n)], atol=1e-15)
 
 
@@ -216,3 +218,27 @@ def test_bad_chain_definition_raises():
         SerialChain(
             [[0, 0, 1, 0, 0, 0]], ["revolute"], np.eye(4), joint_names=["a"]
         ).to_pinocchio_q([0.0])
+
+
+def test_out_arguments_are_filled_in_place(chain, configurations):
+    q = configurations[0]
+    result = chain.kinematics(q)
+    again = chain.kinematics(configurations[1], out=result)
+    assert again is result
+    fresh = chain.kinematics(configurations[1])
+    for field in FIELDS:
+        np.testing.assert_array_equal(getattr(result, field), getattr(fresh, field))
+    batch = chain.kinematics(configurations[:3])
+    chain.kinematics(configurations[3:6], out=batch)
+    np.testing.assert_allclose(batch.J_L, chain.kinematics(configurations[3:6]).J_L, atol=1e-14)
+    pose = np.empty((4, 4))
+    assert chain.pose(q, out=pose) is pose
+    np.testing.assert_array_equal(pose, chain.pose(q))
+    with pytest.raises(InvalidInputError):  # a batch result for one configuration
+        chain.kinematics(q, out=batch)
+    with pytest.raises(InvalidInputError):  # a result of another chain
+        chain.kinematics(q, out=random_chain(seed=4).kinematics(q))
+    with pytest.raises(ShapeError):
+        chain.pose(q, out=np.empty((4, 4), dtype=np.float32))
+    with pytest.raises(ShapeError):
+        chain.pose(q, out=np.empty((8, 8))[::2, ::2])
