@@ -181,8 +181,13 @@ def _check_motor(M: Multivector, name: str = "M") -> Multivector:
             "a motor needs M M̃ = 1"
         )
     Mn = M * (1.0 / math.sqrt(n0))
+    size = max(1.0, scale_of(Mn))
     moved = Mn.sandwich(einf) - einf
-    if scale_of(moved) > STRUCTURE_RTOL or set(Mn.grades(STRUCTURE_RTOL)) - {0, 2, 4}:
+    if scale_of(moved) > STRUCTURE_RTOL * size**2 or set(Mn.grades(STRUCTURE_RTOL * size)) - {
+        0,
+        2,
+        4,
+    }:
         raise InvalidInputError(
             f"{name} is not a rigid motor: it is odd or does not fix e∞ (M e∞ M̃ ≠ e∞)"
         )
