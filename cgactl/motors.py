@@ -300,9 +300,12 @@ def motor_from_matrix(H: Any) -> Multivector:
 
 def apply(M: Multivector, X: Any) -> Any:
     """Apply motor (or any versor) ``M``: ``M X M̃`` for a multivector ``X`` (any entity);
-    for positions (3,) or (N, 3) [m] returns the moved positions."""
+    for positions (3,) or (N, 3) [m] returns the moved positions (a symbolic motor takes
+    one (3,) position and returns its symbolic image)."""
     if isinstance(X, Multivector):
         return M.sandwich(X)
+    if M.is_symbolic:  # symbolic motor: positions come back as an object array of symbols
+        return down(M.sandwich(up(X)))
     pts = np.asarray(X, dtype=np.float64)
     if pts.shape == (3,):
         return np.asarray(down(M.sandwich(up(pts))), dtype=np.float64)

@@ -206,6 +206,10 @@ def test_symbolic_angles_give_the_numeric_motors() -> None:
         for value in (0.4, -2.1):
             got = np.asarray(fn(value)).ravel()
             assert np.max(np.abs(got - numeric(value).coefficients)) < TOL, name
+    x = np.array([0.5, -0.3, 0.9])
+    moved = apply(built["screw"][0], x)
+    g = ca.Function("g", [q], [ca.vertcat(*[moved[i] for i in range(3)])])
+    assert np.allclose(np.asarray(g(0.8)).ravel(), apply(screw_motor(L, 0.8, 0.3), x), atol=TOL)
 
 
 def test_bad_motor_inputs() -> None:
