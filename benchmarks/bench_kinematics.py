@@ -143,7 +143,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
     args = parser.parse_args()
-    number, repeat, batch = (2000, 3, 2000) if args.quick else (20000, 7, 10000)
+    number, repeat, batch = (2000, 5, 2000) if args.quick else (5000, 25, 10000)
     print(f"{'':<7} {'test':<44} {'cgactl us':>9} {'peer us':>10} {'ratio':>7}")
     bench_robot("ur5", "tool0", number, repeat, batch)
     bench_robot("panda", "panda_hand", number, repeat, batch)

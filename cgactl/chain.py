@@ -36,13 +36,9 @@ _TYPES = {"revolute": ck.REVOLUTE, "prismatic": ck.PRISMATIC}
 
 
 def _entry_point(dispatcher: Any, signature: str) -> Any:
-    """The compiled function behind a numba dispatcher, called without type dispatch (the
-    arguments must match ``signature``; the callers below guarantee it)."""
-    dispatcher.compile(signature)
-    for sig, result in dispatcher.overloads.items():
-        if str(sig) == str(dispatcher.signatures[-1]) or len(dispatcher.overloads) == 1:
-            return getattr(result, "entry_point", dispatcher)
-    return dispatcher  # pragma: no cover - numba internals changed
+    """The compiled function of a numba dispatcher for one signature, called without numba's
+    type dispatch (~100 ns saved per call): the callers below guarantee the argument types."""
+    return dispatcher.compile(signature)
 
 
 _SIG_POSE = "int64(float64[::1], float64[:], float64[:, ::1])"
@@ -140,15 +136,8 @@ class SerialChain:
         self.lower = np.full(dof, -np.inf) if lower is None else _finite_limits(lower, dof)
         self.upper = np.full(dof, np.inf) if upper is None else _finite_limits(upper, dof)
         home = ck.motor_from_pose(pose0)
-        shift = -0.5 * point
-        home_point = ck.motor_mul(
-            home, (1.0, 0.0, 0.0, 0.0, float(shift[0]), float(shift[1]), float(shift[2]), 0.0)
-        )
-        home_line: FloatArray = np.array(ck.sandwich_line(home, *tip_line), dtype=np.float64)
         self._home = home
-        self._data = ck.pack_chain(
-            generators, kinds, np.array(home_point), np.array(home), home_line
-        )
+        self._data = ck.pack_chain(generators, kinds, np.array(home), point, tip_line)
         self._shape = (dof,)
         self._shapes = ((4, 4), (6, dof))
         self.pinocchio_map: Any = None  # set by from_pinocchio (see chain_from_pinocchio)

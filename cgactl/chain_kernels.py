@@ -31,7 +31,7 @@ Motor = tuple[float, float, float, float, float, float, float, float]  # see the
 REVOLUTE = 0.0
 PRISMATIC = 1.0
 # Layout of the packed chain array: [dof, (type, generator n1 n2 n3 m1 m2 m3) * dof,
-#  home motor with the end-effector point translator (8), home motor (8), home line (6)].
+#  home motor (8), end-effector point (3) and line (n, m) (6) in the tip frame].
 JOINT_STRIDE = 7
 # Let LLVM fuse multiply-adds and reassociate sums (differences ~1e-16); NaN/inf semantics are
 # kept ("nnan"/"ninf" are not set) so the finiteness checks stay valid.
@@ -39,16 +39,15 @@ _FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
 def pack_chain(
-    lines: FloatArray, types: FloatArray, home_point_motor: FloatArray, home_motor: FloatArray,
-    home_line: FloatArray,
+    generators: FloatArray, types: FloatArray, home_motor: FloatArray, ee_point: FloatArray,
+    ee_line: FloatArray,
 ) -> FloatArray:  # fmt: skip
     """Pack joint generators ``(dof, 6)`` (unit line (n, m) of a revolute joint, (0, d) of a
-    prismatic one), joint types ``(dof,)`` (0 revolute, 1 prismatic), the
-    home motor times the translator to the end-effector point (8), the home motor (8) and the
-    end-effector line at home in the base frame (6) into one array."""
-    dof = lines.shape[0]
-    joints = np.concatenate([types[:, None], lines], axis=1).ravel()
-    return np.concatenate([[float(dof)], joints, home_point_motor, home_motor, home_line])
+    prismatic one), joint types ``(dof,)`` (0 revolute, 1 prismatic), the home motor (8) and
+    the end-effector point (3) and line (6) in the tip frame into one array."""
+    dof = generators.shape[0]
+    joints = np.concatenate([types[:, None], generators], axis=1).ravel()
+    return np.concatenate([[float(dof)], joints, home_motor, ee_point, ee_line])
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
@@ -184,15 +183,23 @@ def map_line(
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
-def write_pose(m: Motor, out: FloatArray) -> None:  # pragma: no cover - compiled
-    """4×4 homogeneous matrix of a unit motor (its rigid map)."""
-    g = rigid_map(m)
+def write_rigid(
+    g: tuple[float, float, float, float, float, float, float, float, float, float, float, float],
+    out: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """4×4 homogeneous matrix of a rigid map (rotation row-major, translation)."""
     for r in range(3):
         for c in range(3):
             out[r, c] = g[3 * r + c]
         out[r, 3] = g[9 + r]
         out[3, r] = 0.0
     out[3, 3] = 1.0
+
+
+@njit(cache=True, inline="always", fastmath=_FASTMATH)
+def write_pose(m: Motor, out: FloatArray) -> None:  # pragma: no cover - compiled
+    """4×4 homogeneous matrix of a unit motor (its rigid map)."""
+    write_rigid(rigid_map(m), out)
 
 
 @njit(cache=True, inline="always", fastmath=_FASTMATH)
@@ -236,7 +243,7 @@ def pose_one(data: FloatArray, q: FloatArray, pose: FloatArray) -> int:  # pragm
         if not math.isfinite(q[j]):
             return j
     base = 1 + JOINT_STRIDE * dof
-    write_pose(motor_mul(_chain_motor(data, q), _read_motor(data, base + 8)), pose)
+    write_pose(motor_mul(_chain_motor(data, q), _read_motor(data, base)), pose)
     return -1
 
 
@@ -247,7 +254,7 @@ def pose_batch(data: FloatArray, q: FloatArray, pose: FloatArray) -> int:  # pra
     if bad >= 0:
         return bad
     base = 1 + JOINT_STRIDE * int(data[0])
-    home = _read_motor(data, base + 8)
+    home = _read_motor(data, base)
     for i in range(q.shape[0]):
         write_pose(motor_mul(_chain_motor(data, q[i]), home), pose[i])
     return -1
@@ -286,12 +293,16 @@ def _kinematics(
         )  # fmt: skip
         acc = motor_mul_joint(acc, mj)
     base = 1 + JOINT_STRIDE * dof
-    x = motor_translation(motor_mul(acc, _read_motor(data, base)))
-    write_pose(motor_mul(acc, _read_motor(data, base + 8)), pose)
-    h = base + 16
-    ln = sandwich_line(
-        acc, data[h], data[h + 1], data[h + 2], data[h + 3], data[h + 4], data[h + 5]
-    )
+    g = rigid_map(motor_mul(acc, _read_motor(data, base)))  # M = M_1 … M_n M_home
+    write_rigid(g, pose)
+    p1, p2, p3 = data[base + 8], data[base + 9], data[base + 10]
+    x = (
+        g[0] * p1 + g[1] * p2 + g[2] * p3 + g[9],
+        g[3] * p1 + g[4] * p2 + g[5] * p3 + g[10],
+        g[6] * p1 + g[7] * p2 + g[8] * p3 + g[11],
+    )  # x' = M up(p) ~M, as the rigid map of M applied to p
+    h = base + 11
+    ln = map_line(g, data[h], data[h + 1], data[h + 2], data[h + 3], data[h + 4], data[h + 5])
     for k in range(3):
         point_line[k] = x[k]
     for k in range(6):

@@ -8,8 +8,8 @@ import casadi
 import numpy as np
 import pytest
 
-from cgactl.chain import SerialChain, generator_multivector, plucker_of
-from cgactl.chain_kernels import motor_from_pose
+from cgactl import chain_kernels as ck
+from cgactl.chain import SerialChain, generator_multivector, motor_multivector, plucker_of
 from cgactl.conformal import down, einf, up
 from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
 
@@ -102,7 +102,7 @@ def test_home_pose_and_motor_round_trip(chain):
         pose = random_pose(rng)
         probe = SerialChain([[0, 0, 1, 0, 0, 0]], ["revolute"], pose, joint_names=["a"])
         np.testing.assert_allclose(probe.pose([0.0]), pose, atol=1e-14)
-        m = motor_from_pose(pose)
+        m = ck.motor_from_pose(pose)
         assert abs(sum(c * c for c in m[:4]) - 1.0) < 1e-14
 
 
@@ -242,3 +242,17 @@ def test_out_arguments_are_filled_in_place(chain, configurations):
         chain.pose(q, out=np.empty((4, 4), dtype=np.float32))
     with pytest.raises(ShapeError):
         chain.pose(q, out=np.empty((8, 8))[::2, ::2])
+
+
+def test_closed_form_line_action_equals_motor_sandwich():
+    rng = np.random.default_rng(9)
+    for _ in range(50):
+        motor = ck.motor_from_pose(random_pose(rng))
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        line = (*n, *np.cross(rng.normal(size=3), n))
+        by_products = ck.sandwich_line(motor, *line)  # M L ~M by two motor products
+        closed = ck.map_line(ck.rigid_map(motor), *line)
+        np.testing.assert_allclose(closed, by_products, atol=1e-14)
+        generic = motor_multivector(motor).sandwich(generator_multivector(line))
+        np.testing.assert_allclose(plucker_of(generic), by_products, atol=1e-14)
