@@ -15,6 +15,7 @@ in the position/orientation plots (both legs track the same pelvis reference).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -56,7 +57,7 @@ def _save(fig: Any, path: Path, title: str) -> Path:
     return path
 
 
-def _components(cases: list[Any], key: str, ref_key: str, labels: str, unit: str) -> Any:
+def _components(cases: list[Any], key: str, ref_key: str, labels: Sequence[str], unit: str) -> Any:
     fig, axes = _new(3)
     for i, ax in enumerate(axes[:, 0]):
         for name, arrays, chains in cases:

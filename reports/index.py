@@ -74,7 +74,10 @@ def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
     start = time.perf_counter()
     report = StudyReport(outcome.study.name)
     directory = outcome.study_dir
-    rel = lambda p: os.path.relpath(p, out_dir)  # noqa: E731
+
+    def rel(path: Path) -> str:
+        return os.path.relpath(path, out_dir)
+
     try:
         report.tables = {k: rel(p) for k, p in write_tables(outcome, directory).items()}
         unit = next(iter(r.info.get("length_unit", "m") for r in outcome.records.values()), "m")

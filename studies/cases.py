@@ -195,7 +195,11 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
             raise JointLimitError(outside, q0[chain], "the QP baseline must start inside them")
         if study.reference["check_reach"]:
             reach_check(study, entry, chain, world_reference)
-    kwargs = {"dt": study.dt, "duration": study.duration, "integrator": study.integrator}
+    kwargs: dict[str, Any] = {
+        "dt": study.dt,
+        "duration": study.duration,
+        "integrator": study.integrator,
+    }
     metric_args = {"transient": study.transient}
     arrays: dict[str, FloatArray] = {}
     if len(chains) == 1:

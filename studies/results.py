@@ -110,7 +110,7 @@ def write_case(
     record: dict[str, Any] = {"name": case_name, "fingerprint": fingerprint, "elapsed": elapsed}
     if result is not None:
         arrays = {k: np.ascontiguousarray(v) for k, v in result.arrays.items()}
-        _atomic(npz, lambda handle: np.savez(handle, **arrays))
+        _atomic(npz, lambda handle: np.savez(handle, **arrays))  # type: ignore[arg-type]
         metrics = {k: clean_metric(v) for k, v in result.metrics.items()}
         not_applicable = sorted(
             k for k, v in result.metrics.items() if v is not None and metrics[k] is None

@@ -93,6 +93,16 @@ def _worker(
     return execute_case(case, case_fn, cases_dir, _QueueProgress(channel, key))
 
 
+class _BarProgress:
+    """In-process progress callback for one case's bar."""
+
+    def __init__(self, bars: _Bars, key: str) -> None:
+        self.bars, self.key = bars, key
+
+    def __call__(self, fraction: float) -> None:
+        self.bars.update(self.key, fraction)
+
+
 class _Bars:
     """One tqdm bar per case (percent of simulated time), or nothing when disabled."""
 
@@ -179,9 +189,7 @@ def run_studies(
     if todo and jobs <= 1:
         for case, cases_dir, outcome in todo:
             key = f"{case.study.name}/{case.name}"
-            _, status, _ = execute_case(
-                case, case_fn, cases_dir, lambda f, k=key: bars.update(k, f)
-            )
+            _, status, _ = execute_case(case, case_fn, cases_dir, _BarProgress(bars, key))
             bars.close(key, status)
             outcome.computed.append(case.name)
     elif todo:

@@ -3,7 +3,27 @@
 A study names a robot, one reference, a list of methods and the simulation settings; a
 ``[sweep]`` table multiplies methods by parameter values. Every problem is reported as
 :class:`cgactl.errors.StudySpecError` with the file, the dotted key and the valid choices.
-The file format is documented in ``studies/README.md`` and by the shipped studies.
+
+Format (every key is checked; the shipped ``studies/*.toml`` are examples):
+
+- top level: ``name``, ``title``, ``description``, ``conventions`` (required: which reference
+  sample a step sees and where the feed-forward enters; the report prints it), ``robot``
+  (one of :data:`ROBOTS`), ``chains`` (default: all of the robot's), ``dt`` [s], ``duration``
+  [s], ``transient`` [s] (steady-state metrics after it), ``integrator`` zoh | rk4,
+  ``store_every`` (saved-sample stride), ``metrics`` (table columns, :data:`METRIC_NAMES`),
+  ``replay`` (write MeshCat replays, default true);
+- ``[initial]``: ``configuration`` nominal | explicit (``q`` = list, or table chain → list)
+  | ik (regulate to the reference's start from ``seed`` or the nominal q);
+- ``[reference]``: ``type`` (:data:`REFERENCE_KEYS`) with its parameters, ``frame`` world |
+  base, ``check_reach`` (default true), ``reach_margin``; ``centre``/``offset``/``position``
+  and ``direction`` may be ``"tip"`` (the tool point / direction at the start);
+- ``[limits.lower]`` / ``[limits.upper]``: joint name → limit [rad] overriding the robot's;
+- ``[[methods]]``: ``name``, ``kind`` cga | pinocchio | qp, ``k1``/``k2`` (scalar or per axis)
+  or ``gains`` (stacked vector), ``combination``, ``orientation_mode``, ``h_measure``, ``pinv``
+  (``"plain"`` or a table ``type``/``alpha0``/``h_s``/``schedule``), and for qp ``solver``,
+  ``regularization``, ``kinematics`` cga | pinocchio;
+- ``[sweep]``: ``methods`` (names), ``mode`` grid | one_at_a_time, and value lists for any of
+  ``k1``, ``k2``, ``alpha0``, ``h_s``.
 """
 
 from __future__ import annotations
@@ -427,9 +447,10 @@ def load_study(path: str | Path) -> StudySpec:
 
 
 def _with_value(method: MethodSpec, param: str, value: float) -> MethodSpec:
+    change: dict[str, Any] = {param: value}
     if param in ("k1", "k2"):
-        return replace(method, **{param: value})
-    return replace(method, pinv=replace(method.pinv, **{param: value}))
+        return replace(method, **change)
+    return replace(method, pinv=replace(method.pinv, **change))
 
 
 def expand_cases(study: StudySpec) -> list[CaseSpec]:

@@ -92,7 +92,7 @@ def build_reference(study: StudySpec, entry: Any, chain: str, q0: dict[str, Floa
             np.asarray(r.get("offset", (0.0, 0.0, 0.0))),
             np.asarray(r.get("amplitude", (0.0, 0.0, 0.0))),
             np.broadcast_to(np.asarray(omega, dtype=float), (3,)).copy(),
-            tuple(r.get("kinds", ("sin", "sin", "sin"))),  # type: ignore[arg-type]
+            tuple(r.get("kinds", ("sin", "sin", "sin"))),
             np.asarray(r.get("direction", (0.0, 0.0, 1.0))),
         )
     elif kind == "setpoint":
