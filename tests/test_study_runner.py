@@ -178,3 +178,23 @@ def test_sigkill_part_way_then_rerun_completes_without_recomputing(
         assert resumed[name].keys() == uninterrupted[name].keys()
         for key in resumed[name]:
             np.testing.assert_array_equal(resumed[name][key], uninterrupted[name][key])
+
+
+def test_cli_lists_an_invalid_study_file_and_still_runs_the_others(tmp_path: Path) -> None:
+    from studies.cli import main
+
+    good = write_study(tmp_path, name="good", duration=0.2)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(good.read_text().replace('robot = "paper_arm"', 'robot = "r2d2"'))
+    out = tmp_path / "out"
+    argv = ["study", "run", str(bad), str(good), "--out", str(out), "--jobs", "1", "--quiet",
+            "--case-fn", CASE_FN]  # fmt: skip
+    assert main(argv) == 1  # an invalid study file is reported with a non-zero status
+    assert sorted(p.name for p in (out / "good" / "cases").glob("*.json")) == [
+        "cga.json", "pinocchio.json", "qp.json"
+    ]  # fmt: skip
+    page = (out / "index.html").read_text()
+    assert "Study files that did not validate" in page
+    assert "at key &#x27;robot&#x27;: unknown value &#x27;r2d2&#x27;" in page
+    rerun = ["run", str(good), "--out", str(out), "--jobs", "1", "--quiet", "--case-fn", CASE_FN]
+    assert main(rerun) == 0  # everything valid and present: status 0
