@@ -16,6 +16,7 @@ Two evaluations of the same algebra: the compiled fast path on motor coefficient
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -35,10 +36,18 @@ _F64 = np.dtype(np.float64)
 _TYPES = {"revolute": ck.REVOLUTE, "prismatic": ck.PRISMATIC}
 
 
-def _entry_point(dispatcher: Any, signature: str) -> Any:
-    """The compiled function of a numba dispatcher for one signature, called without numba's
-    type dispatch (~100 ns saved per call): the callers below guarantee the argument types."""
-    return dispatcher.compile(signature)
+@functools.cache
+def _compiled() -> dict[str, Any]:
+    """The compiled kernels for the signatures used below, called without numba's type
+    dispatch (~100 ns saved per call; the callers guarantee the argument types). Compiled (or
+    loaded from numba's cache) when the first chain is built, not at import."""
+    return {
+        "pose_one": ck.pose_one.compile(_SIG_POSE),
+        "pose_batch": ck.pose_batch.compile(_SIG_POSE_N),
+        "kin_one": ck.kinematics_one.compile(_SIG_KIN),
+        "kin_batch": ck.kinematics_batch.compile(_SIG_KIN_N),
+        "lines_batch": ck.joint_lines_batch.compile(_SIG_LINES_N),
+    }
 
 
 _SIG_POSE = "int64(float64[::1], float64[:], float64[:, ::1])"
@@ -56,11 +65,6 @@ _new = object.__new__
 _empty = np.empty
 _ND = np.ndarray
 _S44 = (4, 4)
-_pose_one = _entry_point(ck.pose_one, _SIG_POSE)
-_pose_batch = _entry_point(ck.pose_batch, _SIG_POSE_N)
-_kin_one = _entry_point(ck.kinematics_one, _SIG_KIN)
-_kin_batch = _entry_point(ck.kinematics_batch, _SIG_KIN_N)
-_lines_batch = _entry_point(ck.joint_lines_batch, _SIG_LINES_N)
 
 
 def _finite_array(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
@@ -139,6 +143,12 @@ class SerialChain:
         self._home = home
         self._data = ck.pack_chain(generators, kinds, np.array(home), point, tip_line)
         self._shape = (dof,)
+        kernels = _compiled()
+        self._pose_one = kernels["pose_one"]
+        self._pose_batch = kernels["pose_batch"]
+        self._kin_one = kernels["kin_one"]
+        self._kin_batch = kernels["kin_batch"]
+        self._lines_batch = kernels["lines_batch"]
         self._shapes = ((4, 4), (6, dof))
         self.pinocchio_map: Any = None  # set by from_pinocchio (see chain_from_pinocchio)
 
@@ -179,7 +189,8 @@ class SerialChain:
             or not out.flags.c_contiguous
         ):
             raise ShapeError("out", "C-contiguous float64 (…, 4, 4)", getattr(out, "shape", "?"))
-        bad = _pose_one(self._data, q, out) if one else _pose_batch(self._data, q, out)
+        kernel = self._pose_one if one else self._pose_batch
+        bad = kernel(self._data, q, out)
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
         return out
@@ -202,7 +213,7 @@ class SerialChain:
                 "out must be a ChainKinematics returned by this chain's kinematics() for the "
                 "same number of configurations"
             )
-        kernel = _kin_one if q.ndim == 1 else _kin_batch
+        kernel = self._kin_one if q.ndim == 1 else self._kin_batch
         bad = kernel(self._data, q, d["pose"], tag[1], d["J_L"], tag[2])
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
@@ -250,7 +261,7 @@ class SerialChain:
         q = self._q(q)
         batch = q if q.ndim == 2 else q[None, :]
         lines = np.empty((batch.shape[0], self.dof, 6))
-        bad = _lines_batch(self._data, batch, lines)
+        bad = self._lines_batch(self._data, batch, lines)
         if bad >= 0:
             raise NonFiniteError("q", np.unravel_index(bad, q.shape), "before any computation")
         return lines if q.ndim == 2 else lines[0]

@@ -271,8 +271,10 @@ def _kinematics(
     ``J_xw (6, dof)`` = [J_x; J_w]. The current joint lines L'_j = S_{j-1} L_j ~S_{j-1}
     (S_{j-1} = M_1…M_{j-1}) are built while the motor product is accumulated and parked in the
     columns of J_L. With L'_j = (a, b) and the end-effector point x' and line L' = (n, m):
-    - J_x column = x'·L'_j = ½(x' L'_j - L'_j x'), Euclidean part a × x' + b;
-    - J_L column = L' ×̄ L'_j = ½(L' L'_j - L'_j L'), Plücker part (a × n, a × m + b × n);
+    - J_x column = x'·L'_j = ½(x' L'_j - L'_j x'), Euclidean part a × x' + b (ERRATA: x' on
+      the left; the other order gives -J);
+    - J_L column = L' ×̄ L'_j = ½(L' L'_j - L'_j L'), Plücker part (a × n, a × m + b × n)
+      (ERRATA: eq. 26 with the ½, on the six Plücker coordinates);
     - J_w column = a (zero for a prismatic joint, whose generator is (0, d)).
     """
     dof = int(data[0])
