@@ -3,22 +3,42 @@
 ``summary_frame(outcome)`` builds the table from the case records on disk; ``write_tables``
 saves it as ``summary.csv``, ``summary.md`` and ``summary.html``. A failed case is a row with
 its reason in ``status`` and empty metric cells. ``max_q_diff_vs_cga`` is the largest joint
-difference [rad] from the study's ``cga`` case over the stored samples (the closed-loop
-cross-validation of the Pinocchio baseline; other kinds differ by design).
+difference [rad] over the stored samples from the first ``cga`` case with the same law (gains,
+combination, orientation mode, pseudo-inverse; for qp, which has no pseudo-inverse, the same
+gains and combination): the closed-loop cross-validation of the Pinocchio baseline; qp
+differs by design where its limits or its regularisation act.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from studies.runner import StudyOutcome
+from studies.spec import PinvSpec, expand_cases
 
-REFERENCE_CASE = "cga"
 Q_DIFF = "max_q_diff_vs_cga"
+_NOT_LAW = {"name": "", "kind": "", "description": "", "solver": "", "kinematics": "",
+            "regularization": 0.0}  # fmt: skip
+
+
+def reference_cases(outcome: StudyOutcome) -> dict[str, str]:
+    """Case name → name of the ``cga`` case with the same law (cases without one left out)."""
+    cases = expand_cases(outcome.study)
+    law = {c.name: replace(c.method, **_NOT_LAW) for c in cases}
+    no_pinv = {n: replace(m, pinv=PinvSpec()) for n, m in law.items()}  # qp ignores the pinv
+    cga = [c.name for c in cases if c.method.kind == "cga"]
+    out = {}
+    for case in cases:
+        key = no_pinv if case.method.kind == "qp" else law
+        match = [n for n in cga if key[n] == key[case.name]]
+        if match:
+            out[case.name] = case.name if case.name in match else match[0]
+    return out
 
 
 def _q_diff(outcome: StudyOutcome, name: str, reference: dict[str, Any] | None) -> float:
@@ -36,8 +56,7 @@ def summary_frame(outcome: StudyOutcome) -> Any:
     import pandas as pd
 
     study = outcome.study
-    ref_record = outcome.records.get(REFERENCE_CASE)
-    reference = ref_record.arrays() if ref_record and ref_record.status == "ok" else None
+    references = reference_cases(outcome)
     rows = []
     for name, record in outcome.records.items():
         row: dict[str, Any] = {
@@ -48,7 +67,9 @@ def summary_frame(outcome: StudyOutcome) -> Any:
         for metric in study.metrics:
             value = record.metrics.get(metric)
             row[metric] = math.nan if value is None else float(value)
-        ok = record.status == "ok"
+        ref_record = outcome.records.get(references.get(name, ""))
+        ok = record.status == "ok" and ref_record is not None and ref_record.status == "ok"
+        reference = ref_record.arrays() if ok and ref_record is not None else None
         row[Q_DIFF] = _q_diff(outcome, name, reference) if ok else math.nan
         rows.append(row)
     for name in outcome.missing:

@@ -74,7 +74,9 @@ def standin_arrays(case: CaseSpec) -> dict[str, np.ndarray]:
         "arm.direction": np.tile([0.0, 0.0, -1.0], (idx.size, 1)),
         "arm.ref_direction": np.tile([0.0, 0.0, -1.0], (idx.size, 1)),
         "arm.qdot": qdot[idx],
-        "arm.q": np.cumsum(qdot, axis=0)[idx] * study.dt,
+        # a pinocchio case is offset by 1e-12 rad: the table's cross-validation column sees it
+        "arm.q": np.cumsum(qdot, axis=0)[idx] * study.dt
+        + (1e-12 if case.method.kind == "pinocchio" else 0.0),
         "arm.position_error": e[idx],
         "arm.orientation_angle": np.zeros(idx.size),
         "arm.alpha": np.zeros(idx.size),

@@ -23,6 +23,7 @@ METRICS = ["position_max", "position_rms_ss", "decay_rate", "peak_qdot"]
 def outcome(tmp_path_factory: pytest.TempPathFactory) -> StudyOutcome:
     tmp = tmp_path_factory.mktemp("reports")
     extra = '[[methods]]\nname = "broken"\nkind = "cga"\n'
+    extra += '[[methods]]\nname = "same_law"\nkind = "pinocchio"\nk1 = 1.0\n'
     study = load_study(write_study(tmp, duration=0.2, extra=extra))
     return run_study(study, tmp / "out", case_fn=standin_case, jobs=1, progress=False)
 
@@ -33,22 +34,25 @@ def test_summary_table_has_a_row_per_case_and_the_study_metrics(outcome: StudyOu
         rows = list(csv.DictReader(handle))
     assert list(rows[0]) == ["case", "kind", "status", *METRICS, Q_DIFF]
     by_case = {row["case"]: row for row in rows}
-    assert sorted(by_case) == ["broken", "cga", "pinocchio", "qp"]
+    assert sorted(by_case) == ["broken", "cga", "pinocchio", "qp", "same_law"]
     assert by_case["broken"]["status"].startswith("SimulationError: simulation stopped at step 7")
     assert by_case["broken"]["decay_rate"] == ""
-    assert [float(by_case[c]["decay_rate"]) for c in ("cga", "pinocchio", "qp")] == [1.0, 2.0, 3.0]
+    decay = [float(by_case[c]["decay_rate"]) for c in ("cga", "pinocchio", "qp", "same_law")]
+    assert decay == [1.0, 2.0, 3.0, 1.0]
     cases = {c.name: c for c in expand_cases(outcome.study)}
     q_cga = standin_arrays(cases["cga"])["arm.q"]
-    for name in ("pinocchio", "qp"):
-        expected = np.abs(standin_arrays(cases[name])["arm.q"] - q_cga).max()
-        assert float(by_case[name][Q_DIFF]) == pytest.approx(expected, rel=1e-15)
+    expected = np.abs(standin_arrays(cases["same_law"])["arm.q"] - q_cga).max()
+    assert 0.5e-12 < expected < 2e-12
+    assert float(by_case["same_law"][Q_DIFF]) == pytest.approx(expected, rel=1e-15)
     assert float(by_case["cga"][Q_DIFF]) == 0.0
+    # different gains: no cga case runs the same law, so there is nothing to compare
+    assert by_case["pinocchio"][Q_DIFF] == by_case["qp"][Q_DIFF] == ""
     md = paths["md"].read_text().splitlines()
     assert md[0] == "| " + " | ".join(["case", "kind", "status", *METRICS, Q_DIFF]) + " |"
-    assert len(md) == 2 + 4
+    assert len(md) == 2 + 5
     assert "| broken | cga | SimulationError" in paths["md"].read_text()
     html = paths["html"].read_text()
-    assert html.count("<tr>") == 1 + 4  # the index-name row and 4 cases (+ a styled header)
+    assert html.count("<tr>") == 1 + 5  # the index-name row and 5 cases (+ a styled header)
     for metric in METRICS:
         assert f"<th>{metric}</th>" in html
 
@@ -85,7 +89,7 @@ def test_index_links_every_table_and_figure_and_lists_failures(outcome: StudyOut
     assert "unknown value &#x27;r2d2&#x27;" in page
     assert "feed-forward inside the law" in page  # the study's conventions are printed
     frame = summary_frame(outcome)
-    assert list(frame.index) == ["cga", "pinocchio", "qp", "broken"]
+    assert list(frame.index) == ["cga", "pinocchio", "qp", "broken", "same_law"]
 
 
 def test_claims_without_their_studies_say_not_run(outcome: StudyOutcome) -> None:
