@@ -96,6 +96,11 @@ def bench_robot(name: str, tip: str, number: int, repeat: int, batch: int) -> No
 
     t_ours, t_peer = best_times(lambda: chain.kinematics(Q), pin_loop, 1, max(3, repeat // 2))
     row("(c)", f"kinematics(Q), {batch} configs vs loop", t_ours, t_peer, "c")
+    batch_out = chain.kinematics(Q)  # reusing the (N, ...) arrays avoids fresh-page faults
+    t_ours, t_peer = best_times(
+        lambda: chain.kinematics(Q, batch_out), pin_loop, 1, max(3, repeat // 2)
+    )
+    row("(c)", "kinematics(Q, out)", t_ours, t_peer, "c")
 
 
 def pygafro_chain(robot: object) -> SerialChain:
