@@ -27,9 +27,20 @@ from cgactl.errors import NonFiniteError, ShapeError
 FloatArray = NDArray[np.float64]
 
 
+def _skew(a: FloatArray) -> FloatArray:
+    """The matrix [a]× with [a]× b = a × b (np.cross costs ~10 µs a call; this ~1 µs)."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
 def _w_cross(w: FloatArray, a: FloatArray) -> FloatArray:
     """``ω_k × a`` for every column ω_k of the (3, dof) array w."""
-    return np.cross(w, a[:, None], axis=0)
+    return -_skew(a) @ w
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 class PinocchioKinematics:
@@ -60,7 +71,7 @@ class PinocchioKinematics:
         self.ee_point = np.zeros(3) if ee_point is None else np.array(ee_point, dtype=float)
         line = np.array([0, 0, 1.0, 0, 0, 0]) if ee_line is None else np.array(ee_line, float)
         self.ee_direction = line[:3]
-        self.ee_line_point = np.cross(line[:3], line[3:])  # closest point to the tip origin
+        self.ee_line_point = _cross(line[:3], line[3:])  # closest point to the tip origin
 
     def kinematics(self, q: Any, q_full: Any = None) -> ChainKinematics:
         """ChainKinematics at chain coordinates q ``(dof,)`` (other joints from ``q_full``)."""
@@ -98,11 +109,11 @@ class PinocchioKinematics:
         p_line = R_t @ self.ee_line_point + p_t
         v_line = v_t + _w_cross(w, p_line - p_t)
         n_dot = _w_cross(w, n)
-        m_dot = -np.cross(n[:, None], v_line, axis=0) + np.cross(p_line[:, None], n_dot, axis=0)
+        m_dot = _skew(p_line) @ n_dot - _skew(n) @ v_line
         return ChainKinematics(
             pose=np.array(b_M_t.homogeneous),
             position=position,
-            line=np.concatenate([n, np.cross(p_line, n)]),
+            line=np.concatenate([n, _cross(p_line, n)]),
             J_x=J_x,
             J_L=np.concatenate([n_dot, m_dot]),
             J_w=np.array(w),
