@@ -345,3 +345,17 @@ def test_tracking_check_fails_for_an_unreachable_circle(arm: RobotEntry) -> None
         period=0.05,
     )
     assert rec.approach_error > 0.1
+
+
+def test_cga_chains_carry_the_paper_lines() -> None:
+    """cgactl.SerialChain built from the URDFs has eq. 44 / eq. 47 lines at q = 0 (base frame)."""
+    arm = robots.load("paper_arm").cga_chain("arm")
+    lines = arm.joint_lines(np.zeros(6))
+    for k, (n, p) in enumerate(ARM_LINES):
+        np.testing.assert_allclose(lines[k], np.concatenate([n, np.cross(p, n)]), atol=1e-12)
+    biped = robots.load("paper_biped")
+    for side in ("left", "right"):
+        lines = biped.cga_chain(f"{side}_leg").joint_lines(np.zeros(6))
+        for k, n in enumerate(LEG_DIRECTIONS):
+            p = np.array([0.0, LEG_HEIGHTS[k], 0.0])  # above the sole, in sole coordinates
+            np.testing.assert_allclose(lines[k], np.concatenate([n, np.cross(p, n)]), atol=1e-12)

@@ -213,3 +213,54 @@ def test_unknown_frame_and_chain_names() -> None:
         with pytest.raises(UnknownNameError) as unknown:
             method("leg")
         assert unknown.value.valid == ["arm"]
+
+
+def _relative_pose(entry: RobotEntry, chain_name: str, q_chain: np.ndarray) -> np.ndarray:
+    """Pinocchio base → tip placement at chain coordinates q_chain."""
+    chain = entry.chain(chain_name)
+    data = entry.model.createData()
+    pin.framesForwardKinematics(entry.model, data, entry.configuration({chain_name: q_chain}))
+    base = data.oMf[entry.model.getFrameId(chain.base_frame)]
+    tip = data.oMf[entry.model.getFrameId(chain.tip_frame)]
+    return np.array((base.inverse() * tip).homogeneous)
+
+
+def _fd_position_jacobian(entry: RobotEntry, chain_name: str, q_chain: np.ndarray) -> np.ndarray:
+    h = 1e-6
+    columns = []
+    for k in range(q_chain.size):
+        dq = np.zeros(q_chain.size)
+        dq[k] = h
+        plus = _relative_pose(entry, chain_name, q_chain + dq)[:3, 3]
+        minus = _relative_pose(entry, chain_name, q_chain - dq)[:3, 3]
+        columns.append((plus - minus) / (2 * h))
+    return np.array(columns).T
+
+
+def test_cga_chain_matches_pinocchio_in_chain_coordinates(entry: RobotEntry) -> None:
+    """cga_chain(chain) uses the same joints, order and coordinates (URDF angles) as the spec."""
+    rng = np.random.default_rng(5)
+    for name, spec in entry.chains.items():
+        chain = entry.cga_chain(name)
+        assert chain.dof == spec.dof
+        assert tuple(chain.joint_names) == spec.joint_names
+        q = rng.uniform(np.maximum(spec.lower, -2.0), np.minimum(spec.upper, 2.0))
+        kin = chain.kinematics(q)
+        np.testing.assert_allclose(kin.pose, _relative_pose(entry, name, q), atol=1e-12)
+        np.testing.assert_allclose(kin.J_x, _fd_position_jacobian(entry, name, q), atol=1e-8)
+
+
+def test_pinocchio_kinematics_agrees_with_cga_chain(entry: RobotEntry) -> None:
+    rng = np.random.default_rng(6)
+    for name, spec in entry.chains.items():
+        provider = entry.pinocchio_kinematics(name)
+        assert provider.dof == spec.dof
+        assert tuple(provider.joint_names) == spec.joint_names
+        q = rng.uniform(np.maximum(spec.lower, -2.0), np.minimum(spec.upper, 2.0))
+        ref = entry.cga_chain(name).kinematics(q)
+        got = provider.kinematics(q)
+        np.testing.assert_allclose(got.pose, _relative_pose(entry, name, q), atol=1e-12)
+        for field_name in ("position", "line", "J_x", "J_L", "J_w"):
+            np.testing.assert_allclose(
+                getattr(got, field_name), getattr(ref, field_name), atol=1e-10, err_msg=field_name
+            )
