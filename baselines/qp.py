@@ -1,43 +1,26 @@
-"""QP differential-IK baseline: joint velocities from a weighted least-squares task under limits.
+"""QP differential-IK baseline controller: the law's task solved as a box-constrained QP.
 
-Each control step solves, for the joint velocity q̇ [rad/s or m/s],
-
-    min_q̇  ½‖J q̇ − v‖² + ½ ε ‖q̇‖²
-    s.t.    max(−v_lim, (lower − q)/dt) ≤ q̇ ≤ min(v_lim, (upper − q)/dt)
-
-i.e. hard position limits turned into velocity bounds over one control period ``dt`` [s],
-intersected with the joint velocity limits. In QP form ``P = JᵀJ + εI``, ``p = −Jᵀv``.
-
-The default backend is OSQP used through its own API: the problem is set up once with a fixed
-sparsity pattern (dense upper-triangular P, identity constraint matrix) and every later step
-only updates ``Px, q, l, u`` and warm-starts from the previous primal/dual solution. Any other
-installed ``qpsolvers`` backend (``daqp``, ``proxqp``, …) can be chosen by name.
-
-:class:`QPController` wraps the solver in the controller contract of docs/architecture.md.
+The solver itself (OSQP set up once and warm-started, or any qpsolvers backend) is
+:class:`baselines.qp_solver.QPDifferentialIK`; it is re-exported here.
 """
 
 from __future__ import annotations
 
-import math
 import time
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import osqp
-import qpsolvers
-import scipy.sparse as sparse
 from numpy.typing import ArrayLike, NDArray
 
-from cgactl.control import ControlOutput, SolveInfo, manipulability
-from cgactl.errors import (
-    InvalidInputError,
-    JointLimitError,
-    NonFiniteError,
-    QPSolveError,
-    ShapeError,
-    UnknownNameError,
+from baselines.qp_solver import (
+    SOLVER_INFINITY,
+    QPDifferentialIK,
+    bound_array,
+    finite_array,
+    velocity_bounds,
 )
+from cgactl.control import ControlOutput, SolveInfo, manipulability
+from cgactl.errors import InvalidInputError
 
 if TYPE_CHECKING:
     from cgactl.chain_kinematics import ChainKinematics
@@ -46,379 +29,7 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-#: Bounds beyond this magnitude are passed to the solvers as "no bound".
-SOLVER_INFINITY = 1e30
-
-
-def _finite_array(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> FloatArray:
-    """``value`` as a float64 array of ``shape`` with only finite entries, else raise."""
-    array = np.asarray(value, dtype=np.float64)
-    if array.shape != shape:
-        raise ShapeError(name, what, array.shape)
-    # one reduction on the fast path; the sum can only overflow when an entry is huge
-    if not math.isfinite(float(array.sum())) and not np.isfinite(array).all():
-        bad = np.argwhere(~np.isfinite(array))[0]
-        raise NonFiniteError(name, tuple(int(i) for i in bad), "pass finite values")
-    return array
-
-
-def _bound_array(name: str, value: ArrayLike, n: int) -> FloatArray:
-    """``value`` broadcast to ``(n,)``; ±inf allowed (no bound), NaN rejected."""
-    array = np.asarray(value, dtype=np.float64)
-    if array.shape != (n,):
-        if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != 1):
-            raise ShapeError(name, f"() or ({n},)", array.shape)
-        array = np.full(n, array.reshape(-1)[0])
-    if np.isnan(array).any():
-        raise NonFiniteError(name, None, "use ±inf for 'no bound', never NaN")
-    return array
-
-
-def velocity_bounds(
-    q: FloatArray,
-    lower: FloatArray,
-    upper: FloatArray,
-    velocity_limit: FloatArray,
-    dt: float,
-    *,
-    joint_names: Sequence[str] | None = None,
-    limit_tolerance: float = 1e-9,
-) -> tuple[FloatArray, FloatArray]:
-    """Velocity box ``(lb, ub)`` [unit/s] that keeps ``q + dt q̇`` inside ``[lower, upper]``.
-
-    Raises :class:`JointLimitError` naming the joints where ``q`` is outside the limits by more
-    than ``limit_tolerance`` [rad or m]. Inside that tolerance ``q`` is clamped onto the limit
-    for the bound computation (so round-off after integrating onto a limit stays feasible).
-    """
-    if (q < lower - limit_tolerance).any() or (q > upper + limit_tolerance).any():
-        mask = (q < lower - limit_tolerance) | (q > upper + limit_tolerance)
-        outside = [int(i) for i in np.flatnonzero(mask)]
-        names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
-        details = ", ".join(
-            f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
-            for name, i in zip(names, outside, strict=True)
-        )
-        raise JointLimitError(
-            names,
-            q.copy(),
-            f"{details}; start the QP controller from a configuration inside the limits",
-        )
-    q_inside = np.minimum(np.maximum(q, lower), upper)
-    lb = np.maximum(-velocity_limit, (lower - q_inside) / dt)
-    ub = np.minimum(velocity_limit, (upper - q_inside) / dt)
-    return lb, ub
-
-
-class QPDifferentialIK:
-    """Box-constrained damped least-squares solver for joint velocities (see module docstring).
-
-    Args:
-        n: number of joint velocities (columns of J).
-        solver: ``"osqp"`` (persistent OSQP object, default) or any name in
-            ``qpsolvers.available_solvers`` such as ``"daqp"`` or ``"proxqp"``.
-        regularization: ε ≥ 0, Tikhonov weight on ‖q̇‖² [task units² / (rad/s)²]. ε > 0
-            makes the minimiser unique; with ε = 0 and a redundant task the backends may
-            return different minimisers (daqp can also fail on the singular P).
-        eps_abs, eps_rel: OSQP convergence tolerances (proxqp uses eps_abs = 1e-12 unless
-            ``solver_options`` says otherwise; daqp is an exact active-set method).
-        refine: after OSQP converges, re-solve the equality-constrained QP on OSQP's active set
-            exactly and keep it when it satisfies the KKT conditions (this is OSQP's "polish"
-            step without its δ-regularisation and without the line it prints on every call).
-        max_iter: OSQP iteration limit.
-        joint_names: names used in :class:`JointLimitError` messages.
-        limit_tolerance: [rad or m] how far outside the limits a configuration may be before
-            :meth:`solve` raises :class:`JointLimitError`.
-        solver_options: extra keyword options for the backend (OSQP settings or qpsolvers).
-
-    Raises :class:`UnknownNameError` for an unknown solver.
-    """
-
-    def __init__(
-        self,
-        n: int,
-        *,
-        solver: str = "osqp",
-        regularization: float = 1e-6,
-        eps_abs: float = 1e-9,
-        eps_rel: float = 1e-9,
-        refine: bool = True,
-        max_iter: int = 100_000,
-        joint_names: Sequence[str] | None = None,
-        limit_tolerance: float = 1e-9,
-        solver_options: dict[str, Any] | None = None,
-    ) -> None:
-        valid = sorted({*qpsolvers.available_solvers, "osqp"})
-        if solver not in valid:
-            raise UnknownNameError("QP solver", solver, valid)
-        if int(n) != n or n < 1:
-            raise InvalidInputError(f"n must be a positive integer number of joints, got {n!r}")
-        if not (np.isfinite(regularization) and regularization >= 0.0):
-            raise InvalidInputError(f"regularization must be finite and ≥ 0, got {regularization}")
-        if joint_names is not None and len(joint_names) != n:
-            raise ShapeError("joint_names", f"({n},)", (len(joint_names),))
-        self.n = int(n)
-        self.solver = solver
-        self.regularization = float(regularization)
-        self.eps_abs = float(eps_abs)
-        self.eps_rel = float(eps_rel)
-        self.refine = refine
-        self.max_iter = int(max_iter)
-        self.joint_names = list(joint_names) if joint_names is not None else None
-        self.limit_tolerance = float(limit_tolerance)
-        self.solver_options = dict(solver_options or {})
-        #: How many times an OSQP problem object was set up (1 after the first OSQP solve).
-        self.setup_count = 0
-        #: Status string and iteration count of the last solve (see also last_bound_violation).
-        self.last_status = ""
-        self.last_iterations = 0
-        self._last_raw: FloatArray = np.zeros(self.n)
-        self._last_clipped: FloatArray = np.zeros(self.n)
-        self.last_refined = False
-        self._regularization_matrix = self.regularization * np.eye(self.n)
-        self._osqp: Any = None
-        self._x_prev: FloatArray | None = None
-        self._y_prev: FloatArray | None = None
-        # Upper-triangular entries of P in CSC (column-major) order: column j holds rows 0..j.
-        cols, rows = np.tril_indices(self.n)
-        self._triu_rows = rows
-        self._triu_cols = cols
-
-    # ----------------------------------------------------------------------------- public API
-    def solve(
-        self,
-        J: ArrayLike,
-        v: ArrayLike,
-        q: ArrayLike,
-        lower: ArrayLike,
-        upper: ArrayLike,
-        velocity_limit: ArrayLike,
-        dt: float,
-    ) -> FloatArray:
-        """Joint velocity q̇ ``(n,)`` for task ``(J (m,n), v (m,))`` at configuration ``q (n,)``.
-
-        ``lower``/``upper`` [rad or m] and ``velocity_limit`` [unit/s] are ``(n,)`` or scalars
-        (±inf for none); ``dt`` [s] is the control period.
-
-        Raises :class:`ShapeError`, :class:`NonFiniteError` (NaN/inf in J, v or q),
-        :class:`JointLimitError` (q outside ``[lower, upper]``; the error names the joints),
-        :class:`InvalidInputError` (dt ≤ 0, negative velocity limit, lower > upper) and
-        :class:`QPSolveError` (the backend did not solve the problem).
-        """
-        n = self.n
-        q_arr = _finite_array("q", q, (n,), f"({n},)")
-        lower_arr = _bound_array("lower", lower, n)
-        upper_arr = _bound_array("upper", upper, n)
-        vlim = _bound_array("velocity_limit", velocity_limit, n)
-        if not (np.isfinite(dt) and dt > 0.0):
-            raise InvalidInputError(f"dt must be a finite control period > 0 s, got {dt}")
-        if (vlim < 0.0).any():
-            bad = np.flatnonzero(vlim < 0.0).tolist()
-            raise InvalidInputError(f"velocity_limit must be ≥ 0 (inf for none); negative at {bad}")
-        if (lower_arr > upper_arr).any():
-            bad = np.flatnonzero(lower_arr > upper_arr).tolist()
-            raise InvalidInputError(f"joint limits have lower > upper at joints {bad}; swap them")
-        lb, ub = velocity_bounds(
-            q_arr,
-            lower_arr,
-            upper_arr,
-            vlim,
-            float(dt),
-            joint_names=self.joint_names,
-            limit_tolerance=self.limit_tolerance,
-        )
-        return self._solve_box(J, v, lb, ub)
-
-    def solve_bounded(self, J: ArrayLike, v: ArrayLike, lb: ArrayLike, ub: ArrayLike) -> FloatArray:
-        """q̇ ``(n,)`` minimising the task cost under the velocity box ``lb ≤ q̇ ≤ ub`` [unit/s].
-
-        The returned q̇ is clipped into the box, which removes the solver's feasibility
-        tolerance (``last_bound_violation`` holds what was clipped). An empty box (lb > ub)
-        raises :class:`QPSolveError`.
-        """
-        return self._solve_box(J, v, _bound_array("lb", lb, self.n), _bound_array("ub", ub, self.n))
-
-    def _solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
-        """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN."""
-        n = self.n
-        J_arr = np.asarray(J, dtype=np.float64)
-        if J_arr.ndim != 2 or J_arr.shape[1] != n or J_arr.shape[0] < 1:
-            raise ShapeError("J", f"(m, {n}) with m ≥ 1", J_arr.shape)
-        J_arr = _finite_array("J", J_arr, J_arr.shape, f"(m, {n})")
-        v_arr = _finite_array("v", v, (J_arr.shape[0],), f"({J_arr.shape[0]},) matching J")
-        lb_arr = np.maximum(lb, -SOLVER_INFINITY)
-        ub_arr = np.minimum(ub, SOLVER_INFINITY)
-        P = J_arr.T @ J_arr + self._regularization_matrix
-        p = -(J_arr.T @ v_arr)
-        if self.solver == "osqp":
-            x = self._solve_osqp(P, p, lb_arr, ub_arr, J_arr, v_arr)
-        else:
-            x = self._solve_qpsolvers(P, p, lb_arr, ub_arr, J_arr, v_arr)
-        clipped = np.minimum(np.maximum(x, lb_arr), ub_arr)
-        self._last_raw, self._last_clipped = x, clipped
-        return clipped
-
-    @property
-    def last_bound_violation(self) -> float:
-        """How far [unit/s] the last raw solver answer lay outside the box (what was clipped)."""
-        return float(np.abs(self._last_clipped - self._last_raw).max())
-
-    # ----------------------------------------------------------------------------- backends
-    def _problem(
-        self,
-        P: FloatArray,
-        p: FloatArray,
-        lb: FloatArray,
-        ub: FloatArray,
-        J: FloatArray,
-        v: FloatArray,
-        **extra: Any,
-    ) -> dict[str, Any]:
-        """The data handed to the solver, attached to :class:`QPSolveError`."""
-        return {
-            "P": P,
-            "q": p,
-            "lb": lb,
-            "ub": ub,
-            "J": J,
-            "v": v,
-            "regularization": self.regularization,
-            "solver": self.solver,
-            **extra,
-        }
-
-    def _solve_osqp(
-        self,
-        P: FloatArray,
-        p: FloatArray,
-        lb: FloatArray,
-        ub: FloatArray,
-        J: FloatArray,
-        v: FloatArray,
-    ) -> FloatArray:
-        if np.any(lb > ub):
-            # OSQP's update() would print a validation error and silently keep the old data.
-            bad = np.flatnonzero(lb > ub).tolist()
-            raise QPSolveError(
-                "osqp",
-                "primal infeasible (lb > ub)",
-                self._problem(P, p, lb, ub, J, v),
-                f"the velocity box is empty at joints {bad}",
-            )
-        Px = P[self._triu_rows, self._triu_cols]
-        if self._osqp is None:
-            self._setup_osqp(Px, p, lb, ub)
-        else:
-            self._osqp.update(Px=Px, q=p, l=lb, u=ub)
-            if self._x_prev is not None and self._y_prev is not None:
-                self._osqp.warm_start(x=self._x_prev, y=self._y_prev)
-        result = self._osqp.solve(raise_error=False)
-        status = str(result.info.status)
-        self.last_status = status
-        self.last_iterations = int(result.info.iter)
-        self.last_refined = False
-        if result.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
-            self._x_prev = self._y_prev = None
-            raise QPSolveError(
-                "osqp",
-                status,
-                self._problem(
-                    P, p, lb, ub, J, v, x=np.array(result.x), iterations=self.last_iterations
-                ),
-            )
-        x = np.array(result.x, dtype=np.float64)
-        y = np.array(result.y, dtype=np.float64)
-        self._x_prev, self._y_prev = x, y
-        if self.refine:
-            refined = _refine_on_active_set(P, p, lb, ub, x, y)
-            if refined is not None:
-                self.last_refined = True
-                return refined
-        return x
-
-    def _setup_osqp(self, Px: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray) -> None:
-        n = self.n
-        P_pattern = sparse.csc_matrix(
-            (Px, self._triu_rows, np.concatenate([[0], np.cumsum(np.arange(1, n + 1))])),
-            shape=(n, n),
-        )
-        A_identity = sparse.csc_matrix((np.ones(n), np.arange(n), np.arange(n + 1)), shape=(n, n))
-        settings: dict[str, Any] = {
-            "verbose": False,
-            "eps_abs": self.eps_abs,
-            "eps_rel": self.eps_rel,
-            "max_iter": self.max_iter,
-            "polishing": False,
-            "warm_starting": True,
-        }
-        settings.update(self.solver_options)
-        self._osqp = osqp.OSQP()
-        self._osqp.setup(P_pattern, p, A_identity, lb, ub, **settings)
-        self.setup_count += 1
-
-    def _solve_qpsolvers(
-        self,
-        P: FloatArray,
-        p: FloatArray,
-        lb: FloatArray,
-        ub: FloatArray,
-        J: FloatArray,
-        v: FloatArray,
-    ) -> FloatArray:
-        options: dict[str, Any] = {}
-        if self.solver == "proxqp":
-            # proxqp's error in q̇ grows like eps_abs × cond(P): ask for 1e-12 by default.
-            options = {"eps_abs": 1e-12, "eps_rel": 0.0}
-        options.update(self.solver_options)
-        problem = qpsolvers.Problem(P, p, lb=lb, ub=ub)
-        solution = qpsolvers.solve_problem(problem, solver=self.solver, **options)
-        info = solution.extras.get("info") if solution.extras else None
-        status = str(getattr(info, "status", "solved" if solution.found else "no solution found"))
-        self.last_status = status
-        self.last_iterations = int(getattr(info, "iter", 0) or 0)
-        self.last_refined = False
-        x = solution.x
-        if not solution.found or x is None or not np.all(np.isfinite(x)):
-            raise QPSolveError(
-                self.solver,
-                status,
-                self._problem(P, p, lb, ub, J, v, x=None if x is None else np.array(x)),
-            )
-        return np.asarray(x, dtype=np.float64)
-
-
-def _refine_on_active_set(
-    P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray, y: FloatArray
-) -> FloatArray | None:
-    """Exact minimiser on the active set guessed from OSQP's ``(x, y)``, or None if not KKT.
-
-    Lower bound i is taken active when ``x_i − lb_i < −y_i``, upper when ``ub_i − x_i < y_i``
-    (OSQP's own polishing rule). One dense n×n solve gives the free joints with the active
-    ones pinned to their bound; the candidate is kept only if it is feasible and the bound
-    multipliers (the gradient on active joints) have the right sign.
-    """
-    at_lower = (x - lb) < -y
-    at_upper = ((ub - x) < y) & ~at_lower
-    fixed = at_lower | at_upper
-    if fixed.any():
-        K = P.copy()
-        K[fixed] = 0.0
-        K[fixed, fixed] = 1.0
-        rhs = np.where(at_lower, lb, np.where(at_upper, ub, -p))
-    else:
-        K, rhs = P, -p
-    try:
-        candidate: FloatArray = np.linalg.solve(K, rhs).astype(np.float64, copy=False)
-    except np.linalg.LinAlgError:
-        return None
-    feasibility = 1e-12 * (1.0 + float(np.abs(candidate).max()))
-    if (candidate < lb - feasibility).any() or (candidate > ub + feasibility).any():
-        return None
-    if fixed.any():
-        gradient = P @ candidate + p
-        gradient_tol = 1e-9 * (1.0 + float(np.abs(p).max()))
-        if (gradient[at_lower] < -gradient_tol).any() or (gradient[at_upper] > gradient_tol).any():
-            return None
-    return candidate
+__all__ = ["SOLVER_INFINITY", "QPController", "QPDifferentialIK", "velocity_bounds"]
 
 
 class QPController:
@@ -464,9 +75,9 @@ class QPController:
         self.law = law
         self.name = name
         dof = int(kinematics.dof)
-        self.lower = _bound_array("lower", lower, dof)
-        self.upper = _bound_array("upper", upper, dof)
-        self.velocity_limit = _bound_array("velocity_limit", velocity_limit, dof)
+        self.lower = bound_array("lower", lower, dof)
+        self.upper = bound_array("upper", upper, dof)
+        self.velocity_limit = bound_array("velocity_limit", velocity_limit, dof)
         if (self.lower > self.upper).any():
             bad = np.flatnonzero(self.lower > self.upper).tolist()
             raise InvalidInputError(f"joint limits have lower > upper at joints {bad}; swap them")
@@ -494,7 +105,7 @@ class QPController:
 
     def check_q(self, q: ArrayLike) -> FloatArray:
         """Validate a configuration: shape ``(dof,)`` and finite."""
-        return _finite_array("q", q, (self.dof,), f"({self.dof},)")
+        return finite_array("q", q, (self.dof,), f"({self.dof},)")
 
     def velocity(
         self, q: FloatArray, ref: ReferenceSample
