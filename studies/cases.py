@@ -75,6 +75,9 @@ def make_law(method: MethodSpec) -> Any:
         combination=method.combination,
         pinv=pinv,
         h_measure=method.h_measure,
+        # the CGA controller evaluates its errors in the algebra (eqs. 29, 38); every other
+        # method uses the numpy differences, which the tests hold equal to rounding
+        error_path="cga" if method.kind == "cga" else "numpy",
     )
 
 

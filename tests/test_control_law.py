@@ -88,8 +88,9 @@ def test_per_axis_gains_and_stacked_gains() -> None:
 def test_cga_error_path_gives_the_same_command() -> None:
     for mode in ("direction", "line"):
         a = TaskLaw(orientation_mode=mode).solve(KIN, REF)[0]
-        b = TaskLaw(orientation_mode=mode, error_path="cga").solve(KIN, REF)[0]
-        np.testing.assert_allclose(a, b, atol=1e-12)
+        for path in ("cga", "cga-multivector"):
+            b = TaskLaw(orientation_mode=mode, error_path=path).solve(KIN, REF)[0]
+            np.testing.assert_allclose(a, b, atol=1e-12)
 
 
 def test_independent_rows_carry_the_stacked_singular_values() -> None:

@@ -241,11 +241,12 @@ def test_cga_error_path_run_equals_numpy_path_run() -> None:
             dt=1e-3,
             duration=1.0,
         )
-        for path in ("numpy", "cga")
+        for path in ("numpy", "cga", "cga-multivector")
     ]
-    np.testing.assert_allclose(runs[0].q, runs[1].q, atol=1e-12)
-    np.testing.assert_allclose(runs[0].e_p, runs[1].e_p, atol=1e-12)
-    np.testing.assert_allclose(runs[0].V_p, runs[1].V_p, atol=1e-12)
+    for other in runs[1:]:
+        np.testing.assert_allclose(runs[0].q, other.q, atol=1e-12)
+        np.testing.assert_allclose(runs[0].e_p, other.e_p, atol=1e-12)
+        np.testing.assert_allclose(runs[0].V_p, other.V_p, atol=1e-12)
 
 
 @pytest.mark.parametrize(

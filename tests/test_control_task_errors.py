@@ -88,3 +88,32 @@ def test_orientation_error_numpy_equals_cga(mode: str) -> None:
         ours = orientation_error(mode, lines[0], lines[1])
         np.testing.assert_allclose(orientation_error_cga(mode, *lines), ours, atol=1e-12)
         assert ours.shape == ((3,) if mode == "direction" else (6,))
+
+
+@pytest.mark.parametrize(("x_p", "x_ref"), SAMPLES)
+def test_compiled_cga_path_equals_multivector_path(x_p: np.ndarray, x_ref: np.ndarray) -> None:
+    from cgactl.control.task_errors import (
+        line_bivector_coefficients,
+        line_multivector,
+        orientation_error_cga,
+        orientation_error_cga_fast,
+        position_error_cga_fast,
+    )
+
+    np.testing.assert_allclose(
+        position_error_cga_fast(x_p, x_ref),
+        position_error_cga(x_p, x_ref).coefficients[1:4],
+        atol=1e-12,
+    )
+    n, n_ref = _unit(x_p + 0.1), _unit(x_ref - 0.2)
+    line = np.concatenate([n, np.cross(x_p, n)])
+    ref_line = np.concatenate([n_ref, np.cross(x_ref, n_ref)])
+    np.testing.assert_array_equal(
+        line_bivector_coefficients(line), line_multivector(line).coefficients
+    )
+    for mode in ("direction", "line"):
+        np.testing.assert_allclose(
+            orientation_error_cga_fast(mode, line, ref_line),
+            orientation_error_cga(mode, line, ref_line),
+            atol=1e-15,
+        )

@@ -32,8 +32,10 @@ from cgactl.control.task_errors import (
     euclidean_part,
     orientation_error,
     orientation_error_cga,
+    orientation_error_cga_fast,
     position_error,
     position_error_cga,
+    position_error_cga_fast,
     position_lyapunov_cga,
 )
 from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
@@ -41,7 +43,7 @@ from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
 FloatArray = NDArray[np.float64]
 Combination = Literal["stacked", "priority", "position", "orientation"]
 COMBINATIONS = ("stacked", "priority", "position", "orientation")
-ERROR_PATHS = ("numpy", "cga")
+ERROR_PATHS = ("numpy", "cga", "cga-multivector")
 H_MEASURES = ("position", "task")
 
 
@@ -118,8 +120,10 @@ class TaskLaw:
         pinv: a :class:`DampedPinv` (default, eq. 43), :class:`PlainPinv` or ``"plain"``.
         h_measure: matrix h is measured on: ``"position"`` (J_x, default) or ``"task"``
             (the independent task rows).
-        error_path: ``"numpy"`` (fast) or ``"cga"`` (errors evaluated with Multivectors,
-            eq. 29 and 38; equal to numpy to rounding).
+        error_path: ``"cga"`` (eqs. 29 and 38 evaluated in the algebra by the compiled
+            product kernels on coefficient arrays), ``"cga-multivector"`` (the same with
+            Multivector objects, slower) or ``"numpy"`` (x'_p − x_ref and Plücker differences,
+            the Pinocchio baseline's path). All three agree to rounding (tests).
     """
 
     k1: float | FloatArray = 1.0
@@ -171,6 +175,10 @@ class TaskLaw:
         else:
             ref_line, ref_rate, J_o = ref.line, ref.line_rate, kin.J_L
         if self.error_path == "cga":
+            e_p = position_error_cga_fast(kin.position, ref.position)
+            e_o = orientation_error_cga_fast(self.orientation_mode, line, ref_line)
+            V_p = 0.5 * float(e_p @ e_p)  # corrected eq. 35: ½|(ε∧E)E|² = ½|ε_e|²
+        elif self.error_path == "cga-multivector":
             e_p = euclidean_part(position_error_cga(kin.position, ref.position))
             e_o = orientation_error_cga(self.orientation_mode, line, ref_line)
             V_p = position_lyapunov_cga(kin.position, ref.position)
