@@ -20,6 +20,7 @@ from baselines.qp_solver import (
     velocity_bounds,
 )
 from cgactl.control import ControlOutput, SolveInfo, manipulability
+from cgactl.control.controller import control_output
 from cgactl.errors import InvalidInputError
 
 if TYPE_CHECKING:
@@ -132,25 +133,4 @@ class QPController:
         start = time.perf_counter()
         qdot, kin, info = self.velocity(q_arr, ref)
         elapsed = time.perf_counter() - start
-        task = info.task
-        sv = np.linalg.svd(task.J_independent, compute_uv=False)
-        sigma_min = float(sv[-1]) if sv.size else 0.0
-        return ControlOutput(
-            qdot=qdot,
-            pose=kin.pose,
-            position=kin.position,
-            direction=kin.direction,
-            e_p=task.e_p,
-            e_o=task.e_o,
-            V_p=task.V_p,
-            V_o=task.V_o,
-            alpha=info.alpha,
-            h=info.h,
-            manipulability=(
-                info.h if self.law.h_measure == "position" else manipulability(task.J_x)
-            ),
-            sigma_min=sigma_min,
-            condition=float(sv[0] / sigma_min) if sigma_min > 0.0 else float("inf"),
-            compute_time=elapsed,
-            info=info,
-        )
+        return control_output(t, qdot, kin, info, self.law.h_measure, elapsed)

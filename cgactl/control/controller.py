@@ -106,6 +106,48 @@ def check_kinematics(kin: ChainKinematics) -> None:
             raise NonFiniteError(f"kinematics {name}", index, "the kinematics provider failed")
 
 
+def control_output(
+    t: float,
+    qdot: FloatArray,
+    kin: ChainKinematics,
+    info: SolveInfo,
+    h_measure: str,
+    compute_time: float,
+) -> ControlOutput:
+    """The :class:`ControlOutput` of one step: q̇ plus the diagnostics every controller reports
+    (σ_min and condition number of the independent task rows, h, α, errors, V).
+
+    Raises:
+        NonFiniteError: q̇ has NaN/inf (names t).
+    """
+    bad = np.flatnonzero(~np.isfinite(qdot))
+    if bad.size:
+        raise NonFiniteError(
+            f"qdot at t = {t!r}", int(bad[0]), "the kinematics or the law produced NaN/inf"
+        )
+    task = info.task
+    sv = np.linalg.svd(task.J_independent, compute_uv=False)
+    sigma_min = float(sv[-1]) if sv.size else 0.0
+    condition = float(sv[0] / sigma_min) if sigma_min > 0.0 else float("inf")
+    return ControlOutput(
+        qdot=qdot,
+        pose=kin.pose,
+        position=kin.position,
+        direction=kin.direction,
+        e_p=task.e_p,
+        e_o=task.e_o,
+        V_p=task.V_p,
+        V_o=task.V_o,
+        alpha=info.alpha,
+        h=info.h,
+        manipulability=info.h if h_measure == "position" else manipulability(task.J_x),
+        sigma_min=sigma_min,
+        condition=condition,
+        compute_time=compute_time,
+        info=info,
+    )
+
+
 class TrackingController:
     """Closed-loop kinematic tracking controller over any kinematics provider."""
 
@@ -147,29 +189,4 @@ class TrackingController:
         start = time.perf_counter()
         qdot, kin, info = self.velocity(q_arr, ref)
         elapsed = time.perf_counter() - start
-        bad = np.flatnonzero(~np.isfinite(qdot))
-        if bad.size:
-            raise NonFiniteError(
-                f"qdot at t = {t!r}", int(bad[0]), "the kinematics or the law produced NaN/inf"
-            )
-        task = info.task
-        sv = np.linalg.svd(task.J_independent, compute_uv=False)
-        sigma_min = float(sv[-1]) if sv.size else 0.0
-        condition = float(sv[0] / sigma_min) if sigma_min > 0.0 else float("inf")
-        return ControlOutput(
-            qdot=qdot,
-            pose=kin.pose,
-            position=kin.position,
-            direction=kin.direction,
-            e_p=task.e_p,
-            e_o=task.e_o,
-            V_p=task.V_p,
-            V_o=task.V_o,
-            alpha=info.alpha,
-            h=info.h,
-            manipulability=info.h if self.law.h_measure == "position" else manipulability(task.J_x),
-            sigma_min=sigma_min,
-            condition=condition,
-            compute_time=elapsed,
-            info=info,
-        )
+        return control_output(t, qdot, kin, info, self.law.h_measure, elapsed)
