@@ -87,7 +87,8 @@ def write_figures(outcome: StudyOutcome, directory: Path, length_unit: str = "m"
     base = [c for c in cases if "-" not in c[0]][:MAX_CONTROL_PANELS] or cases[:1]
     fig, axes = _new(len(base), height=1.9)
     for ax, (name, arrays, chains) in zip(axes[:, 0], base, strict=True):
-        qdot = arrays[f"{chains[0]}.qdot"]
+        # the peak-hold series keeps the spikes a plain subsample would drop
+        qdot = arrays.get(f"{chains[0]}.qdot_peak", arrays[f"{chains[0]}.qdot"])
         for j in range(qdot.shape[1]):
             ax.plot(arrays["t"], qdot[:, j], lw=0.8, label=f"q̇{j + 1}")
         ax.set_ylabel(f"{name}\nq̇ [rad/s]", fontsize=8)

@@ -144,6 +144,17 @@ def _pose_discrepancy(entry: Any, chain: str, q: FloatArray, pose: FloatArray) -
     return worst
 
 
+def peak_hold(x: FloatArray, idx: NDArray[np.int64]) -> FloatArray:
+    """Per stored sample k, the entry of largest magnitude (sign kept) of ``x`` over the steps
+    ``idx[k] ≤ i < idx[k+1]``, per column: a subsampled series that keeps its spikes."""
+    out = np.empty((idx.size, *x.shape[1:]))
+    for k, (a, b) in enumerate(zip(idx, np.append(idx[1:], x.shape[0]), strict=True)):
+        window = x[a : max(b, a + 1)]
+        pick = np.abs(window).argmax(axis=0)
+        out[k] = np.take_along_axis(window, pick[None], axis=0)[0]
+    return out
+
+
 def _store(study: StudySpec, chain: str, run: Any, base: FloatArray) -> dict[str, FloatArray]:
     """Subsampled arrays of one chain's run, positions mapped to the world frame."""
     idx = np.arange(0, run.t.size, study.store_every)
@@ -153,6 +164,7 @@ def _store(study: StudySpec, chain: str, run: Any, base: FloatArray) -> dict[str
     arrays = {
         "q": run.q[idx],
         "qdot": run.qdot[idx],
+        "qdot_peak": peak_hold(run.qdot, idx),
         "position": run.position[idx] @ R.T + p,
         "ref_position": run.ref_position[idx] @ R.T + p,
         "ref_velocity": run.ref_velocity[idx] @ R.T,

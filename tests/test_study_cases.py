@@ -151,3 +151,17 @@ def test_replays_are_written_per_method(tmp_path: Path) -> None:
         replay = tmp_path / "out" / rel
         assert replay.stat().st_size < 10 * 2**20
         assert replay.read_text().lstrip().lower().startswith("<!doctype html")
+
+
+def test_peak_hold_keeps_the_spike_a_plain_subsample_drops() -> None:
+    from studies.cases import peak_hold
+
+    x = np.zeros((100, 2))
+    x[37, 0] = 50.0  # a one-step spike between stored samples 30 and 40
+    x[55, 1] = -7.0
+    idx = np.arange(0, 100, 10)
+    held = peak_hold(x, idx)
+    assert held.shape == (10, 2)
+    assert np.abs(x[idx]).max() == 0.0  # the plain subsample misses both
+    assert held[3, 0] == 50.0 and held[5, 1] == -7.0  # sign kept, right window
+    assert np.count_nonzero(held) == 2
