@@ -109,3 +109,62 @@ def test_replay_renders_and_animates(robot: str, browser: ReplayBrowser, tmp_pat
     moved = np.linalg.norm(np.subtract(*scene["ee_positions"]))
     assert moved > 0.01, f"end effector moved only {moved} m between t={seek}"
     assert screenshot.stat().st_size > 0
+
+
+def test_each_replay_of_a_study_opens_renders_and_animates(
+    browser: ReplayBrowser, tmp_path: Path
+) -> None:
+    """Run the shipped paper-arm circle study (shortened to 2 s) through the runner, then open
+    every replay it wrote from disk: all robot links are meshes, the clip lasts as long as the
+    run, the tool link moves, no error, no request but file:/data:/blob:."""
+    import robots
+    from reports.index import build_study_report
+    from studies.cases import run_case
+    from studies.runner import run_study
+    from studies.spec import load_study
+
+    shipped = Path(__file__).parents[1] / "studies" / "paper_arm_circle.toml"
+    text = shipped.read_text().replace("duration = 10.0", "duration = 2.0")
+    text = text.replace("transient = 5.0", "transient = 1.0")
+    study_file = tmp_path / "paper_arm_circle.toml"
+    study_file.write_text(text)
+    study = load_study(study_file)
+    outcome = run_study(study, tmp_path / "out", case_fn=run_case, jobs=1, progress=False)
+    assert {n: r.status for n, r in outcome.records.items()} == {
+        m.name: "ok" for m in study.methods
+    }
+    report = build_study_report(outcome, tmp_path / "out")
+    assert report.problems == []
+
+    entry = robots.load("paper_arm")
+    names = node_names(entry.visual_model)
+    tool_joint = entry.model.frames[entry.model.getFrameId("tool")].parentJoint
+    tool_geometry = next(
+        i for i, g in enumerate(entry.visual_model.geometryObjects) if g.parentJoint == tool_joint
+    )
+    replays = [tmp_path / "out" / rel for rel in report.replays.values()]
+    assert sorted(report.replays) == sorted(m.name for m in study.methods)
+    for page_file in replays:
+        report = browser.probe(
+            page_file,
+            paths={
+                "robot": ROBOT_PATH,
+                "ee": f"{ROBOT_PATH}/{names[tool_geometry]}",
+                "reference": REFERENCE_PATH,
+                "trace": TRACE_PATH,
+                "target": TARGET_PATH,
+            },
+            seek_times=[0.0, 0.5],
+            screenshot_time=0.5,
+        )
+        scene = report.scene
+        assert report.page_errors == [] and report.console_errors == [], page_file.name
+        assert [
+            u for u in report.request_urls if not u.startswith(("file:", "data:", "blob:"))
+        ] == [], page_file.name
+        assert sorted(scene["geometries"]) == sorted(names), page_file.name
+        assert all(g["isMesh"] and g["visible"] for g in scene["geometries"].values())
+        assert scene["has"] == {"reference": True, "trace": True, "target": True}
+        assert scene["duration"] == pytest.approx(2.0, abs=FLOAT32_TIME), page_file.name
+        moved = np.linalg.norm(np.subtract(*scene["ee_positions"]))
+        assert moved > 0.05, f"{page_file.name}: the tool moved only {moved} m in 0.5 s"
