@@ -32,12 +32,13 @@ import hashlib
 import itertools
 import json
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from cgactl.errors import StudySpecError
+from studies.toml_reader import TableReader
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -171,81 +172,8 @@ class CaseSpec:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-class _Reader:
-    """Typed access to a TOML table that raises :class:`StudySpecError` with file and key."""
-
-    def __init__(self, file: str, table: Mapping[str, Any], prefix: str, allowed: Sequence[str]):
-        self.file, self.table, self.prefix = file, table, prefix
-        if not isinstance(table, Mapping):
-            raise StudySpecError(file, prefix or None, f"must be a table, got {_tname(table)}")
-        for key in table:
-            if key not in allowed:
-                raise StudySpecError(file, self.key(key), "unknown key", allowed)
-
-    def key(self, key: str) -> str:
-        return f"{self.prefix}.{key}" if self.prefix else key
-
-    def error(self, key: str, reason: str, choices: Sequence[str] | None = None) -> StudySpecError:
-        return StudySpecError(self.file, self.key(key), reason, choices)
-
-    def has(self, key: str) -> bool:
-        return key in self.table
-
-    def string(self, key: str, default: str | None = None, choices: Sequence[str] = ()) -> str:
-        value = self.table.get(key, default)
-        if value is None:
-            raise self.error(key, "is required", choices or None)
-        if not isinstance(value, str):
-            raise self.error(key, f"must be a string, got {_tname(value)}", choices or None)
-        if choices and value not in choices:
-            raise self.error(key, f"unknown value {value!r}", choices)
-        return value
-
-    def number(self, key: str, default: float | None = None, positive: bool = False) -> float:
-        value = self.table.get(key, default)
-        if value is None:
-            raise self.error(key, "is required")
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(key, f"must be a number, got {_tname(value)}")
-        if positive and not value > 0:
-            raise self.error(key, f"must be > 0, got {value}")
-        return float(value)
-
-    def boolean(self, key: str, default: bool) -> bool:
-        value = self.table.get(key, default)
-        if not isinstance(value, bool):
-            raise self.error(key, f"must be true or false, got {_tname(value)}")
-        return value
-
-    def vector(self, key: str, sizes: Sequence[int], default: Any = None) -> tuple[float, ...]:
-        value = self.table.get(key, default)
-        if value is None:
-            raise self.error(key, "is required")
-        ok = isinstance(value, list) and all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in value
-        )
-        if not ok or len(value) not in sizes:
-            want = " or ".join(str(s) for s in sizes)
-            raise self.error(key, f"must be a list of {want} numbers, got {value!r}")
-        return tuple(float(v) for v in value)
-
-    def gain(self, key: str, default: float, sizes: Sequence[int]) -> Number:
-        value = self.table.get(key, default)
-        if isinstance(value, list):
-            vec = self.vector(key, sizes)
-            if min(vec) <= 0:
-                raise self.error(key, f"gains must be > 0 (ERRATA: stable for k > 0), got {vec}")
-            return vec
-        return self.number(key, default, positive=True)
-
-
-def _tname(value: Any) -> str:
-    return {str: "string", bool: "boolean", int: "integer", float: "number", list: "list",
-            dict: "table"}.get(type(value), type(value).__name__)  # fmt: skip
-
-
 def _method(file: str, index: int, table: Mapping[str, Any]) -> MethodSpec:
-    r = _Reader(file, table, f"methods[{index}]", METHOD_KEYS)
+    r = TableReader(file, table, f"methods[{index}]", METHOD_KEYS)
     name = r.string("name")
     if not name.replace("_", "").replace("-", "").isalnum():
         raise r.error("name", f"{name!r} must use letters, digits, '-' and '_' only")
@@ -264,7 +192,7 @@ def _method(file: str, index: int, table: Mapping[str, Any]) -> MethodSpec:
     pinv_table = table.get("pinv", {})
     if isinstance(pinv_table, str):
         pinv_table = {"type": pinv_table}
-    p = _Reader(file, pinv_table, r.key("pinv"), PINV_KEYS)
+    p = TableReader(file, pinv_table, r.key("pinv"), PINV_KEYS)
     pinv = PinvSpec(
         type=p.string("type", "dls", PINV_TYPES),
         alpha0=p.number("alpha0", 1e-2),
@@ -301,7 +229,7 @@ def _reference(file: str, table: Any) -> dict[str, Any]:
             file, "reference.type", f"unknown value {kind!r}", list(REFERENCE_KEYS)
         )
     allowed = REFERENCE_COMMON + REFERENCE_KEYS[kind]
-    r = _Reader(file, table, "reference", allowed)
+    r = TableReader(file, table, "reference", allowed)
     out: dict[str, Any] = {"type": kind}
     out["frame"] = r.string("frame", "world", REFERENCE_FRAMES)
     out["check_reach"] = r.boolean("check_reach", True)
@@ -329,7 +257,7 @@ def _reference(file: str, table: Any) -> dict[str, Any]:
 
 
 def _initial(file: str, table: Any, chains: tuple[str, ...] | None) -> dict[str, Any]:
-    r = _Reader(file, table, "initial", ("configuration", "q", "seed"))
+    r = TableReader(file, table, "initial", ("configuration", "q", "seed"))
     config = r.string("configuration", "nominal", ("nominal", "explicit", "ik"))
     if config != "explicit" and r.has("q"):
         raise r.error("q", "only with configuration = 'explicit'")
@@ -344,23 +272,23 @@ def _initial(file: str, table: Any, chains: tuple[str, ...] | None) -> dict[str,
     if isinstance(q, list):
         return {"configuration": "explicit", "q": {"*": r.vector("q", range(1, 64))}}
     if isinstance(q, Mapping):
-        sub = _Reader(file, q, "initial.q", list(q))
+        sub = TableReader(file, q, "initial.q", list(q))
         return {"configuration": "explicit", "q": {k: sub.vector(k, range(1, 64)) for k in q}}
     raise r.error("q", "must be a list of joint angles [rad] or a table chain → list")
 
 
 def _limits(file: str, table: Any) -> dict[str, dict[str, float]]:
-    r = _Reader(file, table, "limits", ("lower", "upper"))
+    r = TableReader(file, table, "limits", ("lower", "upper"))
     out: dict[str, dict[str, float]] = {}
     for side in ("lower", "upper"):
-        sub = _Reader(file, table.get(side, {}), f"limits.{side}", list(table.get(side, {})))
+        sub = TableReader(file, table.get(side, {}), f"limits.{side}", list(table.get(side, {})))
         out[side] = {joint: sub.number(joint) for joint in sub.table}
     _ = r
     return out
 
 
 def _sweep(file: str, table: Any, methods: tuple[MethodSpec, ...]) -> dict[str, Any]:
-    r = _Reader(file, table, "sweep", ("methods", "mode", *SWEEP_PARAMETERS))
+    r = TableReader(file, table, "sweep", ("methods", "mode", *SWEEP_PARAMETERS))
     names = [m.name for m in methods]
     chosen = table.get("methods", names)
     if not isinstance(chosen, list) or any(n not in names for n in chosen):
@@ -377,7 +305,7 @@ def _sweep(file: str, table: Any, methods: tuple[MethodSpec, ...]) -> dict[str, 
 
 def parse_study(data: Mapping[str, Any], file: str) -> StudySpec:
     """Validate a parsed TOML document (``file`` is only used in error messages)."""
-    r = _Reader(file, data, "", TOP_KEYS)
+    r = TableReader(file, data, "", TOP_KEYS)
     robot = r.string("robot", choices=ROBOTS)
     chains = None
     if r.has("chains"):
