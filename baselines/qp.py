@@ -41,9 +41,10 @@ class QPController:
     :class:`QPDifferentialIK` under hard position limits ``lower``/``upper`` [rad or m] over one
     control period ``dt`` [s] and joint velocity limits ``velocity_limit`` [unit/s] (scalars or
     ``(dof,)``). The law's pseudo-inverse is not used: the QP's Tikhonov weight
-    ``regularization`` plays the role of the DLS damping α (``(JᵀJ + εI)⁻¹Jᵀ = Jᵀ(JJᵀ + εI)⁻¹``)
-    and is reported as ``ControlOutput.alpha``. The limits hold exactly for the zero-order-hold
-    loop ``q + dt·q̇``; RK4 stages use the same per-period bounds.
+    ``regularization`` ε is a constant Tikhonov weight (``(JᵀJ + εI)⁻¹Jᵀ = Jᵀ(JJᵀ + εI)⁻¹``), not
+    the adaptive damping of eq. 43, so ``ControlOutput.alpha`` is 0 and metrics such as the
+    share of damped steps mean the same for every method. The limits hold exactly for the
+    zero-order-hold loop ``q + dt·q̇``; RK4 stages use the same per-period bounds.
 
     ``qp_options`` go to :class:`QPDifferentialIK` (``eps_abs``, ``refine``, ``solver_options``…).
 
@@ -125,7 +126,8 @@ class QPController:
         )
         qdot = self.qp._solve_box(task.J, task.v, lb, ub)
         measure = task.J_x if self.law.h_measure == "position" else task.J_independent
-        return qdot, kin, SolveInfo(task, self.qp.regularization, manipulability(measure))
+        # α is the adaptive (eq. 43) damping: none here; ε is in self.qp.regularization
+        return qdot, kin, SolveInfo(task, 0.0, manipulability(measure))
 
     def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
         """Evaluate the QP law at time t [s], configuration q and reference sample ref."""

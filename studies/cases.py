@@ -108,6 +108,14 @@ def make_controller(
     raise UnknownNameError("method kind", method.kind, ["cga", "pinocchio", "qp"])
 
 
+def near_singularity_h(study: StudySpec) -> float:
+    """The h below which a step counts as near a singularity, the same for every method of a
+    study (fair to the undamped ones): the largest DLS threshold h_s among its methods, or
+    0.1 (the default h_s) when none damps."""
+    thresholds = [m.pinv.h_s for m in study.methods if m.pinv.type == "dls"]
+    return max(thresholds, default=0.1)
+
+
 def check_divergence(chain: str, run: Any) -> None:
     """Raise SimulationError at the first step where a joint angle exceeds DIVERGED_Q."""
     from cgactl.errors import SimulationError
@@ -215,7 +223,7 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         "duration": study.duration,
         "integrator": study.integrator,
     }
-    metric_args = {"transient": study.transient}
+    metric_args = {"transient": study.transient, "near_singularity_h": near_singularity_h(study)}
     arrays: dict[str, FloatArray] = {}
     if len(chains) == 1:
         chain = chains[0]

@@ -85,7 +85,8 @@ METRIC_NAMES = (
     "orientation_rms", "orientation_max", "orientation_max_ss", "convergence_time",
     "decay_rate", "orientation_decay_rate", "control_effort", "peak_qdot", "peak_qddot",
     "chatter_index", "min_h", "min_sigma_min", "max_condition", "damping_share",
-    "peak_qdot_near_singularity", "limit_violation_steps", "worst_limit_violation",
+    "near_singularity_share", "peak_qdot_near_singularity", "limit_violation_steps",
+    "worst_limit_violation",
     "compute_time_median", "compute_time_p99", "closure_position_max", "closure_position_rms",
     "closure_angle_max", "closure_angle_rms", "pose_discrepancy_max",
 )  # fmt: skip

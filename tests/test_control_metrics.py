@@ -9,6 +9,7 @@ import pytest
 
 from cgactl.control import SimulationResult, fit_decay_rate, metrics
 from cgactl.control.metrics import chatter_index, convergence_time
+from cgactl.errors import InvalidInputError
 
 DT = 1e-3
 T = np.arange(5001) * DT  # 5 s
@@ -58,6 +59,11 @@ def test_decay_fit_ignores_the_steady_floor() -> None:
     assert math.isnan(fit_decay_rate(T, np.full(T.size, 1e-3)))  # nothing to fit
 
 
+def test_a_growing_error_gives_a_negative_rate() -> None:
+    # the printed eq. 34 predicts this at k1 < 1; the fit must be able to show instability
+    assert fit_decay_rate(T, 1e-3 * np.exp(0.5 * T)) == pytest.approx(-0.5, rel=1e-9)
+
+
 def test_convergence_never_reached_is_inf() -> None:
     err = 0.01 + 0 * T
     assert convergence_time(T, err, 1e-3) == math.inf
@@ -89,7 +95,13 @@ def test_singularity_and_limit_metrics() -> None:
     )  # fmt: skip
     m = metrics(run)
     assert m["damping_share"] == pytest.approx(100 / n)
+    # near a singularity = h below 0.1 (default), whatever the damping did: one step here
+    assert m["near_singularity_share"] == pytest.approx(1 / n)
     assert m["peak_qdot_near_singularity"] == 4.0
+    undamped = metrics(synthetic(np.zeros((n, 3)), qdot, alpha=np.zeros(n), h=h))
+    assert undamped["damping_share"] == 0.0 and undamped["peak_qdot_near_singularity"] == 4.0
+    with pytest.raises(InvalidInputError):
+        metrics(run, near_singularity_h=0.0)
     assert m["min_h"] == 1e-4 and m["min_sigma_min"] == 1e-4 and m["max_condition"] == 1e4
     assert m["limit_violation_steps"] == 10.0
     assert m["worst_limit_violation"] == pytest.approx(0.05)

@@ -286,7 +286,7 @@ def test_controller_equals_dls_controller_when_no_limit_is_active(combination, t
         a, b = dls.step(t, Q0, sample), qp.step(t, Q0, sample)
         assert np.max(np.abs(a.qdot - b.qdot)) <= tol
         np.testing.assert_array_equal(a.e_p, b.e_p)
-        assert b.alpha == 1e-6
+        assert b.alpha == 0.0  # no adaptive damping; the constant ε is the solver's
         assert b.h == pytest.approx(a.h, rel=1e-14)
         assert b.sigma_min == pytest.approx(a.sigma_min, rel=1e-12)
     assert qp.name == "qp" and qp.dof == 6

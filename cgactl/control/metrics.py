@@ -33,8 +33,10 @@ def fit_decay_rate(
     The fit uses the transient from the first sample until the error first drops below
     ``max(floor_factor · floor, e₀ · exp(−max_efolds))``, where ``floor`` is the steady-state
     level (by default the largest error over the last 20% of the run): far enough above the
-    floor that a steady tracking error does not bend the fit. Returns ``nan`` when the run has
-    no transient of at least 3 samples above that level.
+    floor that a steady tracking error does not bend the fit. An error that grows (an unstable
+    loop) gives a negative rate, fitted over the whole run. Returns ``nan`` when the run has no
+    transient of at least 3 samples above that level (a run that starts converged), the one
+    case where a rate has no meaning.
     """
     t = np.asarray(t, dtype=np.float64)
     err = np.asarray(error, dtype=np.float64)
@@ -43,6 +45,8 @@ def fit_decay_rate(
     if floor is None:
         floor = float(np.max(err[int(0.8 * err.size) :])) if err.size else 0.0
     level = max(floor_factor * floor, float(err[0]) * math.exp(-max_efolds) if err.size else 0.0)
+    if err.size >= 3 and np.all(err > 0) and err[-1] > err[0]:
+        return float(-np.polyfit(t, np.log(err), 1)[0])  # growing: negative rate
     below = np.flatnonzero(err <= level)
     end = int(below[0]) if below.size else err.size
     if end < 3 or not np.all(err[:end] > 0):
@@ -77,7 +81,7 @@ def metrics(
     transient: float | None = None,
     tolerance: float = 1e-3,
     chatter_cutoff: float = 10.0,
-    near_singularity_h: float | None = None,
+    near_singularity_h: float = 0.1,
 ) -> dict[str, float]:
     """Flat metrics of one run.
 
@@ -86,8 +90,9 @@ def metrics(
             default 20% of the run.
         tolerance: position error [length] that counts as converged.
         chatter_cutoff: frequency [Hz] above which q̇ energy counts as chatter.
-        near_singularity_h: steps with h below this count as near a singularity; by default
-            the steps where the DLS damping is active (α > 0).
+        near_singularity_h: steps whose h (the law's measure, sqrt(det(JJᵀ))) is below this
+            count as near a singularity — the same rule for every method, damped or not
+            (default 0.1, the default h_s of :class:`~cgactl.control.DampedPinv`).
 
     Keys and units: ``position_rms``, ``position_max``, ``position_rms_ss``,
     ``position_max_ss``, ``position_final`` [length]; ``orientation_rms``, ``orientation_max``,
@@ -95,9 +100,11 @@ def metrics(
     |e_p|); ``orientation_decay_rate`` [1/s] (fit of the angle); ``control_effort`` ∫‖q̇‖²dt
     [rad²/s]; ``peak_qdot`` [rad/s]; ``peak_qddot`` [rad/s²] (finite differences);
     ``chatter_index`` [-]; ``min_h``, ``min_sigma_min``, ``max_condition`` [-];
-    ``damping_share`` [-] (steps with α > 0); ``peak_qdot_near_singularity`` [rad/s] (0 if no
-    such step); ``limit_violation_steps`` [count], ``worst_limit_violation`` [rad] (0 without
-    limits); ``compute_time_median``, ``compute_time_p99`` [s].
+    ``damping_share`` [-] (steps with the adaptive damping α > 0; 0 for the plain inverse and
+    the QP); ``near_singularity_share`` [-] (steps with h < near_singularity_h);
+    ``peak_qdot_near_singularity`` [rad/s] (0 if no such step);
+    ``limit_violation_steps`` [count], ``worst_limit_violation`` [rad] (0 without limits);
+    ``compute_time_median``, ``compute_time_p99`` [s].
     """
     t = result.t
     err = result.position_error
@@ -110,7 +117,9 @@ def metrics(
     qdot = result.qdot
     speed = np.abs(qdot).max(axis=1)
     qddot = np.diff(qdot, axis=0) / result.dt if qdot.shape[0] > 1 else np.zeros((1, 1))
-    near = result.alpha > 0.0 if near_singularity_h is None else result.h < near_singularity_h
+    if not (math.isfinite(near_singularity_h) and near_singularity_h > 0.0):
+        raise InvalidInputError(f"near_singularity_h must be > 0, got {near_singularity_h}")
+    near = result.h < near_singularity_h
     sq = np.sum(qdot * qdot, axis=1)
     effort = float(np.sum(0.5 * (sq[1:] + sq[:-1])) * result.dt) if sq.size > 1 else 0.0
     out = {
@@ -133,6 +142,7 @@ def metrics(
         "min_sigma_min": float(result.sigma_min.min()),
         "max_condition": float(result.condition.max()),
         "damping_share": float(np.mean(result.alpha > 0.0)),
+        "near_singularity_share": float(np.mean(near)),
         "peak_qdot_near_singularity": float(speed[near].max()) if near.any() else 0.0,
         "limit_violation_steps": 0.0,
         "worst_limit_violation": 0.0,
