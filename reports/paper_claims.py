@@ -27,6 +27,11 @@ class Claim:
 
 
 NOT_RUN = "not in this run"
+#: share of q̇'s spectral energy above 10 Hz that counts as "high-frequency components"
+CHATTER_THRESHOLD = 0.01
+#: relative tolerance on a fitted decay rate against its prediction (issue 4: 1 %, 2 %)
+RATE_TOLERANCE_K1 = 0.01
+RATE_TOLERANCE_K2 = 0.02
 
 
 class _Look:
@@ -95,8 +100,15 @@ def _chatter(look: _Look) -> Claim:
             f"(peak |q̇| {_f(look.metric('singularity', 'cga_plain', 'peak_qdot'))} vs "
             f"{_f(look.metric('singularity', 'cga_dls', 'peak_qdot'))} rad/s)"
         )
-    verdict = "not reproduced: the signals are smooth away from singularities; chattering "
-    verdict += "comes from the undamped inverse at a singularity, and DLS removes it"
+    if circle >= CHATTER_THRESHOLD:
+        verdict = f"reproduced: more than {CHATTER_THRESHOLD:g} of the energy is above 10 Hz"
+    elif plain is not None and dls is not None and plain >= CHATTER_THRESHOLD and dls < 0.1 * plain:
+        verdict = (
+            "not reproduced: the signals are smooth away from singularities; chattering comes "
+            f"from the undamped inverse at a singularity, and DLS cuts it {plain / dls:.3g}×"
+        )
+    else:
+        verdict = "not reproduced: the signals are smooth on the circle"
     return Claim(source, paper, text, verdict)
 
 
@@ -120,33 +132,60 @@ def _eq31(look: _Look) -> Claim:
         f"on {len(samples)} samples of the eq. 46 run: max ‖printed eq. 31‖ = {printed:.3g} "
         f"m/s, max ‖corrected command ẋ_ref − k₁ε_p‖ = {corrected:.3g} m/s"
     )
-    return Claim(source, paper, text, "erratum confirmed: the printed law gives u ≡ 0")
+    if printed == 0.0 and corrected > 0.0:
+        verdict = "erratum confirmed: the printed law gives u ≡ 0"
+    else:
+        verdict = f"erratum not confirmed: the printed law gave up to {printed:.3g} m/s"
+    return Claim(source, paper, text, verdict)
 
 
 def _decay(look: _Look) -> list[Claim]:
     out = []
     paper = "eq. 34: ε̇ = (1 − k₁)ε, stable only for k₁ > 1 (the paper simulates k₁ = 1)"
-    rows = []
+    rows, misses = [], []
     for k1 in (0.5, 1.0, 2.0, 10.0):
         rate = look.metric("gain_sweep", f"cga-k1_{k1:g}", "decay_rate")
         if rate is not None:
             rows.append(f"k₁ = {k1:g}: decay rate {rate:.4g} 1/s (eq. 34 predicts {k1 - 1:g})")
+            if not abs(rate - k1) <= RATE_TOLERANCE_K1 * k1:
+                misses.append(f"k₁ = {k1:g}")
     circle = look.metric("paper_arm_circle", "cga", "decay_rate")
     if circle is not None:
-        rows.append(f"paper arm circle, k₁ = 1: fitted rate {circle:.4g} 1/s, converges")
-    verdict = "erratum confirmed: ε̇ = −k₁ε, stable for every k₁ > 0" if rows else NOT_RUN
+        rows.append(f"paper arm circle, k₁ = 1: fitted rate {circle:.4g} 1/s")
+        if not abs(circle - 1.0) <= RATE_TOLERANCE_K1:
+            misses.append("the circle run")
+    if not rows:
+        verdict = NOT_RUN
+    elif misses:
+        verdict = f"rate not within {RATE_TOLERANCE_K1:.0%} of k₁ for {', '.join(misses)}"
+    else:
+        verdict = (
+            f"erratum confirmed: every rate is within {RATE_TOLERANCE_K1:.0%} of k₁ "
+            "(ε̇ = −k₁ε), stable for every k₁ > 0"
+        )
     out.append(Claim("ERRATA eq. 34 and the k₁ > 1 condition", paper,
                      "; ".join(rows) or NOT_RUN, verdict))  # fmt: skip
-    rows = []
+    rows, misses = [], []
     for k2 in (1.0, 2.0, 4.0):
         rate = look.metric("gain_sweep", f"cga-k2_{k2:g}", "orientation_decay_rate")
         if rate is not None:
             rows.append(f"k₂ = {k2:g}: direction-angle decay {rate:.4g} 1/s")
+            if not abs(rate - k2) <= RATE_TOLERANCE_K2 * k2:
+                misses.append(f"k₂ = {k2:g}")
+    if not rows:
+        verdict = NOT_RUN
+    elif misses:
+        verdict = f"rate not within {RATE_TOLERANCE_K2:.0%} of k₂ for {', '.join(misses)}"
+    else:
+        verdict = (
+            f"erratum confirmed: local rate within {RATE_TOLERANCE_K2:.0%} of k₂, "
+            "and k₂ = 1 converges"
+        )
     out.append(Claim(
         "ERRATA eq. 41/42 and the k₂ > 1 condition",
         "V̇ = −k₂ε_L², negative definite for k₂ > 1",
         "; ".join(rows) or NOT_RUN,
-        "erratum confirmed: local rate ≈ k₂, k₂ = 1 converges" if rows else NOT_RUN,
+        verdict,
     ))  # fmt: skip
     return out
 
@@ -171,7 +210,11 @@ def _rank(look: _Look) -> Claim:
         f"along the eq. 46 run: max h(J_L, 6 Plücker rows) = {max(h_L):.3g}, "
         f"min h(J_x, 3 rows) = {min(h_x):.3g}"
     )
-    return Claim(source, paper, text, "erratum confirmed: h must be measured on J_x")
+    if max(h_L) < 1e-12 < min(h_x):
+        verdict = "erratum confirmed: h(J_L) ≡ 0, so h must be measured on J_x"
+    else:
+        verdict = "erratum not confirmed on this run"
+    return Claim(source, paper, text, verdict)
 
 
 def _combination(look: _Look) -> Claim:
@@ -182,22 +225,28 @@ def _combination(look: _Look) -> Claim:
     if stacked is None or priority is None:
         return Claim(source, paper, NOT_RUN, NOT_RUN)
     text = f"max |e_p| after the transient: stacked {_f(stacked)} m, priority {_f(priority)} m"
-    return Claim(source, paper, text, "both combinations track; the studies use 'stacked'")
+    if max(stacked, priority) < 1e-2:
+        verdict = "both combinations track; the studies use 'stacked'"
+    else:
+        verdict = "a combination does not track (max |e_p| ≥ 1 cm after the transient)"
+    return Claim(source, paper, text, verdict)
 
 
 def _closure(look: _Look) -> Claim:
     source = "ERRATA §7.2 (closed chain)"
     paper = "the two legs are controlled independently"
-    rows = []
+    rows, worst = [], 0.0
     for study in ("paper_biped_vertical", "paper_biped_lateral", "paper_biped_elliptical",
                   "talos_legs_vertical"):  # fmt: skip
         pos = look.metric(study, "cga", "closure_position_max")
         ang = look.metric(study, "cga", "closure_angle_max")
         if pos is not None:
             rows.append(f"{study}: {_f(pos)} apart, {_f(ang)} rad")
+            worst = max(worst, ang or 0.0)
     verdict = NOT_RUN if not rows else (
-        "reported: the independent legs leave the pelvis orientation free where the reference "
-        "does not fix it; from bent knees they stay close"
+        f"reported: the independent legs disagree on the pelvis orientation by up to "
+        f"{worst:.3g} rad ({np.degrees(worst):.3g}°) where the reference does not fix it; "
+        "from bent knees they stay close (ERRATA saw 27° from straight legs)"
     )  # fmt: skip
     return Claim(source, paper, "; ".join(rows) or NOT_RUN, verdict)
 

@@ -63,9 +63,12 @@ def test_position_error_decays_at_k1_not_one_minus_k1(k1: float) -> None:
     run = simulate(ctl, CIRCLE, Q_AT_CENTRE, dt=1e-3, duration=min(10.0, 30.0 / k1))
     rate = metrics(run)["decay_rate"]
     assert abs(rate - k1) <= 0.01 * k1
-    printed = 1.0 - k1  # eq. 34 predicts this rate: 0.5 (coincides), 0 (no decay), −9 (growth)
-    if k1 != 0.5:
-        assert abs(rate - printed) > 0.9
+    # eq. 34, ε̇ = (1 − k₁)ε, predicts the decay rate k₁ − 1: −0.5 (divergence) at k₁ = 0.5,
+    # 0 (no decay) at k₁ = 1, 9 at k₁ = 10. The measured rate is one whole unit above it.
+    printed = k1 - 1.0
+    assert abs(rate - printed) > 0.99
+    if k1 < 1.0:
+        assert printed < 0.0 < rate  # eq. 34 says unstable; the loop converges
 
 
 def test_steady_state_error_at_k1_10() -> None:
