@@ -144,11 +144,13 @@ def _combine(per_leg: list[dict[str, float]]) -> dict[str, float]:
 
 
 def _pose_discrepancy(entry: Any, chain: str, q: FloatArray, pose: FloatArray) -> float:
-    """Max |position difference| [length] between the run's poses and Pinocchio's at the same q."""
+    """Max entry-wise difference between the run's 4×4 poses and Pinocchio's at the same q, on
+    the stored samples: rotation entries [-] and translation [length] alike (the pose test of
+    issue 3, along the run)."""
     pin_kin = entry.pinocchio_kinematics(chain)
     worst = 0.0
     for qk, pk in zip(q, pose, strict=True):
-        worst = max(worst, float(np.linalg.norm(pin_kin.kinematics(qk).pose - pk)))
+        worst = max(worst, float(np.abs(pin_kin.kinematics(qk).pose - pk).max()))
     return worst
 
 
