@@ -23,7 +23,7 @@ from cgactl.errors import InvalidInputError
 
 robots = pytest.importorskip("robots")
 ENTRY = robots.load("paper_biped")
-LAW = TaskLaw.with_stacked_gains([1.9, 1.9, 1.9, 3.2, 3.2, 3.2])  # section 7.2.1
+GAINS = [1.9, 1.9, 1.9, 3.2, 3.2, 3.2]  # section 7.2.1: stacked [position; orientation]
 REFERENCES = {
     "vertical": BipedHipReference.vertical(),
     "lateral": BipedHipReference.lateral(),
@@ -49,7 +49,9 @@ def _legs(method: str, q0: dict[str, np.ndarray]) -> list[Leg]:
     legs = []
     for leg, spec in ENTRY.chains.items():
         kin = ENTRY.cga_chain(leg) if method == "cga" else ENTRY.pinocchio_kinematics(leg)
-        ctl = TrackingController(kin, LAW, name=method)
+        path = "cga" if method == "cga" else "numpy"  # errors in the algebra for the CGA run
+        law = TaskLaw.with_stacked_gains(GAINS, error_path=path)
+        ctl = TrackingController(kin, law, name=method)
         legs.append(Leg(leg, ctl, q0[leg], spec.base_in_world, spec.lower, spec.upper))
     return legs
 

@@ -57,11 +57,15 @@ def test_pinocchio_and_cga_controllers_give_the_same_arm_trajectory() -> None:
     """10 s of the eq. 46 circle at dt = 1 ms from q = 0 (a 0.45 m initial error)."""
     robots = pytest.importorskip("robots")
     entry = robots.load("paper_arm")
-    law = TaskLaw(k1=1.0, k2=2.0)
+    # the CGA controller as the studies run it: CGA kinematics and errors evaluated in the
+    # algebra (eqs. 29, 38); the baseline: Pinocchio kinematics, numpy errors
+    providers = {
+        "cga": (entry.cga_chain("arm"), "cga"),
+        "pinocchio": (entry.pinocchio_kinematics("arm"), "numpy"),
+    }
     runs = {}
-    providers = {"cga": entry.cga_chain("arm"), "pinocchio": entry.pinocchio_kinematics("arm")}
-    for name, kin in providers.items():
-        ctl = TrackingController(kin, law, name=name)
+    for name, (kin, path) in providers.items():
+        ctl = TrackingController(kin, TaskLaw(k1=1.0, k2=2.0, error_path=path), name=name)
         runs[name] = simulate(ctl, CircleReference(), np.zeros(6), dt=1e-3, duration=10.0)
     assert runs["pinocchio"].controller == "pinocchio"
     assert np.abs(runs["cga"].q - runs["pinocchio"].q).max() <= 1e-9
