@@ -81,3 +81,22 @@ def test_degenerate_circles() -> None:
         circle_center_radius_normal(line(np.zeros(3), [0, 0, 1]))
     with pytest.raises(InvalidInputError, match="grade"):
         circle_from_spheres(line(np.zeros(3), [0, 0, 1]), sphere(np.zeros(3), 1.0))
+
+
+@pytest.mark.parametrize(("far", "rho"), [(1e3, 1.0), (3e3, 1.0), (1e4, 100.0)])
+def test_circle_far_from_origin_within_representation_limit(far: float, rho: float) -> None:
+    # A float64 circle blade holds its e0 part as a difference of e4/e5 coefficients of size
+    # |c|², so it carries the centre to ~ε|c|³ and the radius to ~ε|c|⁴/ρ (module docstring).
+    # The blade product x1∧x2∧x3 lost far more (radius 1.8e-2 at 1e3; no circle at 3e3).
+    centre = far * np.array([1.0, 0.5, 0.2])
+    normal = np.array([1.0, 2.0, -2.0]) / 3.0
+    u = np.cross(normal, [1.0, 0.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    pts = [centre + rho * (np.cos(a) * u + np.sin(a) * v) for a in (0.1, 2.0, 4.0)]
+    c, r, n = circle_center_radius_normal(circle_through(*pts))
+    size = float(np.linalg.norm(centre))
+    eps = np.finfo(float).eps
+    assert np.linalg.norm(c - centre) <= 5 * eps * size**3
+    assert abs(r - rho) <= 5 * eps * size**4 / rho
+    assert np.allclose(n, normal, rtol=0.0, atol=5 * eps * size**2)

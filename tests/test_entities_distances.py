@@ -69,3 +69,12 @@ def test_lies_on_each_entity_and_form() -> None:
         lies_on(on, s, form="dual")  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="grades"):
         lies_on(on, Multivector.scalar(1.0) + s)
+
+
+@pytest.mark.parametrize("far", [1e3, 1e4, 1e6])
+def test_point_sphere_distance_far_from_origin(far: float) -> None:
+    centre = far * np.array([1.0, 0.5, 0.2])
+    rho = 100.0
+    d = point_sphere_distance(centre + np.array([2 * rho, 0.0, 0.0]), sphere(centre, rho))
+    eps = np.finfo(float).eps
+    assert d == pytest.approx(rho, rel=0.0, abs=20 * eps * float(np.dot(centre, centre)) / rho)

@@ -54,3 +54,17 @@ def test_degenerate_and_bad_planes() -> None:
         plane_normal_distance(sphere(np.zeros(3), 1.0))
     with pytest.raises(DegenerateGeometryError, match="infinity"):
         plane_normal_distance(einf)
+
+
+@pytest.mark.parametrize("far", [1e3, 1e4, 1e6])
+def test_plane_through_far_from_origin_matches_closed_form(far: float) -> None:
+    # integer points (exact in float64) on 2x - y + 2z = 3d, 3 m apart
+    base = far * np.array([0.6, 0.48, 0.64])
+    pts = [base, base + np.array([3.0, 6.0, 0.0]), base + np.array([3.0, 0.0, -3.0])]
+    normal = np.cross(pts[1] - pts[0], pts[2] - pts[0])
+    normal /= np.linalg.norm(normal)
+    assert np.allclose(normal, np.array([-2.0, 1.0, -2.0]) / 3.0, rtol=0.0, atol=1e-15)
+    n, d = plane_normal_distance(plane_through(*pts))
+    # the blade product x1∧x2∧x3∧e∞ used to cancel ½|x|² terms (d off by 5.9e-4 at 1e3)
+    assert np.allclose(n, normal, rtol=0.0, atol=1e-15)
+    assert d == pytest.approx(float(np.dot(normal, base)), rel=0.0, abs=1e-14 * far)

@@ -74,3 +74,15 @@ def test_degenerate_and_bad_spheres() -> None:
         sphere(np.zeros(4), 1.0)
     with pytest.raises(InvalidInputError, match="grade"):
         sphere_center_radius(up(np.zeros(3)) ^ einf)
+
+
+@pytest.mark.parametrize("far", [1e3, 1e4, 1e6])
+def test_sphere_through_far_from_origin_matches_closed_form(far: float) -> None:
+    centre = far * np.array([0.6, -0.48, 0.64])
+    rho = 10.0
+    dirs = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [-0.6, -0.8, 0]])
+    c, r = sphere_center_radius(sphere_through(*(centre + rho * d for d in dirs)))
+    eps = np.finfo(float).eps
+    # the coefficient ½|c|² - ½ρ² limits ρ to ~ε|c|²/ρ (module docstring)
+    assert np.linalg.norm(c - centre) <= 20 * eps * far
+    assert abs(r - rho) <= 20 * eps * far**2 / rho

@@ -2,7 +2,9 @@
 
 Points ``x`` with ``n·x = d`` lie on the plane; ``up(x)·π = n·x - d`` is the signed distance.
 ``plane_through(x1, x2, x3)`` is ``opns_to_ipns(x1∧x2∧x3∧e∞)`` (eq. 10) scaled by a positive
-factor to a unit normal, so ``n`` points along ``(x2 - x1)×(x3 - x1)`` (right-hand rule).
+factor to a unit normal, so ``n`` points along ``(x2 - x1)×(x3 - x1)`` (right-hand rule). It is
+computed in closed form from differences of the points, so ``n`` and ``d`` are good to a few
+ε·|x| [m] (ε = 2.2e-16) at any distance |x| from the origin (1e-10 m at |x| = 1e6).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from cgactl.conformal import e0, einf, point_weight, up
+from cgactl.conformal import e0, einf, point_weight
 from cgactl.entities._common import (
     DEGENERATE_RTOL,
     STRUCTURE_RTOL,
@@ -48,8 +50,11 @@ def plane_through(x1: Any, x2: Any, x3: Any) -> Multivector:
         raise DegenerateGeometryError(
             "a plane through 3 points", "the points are collinear (or two coincide)"
         )
-    pi = opns_to_ipns(up(p1) ^ up(p2) ^ up(p3) ^ einf)
-    return pi * (1.0 / float(np.linalg.norm(pi.coefficients[1:4])))
+    # closed form of opns_to_ipns(x1∧x2∧x3∧e∞) / |(x2-x1)×(x3-x1)| = n + (n·x) e∞; the
+    # blade product would cancel ½|x|² terms and lose everything far from the origin
+    normal = cross / float(np.linalg.norm(cross))
+    centroid = (p1 + p2 + p3) / 3.0
+    return Multivector.vector(normal) + einf * float(np.dot(normal, centroid))
 
 
 def plane_normal_distance(pi: Multivector) -> tuple[FloatArray, float]:

@@ -4,6 +4,13 @@
 ``s`` of weight ``-s·e∞ = 1`` has ``s² = ρ²`` (negative for an imaginary sphere). The OPNS
 form is ``x1∧x2∧x3∧x4`` and ``sphere_through`` returns ``opns_to_ipns`` of it divided by its
 weight, so its weight is +1 whatever the order of the points.
+
+Accuracy (ε = 2.2e-16): the coefficient ½|c|² - ½ρ² limits the radius to about ε|c|²/ρ [m]
+and the centre to a few ε|c| [m] (a radius of 1 m at |c| = 1e6 is good to ~1e-4 m, one of
+100 m to ~1e-6 m). ``sphere_through`` solves for the centre in coordinates relative to ``x1``
+and ``sphere_center_radius`` reads ``ρ² = |c|² - 2α`` in closed form, so both reach that
+limit; a sphere whose weight was itself computed (not built by ``sphere``) far from the origin
+has its weight only to ε|c|² relative.
 """
 
 from __future__ import annotations
@@ -52,9 +59,11 @@ def sphere_through(x1: Any, x2: Any, x3: Any, x4: Any) -> Multivector:
             "a sphere through 4 points",
             f"the points are coplanar (det of edge vectors {volume:.3g}); use plane_through",
         )
-    blade = up(pts[0]) ^ up(pts[1]) ^ up(pts[2]) ^ up(pts[3])
-    s = opns_to_ipns(blade)
-    return s * (1.0 / float(point_weight(s)))
+    # centre c of the sphere through x1 (as origin) and x1 + e_i: 2 e_i·c = |e_i|²; then
+    # up(x1 + c) - ½ρ² e∞, which is opns_to_ipns(x1∧x2∧x3∧x4) / weight without the blade's
+    # cancellations of ½|x|² terms far from the origin
+    local = np.linalg.solve(2.0 * edges, np.einsum("ij,ij->i", edges, edges))
+    return sphere(pts[0] + local, float(np.linalg.norm(local)))
 
 
 def _as_ipns_sphere(s: Multivector) -> Multivector:
@@ -76,9 +85,10 @@ def sphere_center_radius(s: Multivector) -> tuple[FloatArray, float]:
         raise DegenerateGeometryError(
             "sphere centre and radius", "the weight -s·e∞ is zero: this is a plane"
         )
-    sn = s * (1.0 / weight)
-    center = np.array(sn.coefficients[1:4], dtype=np.float64)
-    rho_sq = float((sn * sn).coefficients[0])
+    c = s.coefficients
+    center = np.array(c[1:4], dtype=np.float64) / weight
+    # s/w = c + α e∞ + e0 with α = ½|c|² - ½ρ² = (c4 + c5)/(2w); s² would square ½|c|²
+    rho_sq = float(np.dot(center, center)) - float(c[4] + c[5]) / weight
     tol = STRUCTURE_RTOL * max(1.0, float(np.dot(center, center)))
     if rho_sq < -tol:
         raise DegenerateGeometryError(
