@@ -155,11 +155,12 @@ class Multivector:
         if isinstance(other, Multivector):
             return self * other.inverse()
         if _is_scalar_like(other):
+            _check_finite_scalar(other)
             if not _is_symbol(other) and float(other) == 0.0:
                 raise NotInvertibleError("division of a multivector by zero")
             if _is_symbol(other):
                 return Multivector._wrap(_scale(self.coefficients, 1.0 / other))
-            return Multivector._wrap(self.coefficients / other)
+            return _checked_scaled(self.coefficients / other)
         return NotImplemented
 
     def __rtruediv__(self, other: Operand) -> Multivector:
@@ -170,8 +171,9 @@ class Multivector:
     # ----------------------------------------------------------------- products
     def _product(self, kind: str, other: Operand, reflected: bool = False) -> Multivector:
         if _is_scalar_like(other) and not isinstance(other, Multivector):
+            _check_finite_scalar(other)
             if kind in ("gp", "outer"):
-                return Multivector._wrap(_scale(self.coefficients, other))
+                return _checked_scaled(_scale(self.coefficients, other))
             if kind == "left":  # s ⌋ A = s A ; A ⌋ s = <A>_0 s
                 if reflected:
                     return Multivector._wrap(_scale(self.coefficients, other))
@@ -398,6 +400,22 @@ def _scale(coefficients: NDArray[Any], factor: Any) -> NDArray[Any]:
     for i, c in enumerate(coefficients):
         out[i] = 0.0 if kernels._is_zero(c) else factor * c
     return out
+
+
+def _check_finite_scalar(value: Any) -> None:
+    """NonFiniteError for a NaN or infinite numeric scalar operand (symbols pass)."""
+    if not _is_symbol(value) and not math.isfinite(float(value)):
+        raise NonFiniteError("scalar operand", detail=f"{value!r}; use a finite number")
+
+
+def _checked_scaled(coefficients: NDArray[Any]) -> Multivector:
+    """Wrap scaled coefficients, or NonFiniteError when the scaling overflowed."""
+    if coefficients.dtype != object and not np.all(np.isfinite(coefficients)):
+        bad = int(np.flatnonzero(~np.isfinite(coefficients))[0])
+        raise NonFiniteError(
+            "scaled multivector", bad, f"{BLADE_NAMES[bad]} overflowed float64; scale down first"
+        )
+    return Multivector._wrap(coefficients)
 
 
 def _scalar_part(mv: Multivector) -> Any:

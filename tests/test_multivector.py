@@ -238,3 +238,29 @@ def test_equality_is_to_1e12() -> None:
     assert e1 == e1 + 1e-13
     assert e1 != e1 + 1e-9
     assert e1.isclose(e1 + 1e-9, atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    "operation",
+    [
+        lambda s: e1 * s,
+        lambda s: s * e1,
+        lambda s: e1 / s,
+        lambda s: e1 ^ s,
+        lambda s: s ^ e1,
+        lambda s: e1 << s,
+        lambda s: s >> e1,
+        lambda s: e1.scalar_product(s),
+    ],
+)
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -np.inf, np.float64("nan")])
+def test_scalar_operations_reject_nan_and_inf(operation: Any, bad: float) -> None:
+    with pytest.raises(NonFiniteError, match="scalar operand"):
+        operation(bad)
+
+
+def test_scalar_scaling_that_overflows_raises() -> None:
+    with pytest.raises(NonFiniteError, match="overflowed"), np.errstate(over="ignore"):
+        _ = (e1 * 1e308) * 10.0
+    assert (e1 * 2.0).isclose(e1 + e1)  # finite scaling unchanged
+    assert (e1 / 4.0)["e1"] == 0.25
