@@ -75,7 +75,10 @@ _S44 = (4, 4)
 
 
 def _finite_array(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
-    arr = np.array(value, dtype=np.float64)
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be real numbers of shape {shape}: {exc}") from exc
     if arr.shape != shape:
         raise ShapeError(name, str(shape), tuple(arr.shape))
     bad = np.flatnonzero(~np.isfinite(arr))
@@ -130,12 +133,12 @@ class SerialChain:
                 )
             kinds[j] = _TYPES[kind]
             generators[j] = _unit_generator(line, kind, str(joint_names[j]))
-        pose0 = _finite_array(tip_home, "tip_home", (4, 4))
-        point = np.zeros(3) if ee_point is None else _finite_array(ee_point, "ee_point", (3,))
+        pose0 = rigid_transform(tip_home, "tip_home")
+        point = np.zeros(3) if ee_point is None else end_effector_point(ee_point)
         tip_line = (
             np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
             if ee_line is None
-            else _unit_generator(_finite_array(ee_line, "ee_line", (6,)), "revolute", "ee_line")
+            else end_effector_line(ee_line)
         )
         self.dof = dof
         self.joint_names: tuple[str, ...] = tuple(str(n) for n in joint_names)
@@ -146,6 +149,13 @@ class SerialChain:
         self.ee_line = tip_line
         self.lower = np.full(dof, -np.inf) if lower is None else _finite_limits(lower, dof)
         self.upper = np.full(dof, np.inf) if upper is None else _finite_limits(upper, dof)
+        crossed = np.flatnonzero(self.lower > self.upper)
+        if crossed.size:
+            j = int(crossed[0])
+            raise InvalidInputError(
+                f"joint {self.joint_names[j]!r}: lower limit {self.lower[j]} > upper limit "
+                f"{self.upper[j]}; give lower <= upper"
+            )
         home = ck.motor_from_pose(pose0)
         self._home = home
         self._data = ck.pack_chain(generators, kinds, np.array(home), point, tip_line)
@@ -400,8 +410,42 @@ def _unit_generator(line: FloatArray, kind: str, name: str) -> FloatArray:
     return np.concatenate([n, m - (n @ m) * n])
 
 
+def end_effector_point(value: Any) -> FloatArray:
+    """A finite end-effector point ``(3,)`` [m] (ShapeError / NonFiniteError otherwise)."""
+    return _finite_array(value, "ee_point", (3,))
+
+
+def end_effector_line(value: Any) -> FloatArray:
+    """A finite end-effector line ``(n, m)`` with |n| = 1 and n·m = 0 (within 1e-9), or
+    ShapeError / NonFiniteError / DegenerateGeometryError saying which."""
+    return _unit_generator(_finite_array(value, "ee_line", (6,)), "revolute", "ee_line")
+
+
+def rigid_transform(value: Any, name: str) -> FloatArray:
+    """A finite ``(4, 4)`` rigid transform: orthonormal rotation with det +1 and last row
+    (0, 0, 0, 1), each within 1e-9; InvalidInputError says which condition fails."""
+    H = _finite_array(value, name, (4, 4))
+    rot = H[:3, :3]
+    off = float(np.max(np.abs(rot.T @ rot - np.eye(3))))
+    if off > 1e-9:
+        raise InvalidInputError(
+            f"{name} is not a rigid transform: its rotation block is not orthonormal "
+            f"(max |RᵀR - I| = {off:.3g}); scaling and shear are not allowed"
+        )
+    if float(np.linalg.det(rot)) < 0.0:
+        raise InvalidInputError(f"{name} is not a rigid transform: det(R) = -1 (a reflection)")
+    if float(np.max(np.abs(H[3] - [0.0, 0.0, 0.0, 1.0]))) > 1e-9:
+        raise InvalidInputError(
+            f"{name} is not a rigid transform: last row is {H[3].tolist()}, expected (0, 0, 0, 1)"
+        )
+    return H
+
+
 def _finite_limits(value: Any, dof: int) -> FloatArray:
-    arr = np.array(value, dtype=np.float64)
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"limits must be {dof} real numbers: {exc}") from exc
     if arr.shape != (dof,):
         raise ShapeError("limits", f"({dof},)", tuple(arr.shape))
     if np.any(np.isnan(arr)):

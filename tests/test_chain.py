@@ -257,3 +257,35 @@ def test_closed_form_line_action_equals_motor_sandwich():
         np.testing.assert_allclose(closed, by_products, atol=1e-14)
         generic = motor_multivector(motor).sandwich(generator_multivector(line))
         np.testing.assert_allclose(plucker_of(generic), by_products, atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("tip_home", "what"),
+    [
+        (np.diag([2.0, 2.0, 2.0, 1.0]), "not orthonormal"),
+        (np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [3, 3, 3, 1.0]]), "last row"),
+        (np.diag([1.0, 1.0, -1.0, 1.0]), "reflection"),
+        (np.array([[1, 0.1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]), "orthonormal"),
+    ],
+)
+def test_tip_home_must_be_a_rigid_transform(tip_home: np.ndarray, what: str) -> None:
+    with pytest.raises(InvalidInputError, match=what):
+        SerialChain([[0, 0, 1, 0, 0, 0]], ["revolute"], tip_home, joint_names=["a"])
+
+
+def test_rigid_tip_home_is_kept_and_limits_must_be_ordered() -> None:
+    rng = np.random.default_rng(3)
+    pose = random_pose(rng)
+    probe = SerialChain([[0, 0, 1, 0, 0, 0]], ["revolute"], pose, joint_names=["a"])
+    assert np.allclose(probe.pose([0.0]), pose, rtol=0.0, atol=1e-14)
+    with pytest.raises(InvalidInputError, match=r"joint 'b': lower limit 1.0 > upper limit -1.0"):
+        SerialChain(
+            [[0, 0, 1, 0, 0, 0]] * 2,
+            ["revolute"] * 2,
+            np.eye(4),
+            joint_names=["a", "b"],
+            lower=[0.0, 1.0],
+            upper=[0.0, -1.0],
+        )
+    with pytest.raises(InvalidInputError, match="limits"):
+        SerialChain([[0, 0, 1, 0, 0, 0]], ["revolute"], np.eye(4), joint_names=["a"], lower=["x"])
