@@ -15,7 +15,13 @@ from cgactl.control import (
     in_base_frame,
     transformed,
 )
-from cgactl.errors import DegenerateGeometryError, NonFiniteError, UnknownNameError
+from cgactl.errors import (
+    DegenerateGeometryError,
+    InvalidInputError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+)
 
 TIMES = [0.0, 0.3, 1.7, 4.25]
 
@@ -120,3 +126,53 @@ def test_bad_construction_is_rejected() -> None:
         SetPoint([0, 0, 0], direction=[0, 0, 0])
     with pytest.raises(UnknownNameError, match="plane"):
         CircleReference(plane="ab")
+
+
+Z3 = np.zeros(3)
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+def test_reference_sample_nan_time_is_a_non_finite_error() -> None:
+    with pytest.raises(NonFiniteError, match="bad entry t"):
+        ReferenceSample(float("nan"), Z3, Z3, DOWN, Z3)
+
+
+@pytest.mark.parametrize("direction", [[0.3, 0.0, -2.0], [0.0, 0.0, 0.0], [0, 0, -1 - 1e-8]])
+def test_reference_direction_must_be_unit(direction: list[float]) -> None:
+    norm = np.linalg.norm(direction)
+    with pytest.raises(InvalidInputError, match=f"norm {norm:.12g}"):
+        ReferenceSample(0.0, Z3, Z3, np.array(direction), Z3)
+    with pytest.raises(InvalidInputError, match="unit"):
+        CallableReference(lambda t: (Z3, Z3, np.array(direction), Z3)).sample(0.0)
+
+
+def test_reference_direction_rate_must_be_orthogonal_and_unit_input_is_kept() -> None:
+    with pytest.raises(InvalidInputError, match="orthogonal"):
+        ReferenceSample(0.0, Z3, Z3, DOWN, np.array([0.0, 0.1, 0.5]))
+    n = np.array([0.6, 0.0, -0.8])
+    rate = np.array([0.8, 0.3, 0.6])  # n·rate = 0
+    s = ReferenceSample(1.5, Z3, Z3, n, rate)
+    assert np.array_equal(s.direction, n) and np.array_equal(s.direction_rate, rate)
+
+
+def test_reference_inputs_of_the_wrong_type_raise_cga_errors() -> None:
+    with pytest.raises(ShapeError):
+        ReferenceSample(0.0, "abc", Z3, DOWN, Z3)  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="real numbers"):
+        ReferenceSample(0.0, np.array(["a", "b", "c"]), Z3, DOWN, Z3)
+    with pytest.raises(InvalidInputError, match="time t"):
+        ReferenceSample("0", Z3, Z3, DOWN, Z3)  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="omega must be a real number"):
+        CircleReference(omega="a")  # type: ignore[arg-type]
+    with pytest.raises(NonFiniteError, match="radius"):
+        CircleReference(radius=float("nan"))
+    with pytest.raises(NonFiniteError, match="centre"):
+        CircleReference(centre=np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(NonFiniteError, match="position"):
+        SetPoint(np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(ShapeError, match="kinds"):
+        BipedHipReference(Z3, Z3, np.ones(3), ("sin", "sin"))  # type: ignore[arg-type]
+    bad_last_row = np.eye(4)
+    bad_last_row[3] = [5.0, 5.0, 5.0, 7.0]
+    with pytest.raises(DegenerateGeometryError, match="last row"):
+        transformed(SetPoint(Z3), bad_last_row)

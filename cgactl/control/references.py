@@ -14,16 +14,41 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cgactl.errors import DegenerateGeometryError, NonFiniteError, ShapeError, UnknownNameError
+from cgactl.errors import (
+    DegenerateGeometryError,
+    InvalidInputError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+)
 
 FloatArray = NDArray[np.float64]
 
+#: Tolerance on |n_ref| - 1 and on n_ref·ṅ_ref (relative to max(1, |ṅ_ref|)).
+UNIT_TOL = 1e-9
+
 
 def _vec3(name: str, value: ArrayLike) -> FloatArray:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.shape != (3,):
-        raise ShapeError(name, "(3,)", arr.shape)
-    return arr
+    raw = np.asarray(value)
+    if raw.shape != (3,):
+        raise ShapeError(name, "(3,)", raw.shape)
+    if raw.dtype == object or not (
+        np.issubdtype(raw.dtype, np.floating) or np.issubdtype(raw.dtype, np.integer)
+    ):
+        raise InvalidInputError(f"{name} must be 3 real numbers, got {raw.tolist()!r}")
+    return raw.astype(np.float64)
+
+
+def _real(name: str, value: Any) -> float:
+    """A finite real number, or InvalidInputError / NonFiniteError naming it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise InvalidInputError(f"{name} must be a real number, got {value!r}")
+    out = float(value)
+    if not np.isfinite(out):
+        raise NonFiniteError(name, detail=f"{out}")
+    return out
 
 
 @dataclass(frozen=True)
@@ -34,10 +59,13 @@ class ReferenceSample:
         t: time [s].
         position: ``(3,)`` target point x_ref [length unit].
         velocity: ``(3,)`` its derivative ẋ_ref [length/s].
-        direction: ``(3,)`` unit target direction n_ref.
-        direction_rate: ``(3,)`` its derivative ṅ_ref [1/s].
+        direction: ``(3,)`` unit target direction n_ref (|n_ref| = 1 within 1e-9).
+        direction_rate: ``(3,)`` its derivative ṅ_ref [1/s], orthogonal to n_ref.
 
-    Raises ``NonFiniteError`` (naming ``t``) if any entry is NaN or inf.
+    Raises ``NonFiniteError`` (naming ``t``) if any entry is NaN or inf, ``ShapeError`` /
+    ``InvalidInputError`` for wrong shapes or non-numbers, and ``InvalidInputError`` when
+    n_ref is not unit or ṅ_ref·n_ref ≠ 0 (a non-unit n_ref would make the orientation error
+    n - n_ref never vanish while the angle between them does).
     """
 
     t: float
@@ -47,20 +75,39 @@ class ReferenceSample:
     direction_rate: FloatArray
 
     def __post_init__(self) -> None:
+        if isinstance(self.t, (bool, np.bool_)) or not isinstance(
+            self.t, (int, float, np.integer, np.floating)
+        ):
+            raise InvalidInputError(
+                f"reference sample time t must be a real number, got {self.t!r}"
+            )
         for name in ("position", "velocity", "direction", "direction_rate"):
             arr = _vec3(name, getattr(self, name))
             object.__setattr__(self, name, arr)
         stacked = np.concatenate(
             [self.position, self.velocity, self.direction, self.direction_rate]
         )
-        if not (np.isfinite(stacked).all() and np.isfinite(self.t)):
-            bad = int(np.flatnonzero(~np.isfinite(stacked))[0]) if stacked.size else None
+        finite = np.isfinite(stacked)
+        if not (finite.all() and np.isfinite(self.t)):
+            bad = None if finite.all() else int(np.flatnonzero(~finite)[0])
             names = ("position", "velocity", "direction", "direction_rate")
             detail = f"{names[bad // 3]}[{bad % 3}]" if bad is not None else "t"
             raise NonFiniteError(
                 f"reference sample at t = {self.t!r}",
                 bad,
                 f"bad entry {detail}; check the reference function near this time",
+            )
+        norm = float(np.linalg.norm(self.direction))
+        if abs(norm - 1.0) > UNIT_TOL:
+            raise InvalidInputError(
+                f"reference direction at t = {self.t!r} must be a unit vector, got "
+                f"{self.direction.tolist()} with norm {norm:.12g}; normalise it (and its rate)"
+            )
+        along = float(np.dot(self.direction, self.direction_rate))
+        if abs(along) > UNIT_TOL * max(1.0, float(np.linalg.norm(self.direction_rate))):
+            raise InvalidInputError(
+                f"reference direction_rate at t = {self.t!r} must be orthogonal to the unit "
+                f"direction (d/dt |n| = 0), got n·ṅ = {along:.3g}"
             )
 
     @property
@@ -83,6 +130,14 @@ class Reference(Protocol):
     def sample(self, t: float) -> ReferenceSample: ...
 
 
+def _finite3(name: str, value: ArrayLike) -> FloatArray:
+    vec = _vec3(name, value)
+    bad = np.flatnonzero(~np.isfinite(vec))
+    if bad.size:
+        raise NonFiniteError(name, int(bad[0]))
+    return vec
+
+
 def _unit(name: str, value: ArrayLike) -> FloatArray:
     vec = _vec3(name, value)
     norm = float(np.linalg.norm(vec))
@@ -102,7 +157,7 @@ class SetPoint:
     direction: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, -1.0]))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _vec3("position", self.position))
+        object.__setattr__(self, "position", _finite3("position", self.position))
         object.__setattr__(self, "direction", _unit("direction", self.direction))
 
     def sample(self, t: float) -> ReferenceSample:
@@ -133,9 +188,11 @@ class CircleReference:
 
     def __post_init__(self) -> None:
         if self.plane not in _PLANES:
-            raise UnknownNameError("circle plane", self.plane, list(_PLANES))
-        object.__setattr__(self, "centre", _vec3("centre", self.centre))
+            raise UnknownNameError("circle plane", str(self.plane), list(_PLANES))
+        object.__setattr__(self, "centre", _finite3("centre", self.centre))
         object.__setattr__(self, "direction", _unit("direction", self.direction))
+        for name in ("radius", "omega", "phase"):
+            object.__setattr__(self, name, _real(name, getattr(self, name)))
 
     def sample(self, t: float) -> ReferenceSample:
         """Position and velocity on the circle at time t [s]."""
@@ -170,6 +227,8 @@ class BipedHipReference:
         for name in ("offset", "amplitude", "omega"):
             object.__setattr__(self, name, _vec3(name, getattr(self, name)))
         object.__setattr__(self, "direction", _unit("direction", self.direction))
+        if len(self.kinds) != 3:
+            raise ShapeError("kinds", "3 of 'sin'/'cos'", (len(self.kinds),))
         for kind in self.kinds:
             if kind not in ("sin", "cos"):
                 raise UnknownNameError("hip reference term", kind, ["sin", "cos"])
@@ -211,8 +270,9 @@ class BipedHipReference:
 class CallableReference:
     """Wrap ``fn(t) -> (position, velocity, direction, direction_rate)`` as a reference.
 
-    The direction is used as given (it should be unit); non-finite output raises
-    ``NonFiniteError`` naming t.
+    The direction must be unit and its rate orthogonal to it (``InvalidInputError``
+    otherwise, see :class:`ReferenceSample`); non-finite output raises ``NonFiniteError``
+    naming t.
     """
 
     fn: Callable[[float], Any]
@@ -256,6 +316,10 @@ def _rigid(name: str, T: ArrayLike) -> FloatArray:
     R = arr[:3, :3]
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
         raise DegenerateGeometryError(name, "the upper-left 3×3 block is not a rotation")
+    if not np.allclose(arr[3], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=1e-9):
+        raise DegenerateGeometryError(
+            name, f"the last row is {arr[3].tolist()}, a rigid transform has (0, 0, 0, 1)"
+        )
     return arr
 
 
