@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from cgactl.chain import end_effector_line, end_effector_point
 from cgactl.chain_from_pinocchio import PinocchioMap, chain_path, frame_id
 from cgactl.chain_kinematics import ChainKinematics
 from cgactl.errors import NonFiniteError, ShapeError
@@ -47,7 +48,7 @@ class PinocchioKinematics:
     """Pose and Jacobians of base frame → tip frame by Pinocchio (see the module docstring).
 
     ``ee_point`` [m] and ``ee_line`` (Plücker (n, m)) are in the tip frame, defaults the tip
-    origin and its z axis (as in SerialChain).
+    origin and its z axis, validated exactly as by SerialChain (finite; |n| = 1 and n·m = 0).
     """
 
     def __init__(
@@ -68,8 +69,8 @@ class PinocchioKinematics:
         self.map = PinocchioMap(tuple(path), np.array(pin.neutral(model), dtype=float))
         self.dof = len(path)
         self.joint_names = tuple(j.name for j in path)
-        self.ee_point = np.zeros(3) if ee_point is None else np.array(ee_point, dtype=float)
-        line = np.array([0, 0, 1.0, 0, 0, 0]) if ee_line is None else np.array(ee_line, float)
+        self.ee_point = np.zeros(3) if ee_point is None else end_effector_point(ee_point)
+        line = np.array([0, 0, 1.0, 0, 0, 0]) if ee_line is None else end_effector_line(ee_line)
         self.ee_direction = line[:3]
         self.ee_line_point = _cross(line[:3], line[3:])  # closest point to the tip origin
 

@@ -418,7 +418,18 @@ def end_effector_point(value: Any) -> FloatArray:
 def end_effector_line(value: Any) -> FloatArray:
     """A finite end-effector line ``(n, m)`` with |n| = 1 and n·m = 0 (within 1e-9), or
     ShapeError / NonFiniteError / DegenerateGeometryError saying which."""
-    return _unit_generator(_finite_array(value, "ee_line", (6,)), "revolute", "ee_line")
+    line = _finite_array(value, "ee_line", (6,))
+    n, m = line[:3], line[3:]
+    norm = float(np.linalg.norm(n))
+    if abs(norm - 1.0) > 1e-9:
+        raise DegenerateGeometryError(
+            "the end-effector line", f"its direction n has norm {norm:.6g}; give a unit n"
+        )
+    if abs(float(n @ m)) > 1e-9 * max(1.0, float(np.linalg.norm(m))):
+        raise DegenerateGeometryError(
+            "the end-effector line", f"n·m = {float(n @ m):.3g}, not 0 (m must be p × n)"
+        )
+    return _unit_generator(line, "revolute", "ee_line")
 
 
 def rigid_transform(value: Any, name: str) -> FloatArray:

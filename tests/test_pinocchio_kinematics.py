@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from baselines.pinocchio_kinematics import PinocchioKinematics
-from cgactl.errors import NonFiniteError, ShapeError
+from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
 
 EPS = 1e-6
 
@@ -94,3 +94,23 @@ def test_bad_input(ur5):
         provider.kinematics(np.zeros(5))
     with pytest.raises(NonFiniteError):
         provider.kinematics(np.array([0, 0, np.nan, 0, 0, 0.0]))
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "message"),
+    [
+        ({"ee_point": [np.nan, 0.0, 0.0]}, NonFiniteError, "ee_point"),
+        ({"ee_point": [0.0, 0.0]}, ShapeError, "ee_point"),
+        ({"ee_point": ["a", "b", "c"]}, InvalidInputError, "ee_point"),
+        ({"ee_line": np.zeros(6)}, DegenerateGeometryError, "norm 0"),
+        ({"ee_line": [0.0, 0.0, 1.0, 0.0, 0.0, 1.0]}, DegenerateGeometryError, "n·m = 1"),
+        ({"ee_line": [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]}, DegenerateGeometryError, "norm 2"),
+    ],
+)
+def test_end_effector_validated_as_in_serial_chain(ur5, options, error, message):
+    from cgactl.chain import SerialChain
+
+    with pytest.raises(error, match=message):
+        PinocchioKinematics(ur5, "tool0", **options)
+    with pytest.raises(error, match=message):
+        SerialChain.from_pinocchio(ur5, "tool0", **options)
