@@ -8,7 +8,7 @@ import pytest
 from test_control_fixtures import paper_arm_poe
 
 from cgactl.control import DampedPinv, PlainPinv, manipulability
-from cgactl.errors import InvalidInputError, UnknownNameError
+from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
 
 RNG = np.random.default_rng(7)
 
@@ -74,3 +74,26 @@ def test_invalid_parameters() -> None:
         DampedPinv(schedule="cubic")  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError):
         DampedPinv(alpha0=-1.0)
+
+
+@pytest.mark.parametrize("rtol", [float("nan"), -1.0, 1.0, float("inf"), "1e-10"])
+def test_rtol_must_be_a_cut_off_in_zero_one(rtol: float) -> None:
+    with pytest.raises(InvalidInputError, match="rtol"):
+        PlainPinv(rtol=rtol)
+    with pytest.raises(InvalidInputError, match="rtol"):
+        DampedPinv(rtol=rtol)
+
+
+def test_valid_rtol_still_inverts_and_nan_jacobian_is_rejected() -> None:
+    J = np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    expected = np.array([[1.0, 0.0], [0.0, 0.5], [0.0, 0.0]])  # closed-form pseudo-inverse
+    assert np.allclose(PlainPinv(rtol=0.0)(J).matrix, expected, rtol=0.0, atol=1e-15)
+    assert np.allclose(DampedPinv(rtol=0.4)(J).matrix, expected, rtol=0.0, atol=1e-15)
+    with pytest.raises(NonFiniteError):
+        manipulability(np.full((3, 6), np.nan))
+    with pytest.raises(NonFiniteError):
+        DampedPinv()(np.array([[1.0, np.inf], [0.0, 1.0]]))
+    with pytest.raises(ShapeError):
+        manipulability(np.zeros(6))
+    with pytest.raises(InvalidInputError, match="real numbers"):
+        DampedPinv(alpha0="a")  # type: ignore[arg-type]

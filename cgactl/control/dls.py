@@ -18,7 +18,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.errors import InvalidInputError, UnknownNameError
+from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
 
 FloatArray = NDArray[np.float64]
 Schedule = Literal["linear", "squared"]
@@ -37,8 +37,24 @@ class PinvResult:
     h: float
 
 
+def _check_rtol(owner: str, rtol: object) -> None:
+    """InvalidInputError unless rtol is a real number with 0 <= rtol < 1."""
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"{owner} rtol must be a real number, got {rtol!r}")
+    if not 0.0 <= float(rtol) < 1.0:  # also rejects NaN
+        raise InvalidInputError(
+            f"{owner} needs a relative singular-value cut-off 0 <= rtol < 1, got {rtol}"
+        )
+
+
 def manipulability(M: FloatArray) -> float:
-    """``sqrt(det(M Mᵀ))`` (Yoshikawa's measure); 0 if M has dependent rows."""
+    """``sqrt(det(M Mᵀ))`` (Yoshikawa's measure); 0 if M has dependent rows.
+
+    Raises ShapeError for a non-2-D M and NonFiniteError when M has NaN or inf entries."""
+    if M.ndim != 2:
+        raise ShapeError("manipulability matrix", "(m, n)", tuple(M.shape))
+    if not np.isfinite(M).all():
+        raise NonFiniteError("manipulability matrix", detail="the Jacobian is not finite")
     det = float(np.linalg.det(M @ M.T))
     return float(np.sqrt(det)) if det > 0.0 else 0.0
 
@@ -75,10 +91,16 @@ class DampedPinv:
     def __post_init__(self) -> None:
         if self.schedule not in ("linear", "squared"):
             raise UnknownNameError("damping schedule", self.schedule, ["linear", "squared"])
+        numbers = (self.alpha0, self.h_s)
+        if any(isinstance(v, bool) or not isinstance(v, (int, float, np.number)) for v in numbers):
+            raise InvalidInputError(
+                f"DampedPinv alpha0 and h_s must be real numbers, got {self.alpha0!r}, {self.h_s!r}"
+            )
         if not (self.alpha0 >= 0.0 and self.h_s > 0.0 and np.isfinite(self.alpha0 + self.h_s)):
             raise InvalidInputError(
                 f"DampedPinv needs alpha0 >= 0 and h_s > 0 (finite), got {self.alpha0}, {self.h_s}"
             )
+        _check_rtol("DampedPinv", self.rtol)
 
     name = "dls"
 
@@ -105,6 +127,9 @@ class PlainPinv:
 
     rtol: float = 1e-10
     name = "plain"
+
+    def __post_init__(self) -> None:
+        _check_rtol("PlainPinv", self.rtol)
 
     def __call__(self, J: FloatArray, measure: FloatArray | None = None) -> PinvResult:
         """Invert J without damping."""
