@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from cgactl.basis import N_BLADES, blade_index
-from cgactl.errors import DegenerateGeometryError, NonFiniteError, ShapeError
+from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
 from cgactl.multivector import Multivector
 
 
@@ -49,7 +49,17 @@ def euclidean_array(x: Any, name: str = "x") -> Any:
     if arr.shape != (3,):
         raise ShapeError(name, "(3,)", tuple(arr.shape))
     if arr.dtype == object:
+        for item in arr:
+            if not (
+                isinstance(item, (int, float, np.number))
+                or type(item).__module__.startswith("casadi")
+            ) or isinstance(item, bool):
+                raise InvalidInputError(
+                    f"{name} must be 3 real numbers or casadi symbols, got {type(item).__name__}"
+                )
         return arr
+    if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+        raise InvalidInputError(f"{name} must be 3 real numbers, got {arr.tolist()!r}")
     arr = arr.astype(np.float64)
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
@@ -61,6 +71,10 @@ def up(x: Any) -> Multivector:
     """Conformal point ``x + ½|x|² e∞ + e0`` (eq. 5) of a Euclidean 3-vector ``x`` [m]."""
     v = euclidean_array(x)
     half_sq = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if v.dtype != object and not np.isfinite(half_sq):
+        raise NonFiniteError(
+            "x", detail=f"½|x|² overflows float64 for |x| = {np.linalg.norm(v):.3g}"
+        )
     arr = np.zeros(N_BLADES, dtype=object if v.dtype == object else np.float64)
     arr[1:4] = v
     # ½|x|² (e4 + e5) + ½ (e5 - e4)
@@ -79,14 +93,31 @@ def point_weight(X: Multivector) -> Any:
 def down(X: Multivector) -> Any:
     """Euclidean position [m] of a conformal point with any non-zero weight.
 
+    ``down`` reads only the e1..e3 part and the weight, and does not test that ``X`` is null:
+    for a sphere ``up(c) - ½ρ² e∞`` (any vector of non-zero weight) it returns the centre
+    ``c``. Use :func:`cgactl.normalize_point` to insist on a point, or
+    :func:`cgactl.sphere_center_radius` for spheres.
+
     Raises:
+        InvalidInputError: X is not a Multivector.
         DegenerateGeometryError: the weight -X·e∞ is zero (a point at infinity or not a point).
+        NonFiniteError: the position overflows float64 (or X has NaN/inf coefficients).
     """
+    if not isinstance(X, Multivector):
+        raise InvalidInputError(
+            f"down() needs a conformal point (cgactl.Multivector), got {type(X).__name__}; "
+            "build one with up(x)"
+        )
     w = point_weight(X)
     c = X.coefficients
     if not X.is_symbolic:
         scale = max(1.0, float(np.max(np.abs(c[1:6]))))
         if abs(float(w)) <= 1e-12 * scale:
             raise DegenerateGeometryError("a Euclidean point", "its weight -X·e∞ is zero")
-        return np.array(c[1:4] / w, dtype=np.float64)
+        with np.errstate(over="ignore", invalid="ignore"):
+            position = np.array(c[1:4] / w, dtype=np.float64)
+        bad = np.flatnonzero(~np.isfinite(position))
+        if bad.size:
+            raise NonFiniteError("down(X)", int(bad[0]), "the position overflows float64")
+        return position
     return c[1:4] / w

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cgactl import E, I, Ie, down, e0, e1, e2, e3, e4, e5, einf, up
+from cgactl import E, I, Ie, Multivector, down, e0, e1, e2, e3, e4, e5, einf, up
 from cgactl.conformal import I_INV, point_weight
-from cgactl.errors import DegenerateGeometryError, NonFiniteError, ShapeError
+from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
 
 
 def test_null_basis_relations() -> None:
@@ -56,3 +56,32 @@ def test_up_down_with_casadi_symbols() -> None:
     back = down(X * 2.0)
     g = ca.Function("g", [x], [ca.vertcat(*[back[i] for i in range(3)])])
     assert np.allclose(np.asarray(g(value)).ravel(), value, atol=1e-15)
+
+
+def test_down_rejects_non_multivectors_and_overflow() -> None:
+    with pytest.raises(InvalidInputError, match="Multivector"):
+        down(np.zeros(32))  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="Multivector"):
+        down([1.0, 2.0, 3.0])  # type: ignore[arg-type]
+    with pytest.raises(NonFiniteError, match="overflows"):
+        up(np.array([1e200, 0.0, 0.0]))  # ½|x|² = inf
+    overflowed = np.zeros(32)
+    overflowed[[1, 4, 5]] = [1e200, np.inf, np.inf]  # what up() used to build
+    with pytest.raises(NonFiniteError, match="overflows"):
+        down(Multivector._wrap(overflowed))
+    assert np.array_equal(down(up(np.array([1e6, -2.0, 3.0]))), [1e6, -2.0, 3.0])
+
+
+def test_down_of_a_sphere_is_its_centre_as_documented() -> None:
+    centre = np.array([0.3, -1.2, 2.5])
+    sphere = up(centre) - einf * (0.5 * 0.7**2)  # eq. 8: not null, weight 1
+    assert np.allclose(down(sphere), centre, rtol=0.0, atol=1e-15)
+    assert np.allclose(down(sphere * -2.5), centre, rtol=0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    "bad", [["a", "b", "c"], np.array([None, None, None]), np.array([True, False, True])]
+)
+def test_up_rejects_non_numeric_input(bad: object) -> None:
+    with pytest.raises(InvalidInputError, match="real numbers"):
+        up(bad)
