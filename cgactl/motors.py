@@ -45,12 +45,23 @@ def _is_symbol(value: Any) -> bool:
     return type(value).__module__.startswith("casadi")
 
 
+def _real(value: Any, name: str) -> float:
+    """A real number as float (NaN/inf pass through), or InvalidInputError naming it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        if isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in "fi":
+            return float(value)
+        raise InvalidInputError(f"{name} must be a real number, got {value!r}")
+    return float(value)
+
+
 def _cos_sin(angle: Any) -> tuple[Any, Any]:
     if _is_symbol(angle):
         import casadi
 
         return casadi.cos(angle), casadi.sin(angle)
-    a = float(angle)
+    a = _real(angle, "angle")
     if not math.isfinite(a):
         raise NonFiniteError("angle")
     return math.cos(a), math.sin(a)
@@ -84,6 +95,8 @@ def rotor(axis: Any, angle: Any) -> Multivector:
     """Rotor ``cos(θ/2) - sin(θ/2) n Ie`` (eq. 20), right-handed by ``angle`` [rad] about
     the unit ``axis`` through the origin; ``angle`` may be a casadi symbol."""
     n, _ = unit3(axis, "axis", "a rotor")
+    if not _is_symbol(angle):
+        angle = _real(angle, "angle")
     c, s = _cos_sin(angle * 0.5)
     biv = np.zeros(N_BLADES)
     biv[_E23], biv[_E13], biv[_E12] = n[0], -n[1], n[2]  # n Ie = n1 e23 + n2 e31 + n3 e12
@@ -105,6 +118,8 @@ def motor_from_line(line: Any, angle: Any) -> Multivector:
     """Motor ``cos(q/2) - sin(q/2) L`` (eq. 22) rotating by ``angle`` [rad] right-handed
     about ``line`` (IPNS line or Plücker 6-vector, normalised here); angle may be symbolic."""
     unit, _ = _unit_line(line)
+    if not _is_symbol(angle):
+        angle = _real(angle, "angle")
     c, s = _cos_sin(angle * 0.5)
     return _scaled_plus_scalar(c, unit.coefficients, -s)
 
@@ -115,8 +130,11 @@ def screw_motor(line: Any, angle: Any, pitch: float) -> Multivector:
 
     Equals ``exp(-½(q L + pitch q n e∞))``; the two factors commute."""
     unit, n = _unit_line(line)
-    if not math.isfinite(float(pitch)):
+    pitch = _real(pitch, "pitch")
+    if not math.isfinite(pitch):
         raise NonFiniteError("pitch")
+    if not _is_symbol(angle):
+        angle = _real(angle, "angle")
     c, s = _cos_sin(angle * 0.5)
     rotation = _scaled_plus_scalar(c, unit.coefficients, -s)
     shift = np.empty(3, dtype=object) if _is_symbol(angle) else np.empty(3)
@@ -162,6 +180,10 @@ def motor_exp(B: Multivector) -> Multivector:
     """
     _, phi = _rigid_bivector(B)
     h = 0.5 * float((B * B).coefficients[_N4])
+    if not (math.isfinite(phi) and math.isfinite(h)):
+        raise NonFiniteError(
+            "motor_exp(B)", detail="B is too large: its angle or pitch overflows float64"
+        )
     sinc, g = _sinc_and_g(phi)
     out = B * sinc + _N * (h * sinc) - (B * _N) * (h * g)
     out.coefficients[0] += math.cos(phi)
@@ -302,18 +324,26 @@ def apply(M: Multivector, X: Any) -> Any:
     """Apply motor (or any versor) ``M``: ``M X M̃`` for a multivector ``X`` (any entity);
     for positions (3,) or (N, 3) [m] returns the moved positions (a symbolic motor takes
     one (3,) position and returns its symbolic image)."""
+    if not isinstance(M, Multivector):
+        raise InvalidInputError(f"M must be a cgactl.Multivector (a motor), got {type(M).__name__}")
     if isinstance(X, Multivector):
         return M.sandwich(X)
     if M.is_symbolic:  # symbolic motor: positions come back as an object array of symbols
         return down(M.sandwich(up(X)))
-    pts = np.asarray(X, dtype=np.float64)
+    raw = np.asarray(X)
+    if raw.dtype.kind not in "fiu":
+        raise InvalidInputError(f"X must be a Multivector or real positions, got {X!r}")
+    pts = raw.astype(np.float64)
     if pts.shape == (3,):
         return np.asarray(down(M.sandwich(up(pts))), dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ShapeError("X", "a Multivector, (3,) or (N, 3)", tuple(pts.shape))
     if not np.all(np.isfinite(pts)):
         raise NonFiniteError("X")
-    H = motor_to_matrix(M)
+    try:
+        H = motor_to_matrix(M)
+    except InvalidInputError:  # another versor (a reflection e1, ...): point by point as for (3,)
+        return np.array([down(M.sandwich(up(p))) for p in pts], dtype=np.float64).reshape(-1, 3)
     return np.asarray(pts @ H[:3, :3].T + H[:3, 3], dtype=np.float64)
 
 
@@ -321,4 +351,11 @@ def compose(*motors: Multivector) -> Multivector:
     """Product ``M1 M2 … Mn``: applies Mn first and M1 last (like ``H1 @ H2 @ … @ Hn``)."""
     if not motors:
         raise InvalidInputError("compose needs at least one motor")
+    for i, M in enumerate(motors):
+        if not isinstance(M, Multivector):
+            raise InvalidInputError(
+                f"compose argument {i} must be a motor (cgactl.Multivector), got {type(M).__name__}"
+            )
+        if not M.is_symbolic:
+            _check_motor(M, f"compose argument {i}")
     return reduce(lambda a, b: a * b, motors)

@@ -237,3 +237,34 @@ def test_bad_motor_inputs() -> None:
         motor_from_line(np.zeros(5), 0.1)
     with pytest.raises(ShapeError):
         apply(translator(np.zeros(3)), np.zeros((2, 2)))
+
+
+def test_apply_a_reflection_to_many_points_as_to_one() -> None:
+    pts = np.array([[1.0, 2.0, 3.0], [-0.5, 0.25, 4.0]])
+    mirrored = apply(e1, pts)  # e1 reflects in the plane x = 0
+    assert np.allclose(mirrored, pts * [-1.0, 1.0, 1.0], rtol=0.0, atol=1e-15)
+    assert np.allclose(mirrored[1], apply(e1, pts[1]), rtol=0.0, atol=1e-15)
+
+
+def test_motor_functions_reject_non_motors_strings_and_overflow() -> None:
+    L = line([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    with pytest.raises(InvalidInputError, match="compose argument 0"):
+        compose(e1, motor_from_line(L, 0.3))
+    with pytest.raises(InvalidInputError, match="compose argument 1"):
+        compose(motor_from_line(L, 0.3), 3)  # type: ignore[arg-type]
+    with pytest.raises(NonFiniteError, match="too large"):
+        motor_exp(L * 1e300)
+    for call in (
+        lambda: up(["a", "b", "c"]),
+        lambda: translator(["a", "b", "c"]),
+        lambda: rotor([0.0, 0.0, 1.0], "a"),
+        lambda: screw_motor(L, 1.0, "a"),
+        lambda: motor_from_line(L, "a"),
+        lambda: apply(motor_from_line(L, 0.3), "abc"),
+        lambda: apply([1.0], np.zeros(3)),
+    ):
+        with pytest.raises(InvalidInputError):
+            call()
+    # valid input unchanged: compose of rigid motors is their product
+    A, B = motor_from_line(L, 0.3), translator([1.0, 2.0, 3.0])
+    assert compose(A, B).isclose(A * B)
