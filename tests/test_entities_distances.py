@@ -78,3 +78,10 @@ def test_point_sphere_distance_far_from_origin(far: float) -> None:
     d = point_sphere_distance(centre + np.array([2 * rho, 0.0, 0.0]), sphere(centre, rho))
     eps = np.finfo(float).eps
     assert d == pytest.approx(rho, rel=0.0, abs=20 * eps * float(np.dot(centre, centre)) / rho)
+
+
+def test_lies_on_needs_a_non_negative_tolerance() -> None:
+    x = np.array([1.0, 2.0, 3.0])
+    with pytest.raises(InvalidInputError, match="atol"):
+        lies_on(x, sphere(x, 0.0), atol=-1.0)
+    assert lies_on(x, sphere(x, 0.0), atol=0.0)  # distance exactly 0

@@ -76,6 +76,8 @@ def lies_on(
     nearest point of the pair. ``form`` says how ``entity`` is given.
     """
     tol = finite_scalar(atol, "atol")
+    if tol < 0.0:
+        raise InvalidInputError(f"atol is a distance tolerance [m] and must be >= 0, got {tol}")
     entity = multivector(entity, "entity")
     if form == "opns":
         entity = opns_to_ipns(entity)
