@@ -185,7 +185,13 @@ class SerialChain:
     def _q(self, q: Any) -> FloatArray:
         """q as a float64 array of shape (dof,) or (N, dof) (finiteness is checked in the
         compiled kernels before they compute anything)."""
-        arr: FloatArray = np.asarray(q, dtype=np.float64)
+        raw = np.asarray(q)
+        if raw.dtype.kind not in "fiu":
+            raise InvalidInputError(
+                f"q must be real joint values, got dtype {raw.dtype} (a complex or text q is "
+                "not truncated silently)"
+            )
+        arr: FloatArray = raw.astype(np.float64, copy=False)
         if arr.ndim not in (1, 2) or arr.shape[-1] != self.dof:
             raise ShapeError("q", f"({self.dof},) or (N, {self.dof})", tuple(arr.shape))
         return arr

@@ -124,3 +124,11 @@ def test_invalid_configuration() -> None:
         TaskLaw(k1=[1.0, 2.0])
     with pytest.raises(UnknownNameError, match="pseudo-inverse"):
         TaskLaw(pinv="svd-ish")
+
+
+@pytest.mark.parametrize("bad", ["a", [1.0, "b", 2.0], 1.0 + 2.0j])
+def test_gains_must_be_real_numbers(bad: object) -> None:
+    with pytest.raises(InvalidInputError, match="k1 must be a real gain"):
+        TaskLaw(k1=bad)  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="k2 must be a real gain"):
+        TaskLaw(k2=bad)  # type: ignore[arg-type]

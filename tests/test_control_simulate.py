@@ -22,7 +22,7 @@ from cgactl.control import (
     simulate,
 )
 from cgactl.control.task_errors import position_command_cga, printed_eq31_command
-from cgactl.errors import SimulationError
+from cgactl.errors import InvalidInputError, ShapeError, SimulationError
 
 robots = pytest.importorskip("robots")
 ENTRY = robots.load("paper_arm")
@@ -264,3 +264,21 @@ def test_other_combinations_track_the_circle(combination: str, mode: str) -> Non
     assert m["position_max_ss"] < 2e-4 and m["orientation_max_ss"] < 1e-3
     if combination == "priority":  # position is solved exactly first: the rate is k₁
         assert m["decay_rate"] == pytest.approx(10.0, rel=0.01)
+
+
+def test_bad_limits_reference_and_complex_q_are_cga_errors() -> None:
+    ctl = TrackingController(CHAIN, TaskLaw())
+    q0 = np.zeros(CHAIN.dof)
+    with pytest.raises(ShapeError, match="lower"):
+        simulate(ctl, CIRCLE, q0, duration=0.01, lower=[0.0, 0.0])
+    with pytest.raises(InvalidInputError, match=r"lower limit 1\.0 > upper limit -1\.0"):
+        simulate(ctl, CIRCLE, q0, duration=0.01, lower=1.0, upper=-1.0)
+    with pytest.raises(InvalidInputError, match="real"):
+        simulate(ctl, CIRCLE, q0 + 1j, duration=0.01)
+    with pytest.raises(InvalidInputError, match="ReferenceSample"):
+        ctl.step(0.0, q0, 3)  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="real joint values"):
+        CHAIN.pose(q0 + 1j)
+    # a scalar limit still broadcasts to every joint
+    run = simulate(ctl, CIRCLE, q0, dt=1e-2, duration=0.02, lower=-10.0, upper=10.0)
+    np.testing.assert_allclose(run.limit_margin, np.minimum(run.q + 10.0, 10.0 - run.q), atol=0)

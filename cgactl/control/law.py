@@ -96,7 +96,12 @@ def tangent_basis(n: FloatArray) -> FloatArray:
 
 
 def _gain(name: str, value: ArrayLike, sizes: tuple[int, ...]) -> FloatArray:
-    arr = np.asarray(value, dtype=np.float64)
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "fiu":
+        raise InvalidInputError(
+            f"{name} must be a real gain [1/s] or array of gains, got {value!r}"
+        )
+    arr = raw.astype(np.float64)
     if arr.ndim == 0:
         arr = np.full(max(sizes), float(arr))
     elif arr.shape not in [(s,) for s in sizes]:
@@ -166,6 +171,11 @@ class TaskLaw:
     # ------------------------------------------------------------------ task
     def task(self, kin: ChainKinematics, ref: ReferenceSample) -> Task:
         """Errors, Jacobian rows and desired velocities at one configuration."""
+        if not isinstance(ref, ReferenceSample):
+            raise InvalidInputError(
+                f"ref must be a ReferenceSample (what reference.sample(t) returns, e.g. "
+                f"CircleReference().sample(t)), got {type(ref).__name__}"
+            )
         k1 = np.asarray(self.k1)
         k2 = np.asarray(self.k2)
         line = kin.line
