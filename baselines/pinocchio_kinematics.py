@@ -20,9 +20,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from cgactl.chain import end_effector_line, end_effector_point
 from cgactl.chain_from_pinocchio import PinocchioMap, chain_path, frame_id
 from cgactl.chain_kinematics import ChainKinematics
+from cgactl.chain_validation import end_effector_line, end_effector_point
 from cgactl.errors import NonFiniteError, ShapeError
 
 FloatArray = NDArray[np.float64]

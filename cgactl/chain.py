@@ -34,8 +34,16 @@ from cgactl.chain_multivector import (
     pose_of_motor,
     stack_columns,
 )
+from cgactl.chain_validation import (
+    end_effector_line,
+    end_effector_point,
+    finite_array,
+    finite_limits,
+    rigid_transform,
+    unit_generator,
+)
 from cgactl.conformal import up
-from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
+from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
 from cgactl.multivector import Multivector
 
 FloatArray = NDArray[np.float64]
@@ -74,19 +82,6 @@ _ND = np.ndarray
 _S44 = (4, 4)
 
 
-def _finite_array(value: Any, name: str, shape: tuple[int, ...]) -> FloatArray:
-    try:
-        arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be real numbers of shape {shape}: {exc}") from exc
-    if arr.shape != shape:
-        raise ShapeError(name, str(shape), tuple(arr.shape))
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise NonFiniteError(name, int(bad[0]))
-    return arr
-
-
 class SerialChain:
     """Kinematics of a serial chain from its home joint lines (see the module docstring).
 
@@ -118,7 +113,7 @@ class SerialChain:
         if lines.ndim != 2 or lines.shape[1] != 6 or lines.shape[0] == 0:
             raise ShapeError("lines_home", "(dof, 6) with dof >= 1", tuple(lines.shape))
         dof = lines.shape[0]
-        lines = _finite_array(lines, "lines_home", (dof, 6))
+        lines = finite_array(lines, "lines_home", (dof, 6))
         if len(joint_types) != dof or len(joint_names) != dof:
             raise InvalidInputError(
                 f"need one joint type and one joint name per line ({dof}), got "
@@ -132,7 +127,7 @@ class SerialChain:
                     f"joint {joint_names[j]!r}: type {kind!r} is not 'revolute' or 'prismatic'"
                 )
             kinds[j] = _TYPES[kind]
-            generators[j] = _unit_generator(line, kind, str(joint_names[j]))
+            generators[j] = unit_generator(line, kind, str(joint_names[j]))
         pose0 = rigid_transform(tip_home, "tip_home")
         point = np.zeros(3) if ee_point is None else end_effector_point(ee_point)
         tip_line = (
@@ -147,8 +142,8 @@ class SerialChain:
         self.tip_home = pose0
         self.ee_point = point
         self.ee_line = tip_line
-        self.lower = np.full(dof, -np.inf) if lower is None else _finite_limits(lower, dof)
-        self.upper = np.full(dof, np.inf) if upper is None else _finite_limits(upper, dof)
+        self.lower = np.full(dof, -np.inf) if lower is None else finite_limits(lower, dof)
+        self.upper = np.full(dof, np.inf) if upper is None else finite_limits(upper, dof)
         crossed = np.flatnonzero(self.lower > self.upper)
         if crossed.size:
             j = int(crossed[0])
@@ -305,7 +300,7 @@ class SerialChain:
             raise ShapeError("q", f"({self.dof},)", tuple(arr.shape))
         if arr.dtype == object:
             return arr
-        return _finite_array(arr, "q", self._shape)
+        return finite_array(arr, "q", self._shape)
 
     def _chain_motors(self, q: Any) -> list[Multivector]:
         """Partial products S_0 = 1, S_j = M_1 … M_j as Multivectors."""
@@ -397,74 +392,3 @@ class SerialChain:
             f"{n}:{t[0]}" for n, t in zip(self.joint_names, self.joint_types, strict=True)
         )
         return f"SerialChain(dof={self.dof}, joints=[{joints}])"
-
-
-def _unit_generator(line: FloatArray, kind: str, name: str) -> FloatArray:
-    n, m = line[:3], line[3:]
-    norm = float(np.linalg.norm(n))
-    if abs(norm - 1.0) > 1e-9:
-        raise DegenerateGeometryError(
-            f"the axis of joint {name!r}", f"direction norm is {norm:.6g}, expected 1"
-        )
-    if kind == "prismatic":
-        return np.concatenate([np.zeros(3), n / norm])
-    if abs(float(n @ m)) > 1e-9 * max(1.0, float(np.linalg.norm(m))):
-        raise DegenerateGeometryError(
-            f"the line of joint {name!r}", "moment m is not orthogonal to n (m must be p × n)"
-        )
-    n = n / norm
-    return np.concatenate([n, m - (n @ m) * n])
-
-
-def end_effector_point(value: Any) -> FloatArray:
-    """A finite end-effector point ``(3,)`` [m] (ShapeError / NonFiniteError otherwise)."""
-    return _finite_array(value, "ee_point", (3,))
-
-
-def end_effector_line(value: Any) -> FloatArray:
-    """A finite end-effector line ``(n, m)`` with |n| = 1 and n·m = 0 (within 1e-9), or
-    ShapeError / NonFiniteError / DegenerateGeometryError saying which."""
-    line = _finite_array(value, "ee_line", (6,))
-    n, m = line[:3], line[3:]
-    norm = float(np.linalg.norm(n))
-    if abs(norm - 1.0) > 1e-9:
-        raise DegenerateGeometryError(
-            "the end-effector line", f"its direction n has norm {norm:.6g}; give a unit n"
-        )
-    if abs(float(n @ m)) > 1e-9 * max(1.0, float(np.linalg.norm(m))):
-        raise DegenerateGeometryError(
-            "the end-effector line", f"n·m = {float(n @ m):.3g}, not 0 (m must be p × n)"
-        )
-    return _unit_generator(line, "revolute", "ee_line")
-
-
-def rigid_transform(value: Any, name: str) -> FloatArray:
-    """A finite ``(4, 4)`` rigid transform: orthonormal rotation with det +1 and last row
-    (0, 0, 0, 1), each within 1e-9; InvalidInputError says which condition fails."""
-    H = _finite_array(value, name, (4, 4))
-    rot = H[:3, :3]
-    off = float(np.max(np.abs(rot.T @ rot - np.eye(3))))
-    if off > 1e-9:
-        raise InvalidInputError(
-            f"{name} is not a rigid transform: its rotation block is not orthonormal "
-            f"(max |RᵀR - I| = {off:.3g}); scaling and shear are not allowed"
-        )
-    if float(np.linalg.det(rot)) < 0.0:
-        raise InvalidInputError(f"{name} is not a rigid transform: det(R) = -1 (a reflection)")
-    if float(np.max(np.abs(H[3] - [0.0, 0.0, 0.0, 1.0]))) > 1e-9:
-        raise InvalidInputError(
-            f"{name} is not a rigid transform: last row is {H[3].tolist()}, expected (0, 0, 0, 1)"
-        )
-    return H
-
-
-def _finite_limits(value: Any, dof: int) -> FloatArray:
-    try:
-        arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"limits must be {dof} real numbers: {exc}") from exc
-    if arr.shape != (dof,):
-        raise ShapeError("limits", f"({dof},)", tuple(arr.shape))
-    if np.any(np.isnan(arr)):
-        raise NonFiniteError("limits")
-    return arr

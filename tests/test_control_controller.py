@@ -71,3 +71,11 @@ def test_pinocchio_and_cga_controllers_give_the_same_arm_trajectory() -> None:
     assert np.abs(runs["cga"].q - runs["pinocchio"].q).max() <= 1e-9
     assert runs["cga"].position_error[0] > 0.1  # a real transient, not a trivial run
     assert runs["cga"].position_error[-1] < 1e-3
+
+
+def test_complex_q_is_rejected_not_truncated() -> None:
+    from cgactl.errors import InvalidInputError
+
+    ctl = TrackingController(ARM, TaskLaw())
+    with pytest.raises(InvalidInputError, match="real numbers"):
+        ctl.check_q(np.zeros(ctl.dof) + 0.1j)

@@ -21,7 +21,7 @@ from cgactl.chain_kinematics import ChainKinematics
 from cgactl.control.dls import manipulability
 from cgactl.control.law import SolveInfo, TaskLaw
 from cgactl.control.references import ReferenceSample
-from cgactl.errors import NonFiniteError, ShapeError
+from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
 
 FloatArray = NDArray[np.float64]
 
@@ -165,8 +165,11 @@ class TrackingController:
         return f"TrackingController(name={self.name!r}, dof={self.dof}, law={self.law!r})"
 
     def check_q(self, q: ArrayLike) -> FloatArray:
-        """Validate a configuration: shape ``(dof,)`` and finite."""
-        arr = np.asarray(q, dtype=np.float64)
+        """Validate a configuration: real numbers, shape ``(dof,)``, finite."""
+        raw = np.asarray(q)
+        if raw.dtype.kind not in "fiu":
+            raise InvalidInputError(f"q must be real numbers [rad or m], got dtype {raw.dtype}")
+        arr = np.asarray(raw, dtype=np.float64)
         if arr.shape != (self.dof,):
             raise ShapeError("q", f"({self.dof},)", arr.shape)
         bad = np.flatnonzero(~np.isfinite(arr))
