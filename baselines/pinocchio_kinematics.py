@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 from numpy.typing import NDArray
 
 from cgactl.chain_from_pinocchio import PinocchioMap, chain_path, frame_id
@@ -28,20 +29,84 @@ from cgactl.errors import NonFiniteError, ShapeError
 FloatArray = NDArray[np.float64]
 
 
-def _skew(a: FloatArray) -> FloatArray:
-    """The matrix [a]× with [a]× b = a × b (np.cross costs ~10 µs a call; this ~1 µs)."""
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
-def _w_cross(w: FloatArray, a: FloatArray) -> FloatArray:
-    """``ω_k × a`` for every column ω_k of the (3, dof) array w."""
-    return -_skew(a) @ w
-
-
 def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
+
+
+@njit(cache=True)
+def _relative_twist(
+    R: FloatArray, t: FloatArray, J_rel: FloatArray, p_bt: FloatArray
+) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled
+    """Relative twist columns ``J_rel (6, dof)`` (world frame, at the world origin) of the tip
+    w.r.t. a base at (R, t): the tip-origin velocity and angular velocity in base coordinates,
+    v_t = Rᵀ(v + ω × t) + ω_b × p_bt, ω_b = Rᵀ ω."""
+    dof = J_rel.shape[1]
+    v_t = np.empty((3, dof))
+    w_b = np.empty((3, dof))
+    for j in range(dof):
+        v = J_rel[:3, j]
+        w = J_rel[3:, j]
+        vo = np.array(
+            [
+                v[0] + w[1] * t[2] - w[2] * t[1],
+                v[1] + w[2] * t[0] - w[0] * t[2],
+                v[2] + w[0] * t[1] - w[1] * t[0],
+            ]
+        )
+        wb = R.T @ w
+        vb = R.T @ vo
+        w_b[:, j] = wb
+        v_t[0, j] = vb[0] + wb[1] * p_bt[2] - wb[2] * p_bt[1]
+        v_t[1, j] = vb[1] + wb[2] * p_bt[0] - wb[0] * p_bt[2]
+        v_t[2, j] = vb[2] + wb[0] * p_bt[1] - wb[1] * p_bt[0]
+    return v_t, w_b
+
+
+@njit(cache=True)
+def _line_jacobians(
+    R: FloatArray,
+    p: FloatArray,
+    v: FloatArray,
+    w: FloatArray,
+    ee_point: FloatArray,
+    ee_direction: FloatArray,
+    ee_line_point: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:  # pragma: no cover - compiled
+    """From the tip pose (R, p) and the tip-origin twist columns (v, w) ``(3, dof)``:
+    end-effector point, Plücker line (n, c × n), J_x = v + ω × (R e), and the line Jacobian
+    ṅ = ω × n, ṁ = v_c × n + c × ṅ (v_c the velocity of the line point c). Plain vector
+    algebra, one compiled call instead of ~20 small numpy calls."""
+    dof = v.shape[1]
+    r = R @ ee_point
+    x = r + p
+    n = R @ ee_direction
+    c = R @ ee_line_point + p
+    rc = c - p
+    line = np.empty(6)
+    line[:3] = n
+    line[3] = c[1] * n[2] - c[2] * n[1]
+    line[4] = c[2] * n[0] - c[0] * n[2]
+    line[5] = c[0] * n[1] - c[1] * n[0]
+    J_x = np.empty((3, dof))
+    J_L = np.empty((6, dof))
+    for j in range(dof):
+        wx, wy, wz = w[0, j], w[1, j], w[2, j]
+        J_x[0, j] = v[0, j] + wy * r[2] - wz * r[1]
+        J_x[1, j] = v[1, j] + wz * r[0] - wx * r[2]
+        J_x[2, j] = v[2, j] + wx * r[1] - wy * r[0]
+        vc0 = v[0, j] + wy * rc[2] - wz * rc[1]
+        vc1 = v[1, j] + wz * rc[0] - wx * rc[2]
+        vc2 = v[2, j] + wx * rc[1] - wy * rc[0]
+        nd0 = wy * n[2] - wz * n[1]
+        nd1 = wz * n[0] - wx * n[2]
+        nd2 = wx * n[1] - wy * n[0]
+        J_L[0, j], J_L[1, j], J_L[2, j] = nd0, nd1, nd2
+        J_L[3, j] = vc1 * n[2] - vc2 * n[1] + c[1] * nd2 - c[2] * nd1
+        J_L[4, j] = vc2 * n[0] - vc0 * n[2] + c[2] * nd0 - c[0] * nd2
+        J_L[5, j] = vc0 * n[1] - vc1 * n[0] + c[0] * nd1 - c[1] * nd0
+    return x, line, J_x, J_L
 
 
 class PinocchioKinematics:
@@ -84,38 +149,28 @@ class PinocchioKinematics:
         model, data = self.model, self.data
         q_pin = self.map.to_pinocchio(q, q_full)
         pin.computeJointJacobians(model, data, q_pin)
-        pin.updateFramePlacements(model, data)
-        o_M_t = data.oMf[self.tip_id]
+        o_M_t = pin.updateFramePlacement(model, data, self.tip_id)
         if self.base_id is None:
             b_M_t = o_M_t
             J = pin.getFrameJacobian(model, data, self.tip_id, pin.LOCAL_WORLD_ALIGNED)
             J = J[:, self.columns]
             v_t, w = J[:3], J[3:]  # velocity of the tip origin, angular velocity
         else:
-            o_M_b = data.oMf[self.base_id]
+            o_M_b = pin.updateFramePlacement(model, data, self.base_id)
             b_M_t = o_M_b.inverse() * o_M_t
             J_t = pin.getFrameJacobian(model, data, self.tip_id, pin.WORLD)
             J_b = pin.getFrameJacobian(model, data, self.base_id, pin.WORLD)
             J_rel = (J_t - J_b)[:, self.columns]  # relative twist at the world origin
             R, t = o_M_b.rotation, o_M_b.translation
-            w_o = J_rel[3:]
-            v_o = J_rel[:3] + _w_cross(w_o, t)  # at the base origin
-            w = R.T @ w_o
-            v_b = R.T @ v_o  # base origin velocity, base coordinates
-            v_t = v_b + _w_cross(w, b_M_t.translation)
-        R_t, p_t = b_M_t.rotation, b_M_t.translation
-        position = R_t @ self.ee_point + p_t
-        J_x = v_t + _w_cross(w, R_t @ self.ee_point)
-        n = R_t @ self.ee_direction
-        p_line = R_t @ self.ee_line_point + p_t
-        v_line = v_t + _w_cross(w, p_line - p_t)
-        n_dot = _w_cross(w, n)
-        m_dot = _skew(p_line) @ n_dot - _skew(n) @ v_line
-        return ChainKinematics(
-            pose=np.array(b_M_t.homogeneous),
-            position=position,
-            line=np.concatenate([n, _cross(p_line, n)]),
-            J_x=J_x,
-            J_L=np.concatenate([n_dot, m_dot]),
-            J_w=np.array(w),
+            v_t, w = _relative_twist(R, t, J_rel, b_M_t.translation)
+        pose = b_M_t.homogeneous
+        x, line, J_x, J_L = _line_jacobians(
+            pose[:3, :3],
+            pose[:3, 3].copy(),
+            np.ascontiguousarray(v_t),
+            np.ascontiguousarray(w),
+            self.ee_point,
+            self.ee_direction,
+            self.ee_line_point,
         )
+        return ChainKinematics(pose=pose, position=x, line=line, J_x=J_x, J_L=J_L, J_w=w)
