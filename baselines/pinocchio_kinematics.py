@@ -165,7 +165,7 @@ class PinocchioKinematics:
             v_t, w = _relative_twist(R, t, J_rel, b_M_t.translation)
         pose = b_M_t.homogeneous
         x, line, J_x, J_L = _line_jacobians(
-            pose[:3, :3],
+            np.ascontiguousarray(pose[:3, :3]),
             pose[:3, 3].copy(),
             np.ascontiguousarray(v_t),
             np.ascontiguousarray(w),

@@ -70,11 +70,12 @@ def euclidean_array(x: Any, name: str = "x") -> Any:
 def up(x: Any) -> Multivector:
     """Conformal point ``x + ½|x|² e∞ + e0`` (eq. 5) of a Euclidean 3-vector ``x`` [m]."""
     v = euclidean_array(x)
-    half_sq = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    with np.errstate(over="ignore"):  # an overflow is reported below, not warned about
+        half_sq = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if v.dtype != object and not np.isfinite(half_sq):
-        raise NonFiniteError(
-            "x", detail=f"½|x|² overflows float64 for |x| = {np.linalg.norm(v):.3g}"
-        )
+        with np.errstate(over="ignore"):
+            size = float(np.max(np.abs(v)))
+        raise NonFiniteError("x", detail=f"½|x|² overflows float64 (max |x_i| = {size:.3g})")
     arr = np.zeros(N_BLADES, dtype=object if v.dtype == object else np.float64)
     arr[1:4] = v
     # ½|x|² (e4 + e5) + ½ (e5 - e4)
@@ -87,7 +88,8 @@ def point_weight(X: Multivector) -> Any:
     """The weight ``-X·e∞`` of a (possibly scaled) conformal point (1 for ``up(x)``)."""
     c = X.coefficients
     # X·einf for the vector part: x4*1 + x5*(-1) with einf = e4 + e5
-    return -(c[4] - c[5])
+    with np.errstate(invalid="ignore", over="ignore"):  # callers check the result
+        return -(c[4] - c[5])
 
 
 def down(X: Multivector) -> Any:

@@ -157,7 +157,8 @@ def _rigid_bivector(B: Multivector) -> tuple[FloatArray, float]:
             "(e∞⌋B ≠ 0), which generate dilations or transversions"
         )
     be = B.coefficients[_EUCLIDEAN_BIVECTORS]
-    return be, float(np.linalg.norm(be))
+    with np.errstate(over="ignore"):  # an overflowing angle is reported by the caller
+        return be, float(np.linalg.norm(be))
 
 
 def _sinc_and_g(phi: float) -> tuple[float, float]:
