@@ -82,3 +82,29 @@ def single_grade(value: Multivector, allowed: tuple[int, ...], name: str, what: 
             f"{name} must be a blade of grade {forms} for {what}, but it has grades {present}"
         )
     return present[0]
+
+
+def translated(X: Multivector, a: FloatArray) -> Multivector:
+    """``T X T̃`` with ``T = 1 − ½ a e∞`` (corrected eq. 18): the entity X moved by +a [m].
+
+    The constructors through points build their blade from points taken relative to a local
+    origin (the first point) and move it back with this translator: the same CGA
+    construction, without the cancellation of ½|x|² terms that loses everything far from the
+    origin when the blade is built from the original points directly."""
+    from cgactl.conformal import einf
+
+    c = X.coefficients
+    if not np.any(c[GRADES != 1]):
+        # grade 1 (points, spheres, planes): the sandwich in closed form, which keeps full
+        # precision: x + β e0 + α e∞ ↦ (x + β a) + β e0 + (α + x·a + ½β|a|²) e∞
+        x, beta = c[1:4], float(c[5] - c[4])
+        alpha = 0.5 * float(c[4] + c[5])
+        x_new = x + beta * a
+        alpha_new = alpha + float(x @ a) + 0.5 * beta * float(a @ a)
+        out = np.zeros_like(c)
+        out[1:4] = x_new
+        out[4] = alpha_new - 0.5 * beta  # α e∞ + β e0 = (α − ½β) e4 + (α + ½β) e5
+        out[5] = alpha_new + 0.5 * beta
+        return Multivector._wrap(out)
+    T = 1.0 - 0.5 * (Multivector.vector(a) * einf)
+    return T.sandwich(X)

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from cgactl.basis import NAME_TO_INDEX
-from cgactl.conformal import einf
+from cgactl.conformal import einf, up
 from cgactl.entities._common import (
     DEGENERATE_RTOL,
     STRUCTURE_RTOL,
@@ -33,10 +33,10 @@ from cgactl.entities._common import (
     multivector,
     scale_of,
     single_grade,
+    translated,
     vec3,
 )
 from cgactl.entities.duality import ipns_to_opns, opns_to_ipns
-from cgactl.entities.sphere import sphere
 from cgactl.errors import DegenerateGeometryError
 from cgactl.multivector import Multivector
 
@@ -76,14 +76,8 @@ def circle_through(x1: Any, x2: Any, x3: Any) -> Multivector:
         raise DegenerateGeometryError(
             "a circle through 3 points", "the points are collinear (or two coincide)"
         )
-    # circumcentre in coordinates relative to x1; then z = |a×b| s∧π, which equals
-    # opns_to_ipns(up(x1)∧up(x2)∧up(x3)) without its cancellations far from the origin
-    area2 = float(np.linalg.norm(cross))
-    local = np.cross(np.dot(a, a) * b - np.dot(b, b) * a, cross) / (2.0 * area2 * area2)
-    normal = cross / area2
-    centre = p1 + local
-    carrier = Multivector.vector(normal) + einf * float(np.dot(normal, centre))
-    return (sphere(centre, float(np.linalg.norm(local))) ^ carrier) * area2
+    # eq. 12 about the local origin x1, then moved back by +x1 (see `translated`)
+    return translated(opns_to_ipns(up(np.zeros(3)) ^ up(a) ^ up(b)), p1)
 
 
 def circle_center_radius_normal(z: Multivector) -> tuple[FloatArray, float, FloatArray]:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from cgactl.conformal import e0, einf, point_weight
+from cgactl.conformal import e0, einf, point_weight, up
 from cgactl.entities._common import (
     DEGENERATE_RTOL,
     STRUCTURE_RTOL,
@@ -22,6 +22,7 @@ from cgactl.entities._common import (
     multivector,
     scale_of,
     single_grade,
+    translated,
     unit3,
     vec3,
 )
@@ -50,11 +51,11 @@ def plane_through(x1: Any, x2: Any, x3: Any) -> Multivector:
         raise DegenerateGeometryError(
             "a plane through 3 points", "the points are collinear (or two coincide)"
         )
-    # closed form of opns_to_ipns(x1∧x2∧x3∧e∞) / |(x2-x1)×(x3-x1)| = n + (n·x) e∞; the
-    # blade product would cancel ½|x|² terms and lose everything far from the origin
-    normal = cross / float(np.linalg.norm(cross))
-    centroid = (p1 + p2 + p3) / 3.0
-    return Multivector.vector(normal) + einf * float(np.dot(normal, centroid))
+    # eq. 10-11 about the local origin x1, then moved back by +x1 (see `translated`)
+    blade = up(np.zeros(3)) ^ up(p2 - p1) ^ up(p3 - p1) ^ einf
+    local = opns_to_ipns(blade)
+    local = local / float(np.linalg.norm(local.coefficients[1:4]))  # n + 0 e∞, |n| = 1
+    return translated(local, p1)
 
 
 def plane_normal_distance(pi: Multivector) -> tuple[FloatArray, float]:

@@ -28,6 +28,7 @@ from cgactl.entities._common import (
     multivector,
     scale_of,
     single_grade,
+    translated,
     vec3,
 )
 from cgactl.entities.duality import opns_to_ipns
@@ -59,11 +60,11 @@ def sphere_through(x1: Any, x2: Any, x3: Any, x4: Any) -> Multivector:
             "a sphere through 4 points",
             f"the points are coplanar (det of edge vectors {volume:.3g}); use plane_through",
         )
-    # centre c of the sphere through x1 (as origin) and x1 + e_i: 2 e_i·c = |e_i|²; then
-    # up(x1 + c) - ½ρ² e∞, which is opns_to_ipns(x1∧x2∧x3∧x4) / weight without the blade's
-    # cancellations of ½|x|² terms far from the origin
-    local = np.linalg.solve(2.0 * edges, np.einsum("ij,ij->i", edges, edges))
-    return sphere(pts[0] + local, float(np.linalg.norm(local)))
+    # eq. 9 about the local origin x1, normalised to weight 1, then moved back by +x1
+    blade = up(np.zeros(3)) ^ up(edges[0]) ^ up(edges[1]) ^ up(edges[2])
+    local = opns_to_ipns(blade)
+    local = local / float(point_weight(local))
+    return translated(local, pts[0])
 
 
 def _as_ipns_sphere(s: Multivector) -> Multivector:
