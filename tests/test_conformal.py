@@ -47,7 +47,8 @@ def test_down_of_scaled_points_and_errors() -> None:
 
 
 def test_up_down_with_casadi_symbols() -> None:
-    ca = pytest.importorskip("casadi")
+    import casadi as ca
+
     x = ca.SX.sym("x", 3)
     X = up(x)
     fn = ca.Function("f", [x], [ca.vertcat(*[ca.SX(c) for c in X.coefficients])])

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import robots
 from cgactl.control import (
     BipedHipReference,
     Leg,
@@ -21,7 +22,6 @@ from cgactl.control import (
 from cgactl.control.biped import rotation_angle
 from cgactl.errors import InvalidInputError
 
-robots = pytest.importorskip("robots")
 ENTRY = robots.load("paper_biped")
 GAINS = [1.9, 1.9, 1.9, 3.2, 3.2, 3.2]  # section 7.2.1: stacked [position; orientation]
 REFERENCES = {

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from test_control_fixtures import paper_arm_poe
 
+import robots
 from cgactl.control import (
     CallableReference,
     CircleReference,
@@ -24,7 +25,6 @@ from cgactl.control import (
 from cgactl.control.task_errors import position_command_cga, printed_eq31_command
 from cgactl.errors import InvalidInputError, ShapeError, SimulationError
 
-robots = pytest.importorskip("robots")
 ENTRY = robots.load("paper_arm")
 CHAIN = ENTRY.cga_chain("arm")
 CIRCLE = CircleReference()

@@ -29,7 +29,8 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize(("x_p", "x_ref"), SAMPLES)
 def test_eq29_matches_clifford(x_p: np.ndarray, x_ref: np.ndarray) -> None:
-    cf = pytest.importorskip("clifford.g3c")
+    import clifford.g3c as cf
+
     ours = position_error_cga(x_p, x_ref)
 
     def cvec(v):

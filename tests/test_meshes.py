@@ -91,8 +91,9 @@ def test_decimate_meets_the_budget_and_keeps_the_shape() -> None:
 
 
 def test_triangle_mesh_of_geometry_objects() -> None:
-    pin = pytest.importorskip("pinocchio")
-    coal = pytest.importorskip("coal")
+    import coal
+    import pinocchio as pin
+
     box = pin.GeometryObject("box", 0, pin.SE3.Identity(), coal.Box(0.2, 0.4, 0.6))
     mesh = triangle_mesh(box)
     np.testing.assert_allclose(mesh.vertices.max(0), [0.1, 0.2, 0.3], atol=1e-15)

@@ -192,7 +192,8 @@ def test_apply_moves_every_entity_like_the_matrix() -> None:
 
 
 def test_symbolic_angles_give_the_numeric_motors() -> None:
-    ca = pytest.importorskip("casadi")
+    import casadi as ca
+
     q = ca.SX.sym("q")
     L = line(np.array([0.2, -0.1, 0.4]), [0.0, 1.0, 1.0])
     built = {

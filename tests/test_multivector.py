@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from clifford.g3c import layout
 
 from cgactl import E, I, Ie, Multivector, e1, e2, e3, e4, e5, einf
 from cgactl.basis import BLADE_NAMES, blade_index
@@ -18,9 +19,6 @@ from cgactl.errors import (
     ShapeError,
     UnknownBladeError,
 )
-
-clifford = pytest.importorskip("clifford")
-from clifford.g3c import layout  # noqa: E402
 
 TOL = 1e-12
 
@@ -154,7 +152,8 @@ KINDS = [
 
 @pytest.mark.parametrize(("kind", "op"), KINDS, ids=[k[0] for k in KINDS])
 def test_casadi_sx_coefficients_give_the_float64_result(kind: str, op: Callable[..., Any]) -> None:
-    ca = pytest.importorskip("casadi")
+    import casadi as ca
+
     sa, sb = ca.SX.sym("a", 32), ca.SX.sym("b", 32)
     A = Multivector(np.array([sa[i] for i in range(32)], dtype=object))
     B = Multivector(np.array([sb[i] for i in range(32)], dtype=object))
@@ -170,7 +169,8 @@ def test_casadi_sx_coefficients_give_the_float64_result(kind: str, op: Callable[
 
 
 def test_casadi_reversion_sandwich_and_versor_inverse() -> None:
-    ca = pytest.importorskip("casadi")
+    import casadi as ca
+
     q = ca.SX.sym("q")
     R = Multivector.scalar(ca.cos(q / 2)) - Multivector.from_blades({"e12": ca.sin(q / 2)})
     moved = R.sandwich(e1)

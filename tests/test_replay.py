@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from replay_fixtures import Run, synthetic_run
 
@@ -27,8 +28,6 @@ from reports.replay import (
     node_names,
     write_replay,
 )
-
-pin = pytest.importorskip("pinocchio")
 
 TEN_MB = 10 * 1024 * 1024
 

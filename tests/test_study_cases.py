@@ -7,12 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import robots
 from reports.index import build_study_report
 from studies.cases import run_case
 from studies.runner import run_study
 from studies.spec import expand_cases, load_study
-
-robots = pytest.importorskip("robots")
 
 CONVENTIONS = 'conventions = "step k sees ref(t_k); the feed-forward enters inside the law"\n'
 
