@@ -2,7 +2,8 @@
 
 Run: ``python benchmarks/bench_kinematics.py [--quick]``. Prints, for ur5 and panda
 (example-robot-data), per call from Python:
-  (a) ``chain.pose(q)`` vs ``forwardKinematics + updateFramePlacement``;
+  (a) ``chain.pose(q)`` vs ``forwardKinematics + updateFramePlacement``; (a') the same with
+      Pinocchio's pose read out as a 4x4 array (``.homogeneous``), the output cgactl returns;
   (b) ``chain.kinematics(q)`` (pose, point, line, J_x, J_L, J_w) vs ``computeJointJacobians +
       updateFramePlacement + getFrameJacobian(LOCAL_WORLD_ALIGNED)``;
   (c) 10,000 configurations: ``chain.kinematics(Q)`` batched vs a Python loop of (b);
@@ -74,6 +75,15 @@ def bench_robot(name: str, tip: str, number: int, repeat: int, batch: int) -> No
         pin.updateFramePlacement(model, data, frame)
         return pin.getFrameJacobian(model, data, frame, lwa)
 
+    def pin_pose_array() -> object:  # the same output as chain.pose: a 4x4 numpy array
+        pin.forwardKinematics(model, data, q_pin)
+        return pin.updateFramePlacement(model, data, frame).homogeneous
+
+    def pin_jacobian_arrays(qp: np.ndarray = q_pin) -> object:  # pose array + Jacobian
+        pin.computeJointJacobians(model, data, qp)
+        pose = pin.updateFramePlacement(model, data, frame).homogeneous
+        return pose, pin.getFrameJacobian(model, data, frame, lwa)
+
     pose_out = np.empty((4, 4))
     kin_out = chain.kinematics(q)
     check = chain.kinematics(Q[:50])
@@ -85,8 +95,12 @@ def bench_robot(name: str, tip: str, number: int, repeat: int, batch: int) -> No
     row("(a)", "pose(q)  vs fk + updateFramePlacement", *t, "a")
     t = best_times(lambda: chain.pose(q, pose_out), pin_pose, number, repeat)
     row("(a)", "pose(q, out)", *t, "a")
+    t = best_times(lambda: chain.pose(q), pin_pose_array, number, repeat)
+    row("(a')", "pose(q) vs the same + .homogeneous (array out)", *t, "a")
     t = best_times(lambda: chain.kinematics(q), pin_jacobian, number, repeat)
     row("(b)", "kinematics(q)  vs jacobians + frame + getJac", *t, "b")
+    t = best_times(lambda: chain.kinematics(q), pin_jacobian_arrays, number, repeat)
+    row("(b')", "kinematics(q) vs the same + pose array", *t, "b")
     t = best_times(lambda: chain.kinematics(q, kin_out), pin_jacobian, number, repeat)
     row("(b)", "kinematics(q, out)", *t, "b")
 
