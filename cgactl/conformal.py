@@ -10,10 +10,13 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from cgactl.basis import N_BLADES, blade_index
 from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
 from cgactl.multivector import Multivector
+
+FloatArray = NDArray[np.float64]
 
 
 def _blade(name: str) -> Multivector:
@@ -67,6 +70,16 @@ def euclidean_array(x: Any, name: str = "x") -> Any:
     return arr
 
 
+def up_coefficients(x: FloatArray) -> FloatArray:
+    """The 32 coefficients of ``up(x)`` for a float64 3-vector, without checks (hot paths)."""
+    c = np.zeros(N_BLADES)
+    c[1:4] = x
+    half = 0.5 * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+    c[4] = half - 0.5  # ½|x|² (e4 + e5) + ½ (e5 - e4)
+    c[5] = half + 0.5
+    return c
+
+
 def up(x: Any) -> Multivector:
     """Conformal point ``x + ½|x|² e∞ + e0`` (eq. 5) of a Euclidean 3-vector ``x`` [m]."""
     v = euclidean_array(x)
@@ -76,7 +89,9 @@ def up(x: Any) -> Multivector:
         with np.errstate(over="ignore"):
             size = float(np.max(np.abs(v)))
         raise NonFiniteError("x", detail=f"½|x|² overflows float64 (max |x_i| = {size:.3g})")
-    arr = np.zeros(N_BLADES, dtype=object if v.dtype == object else np.float64)
+    if v.dtype != object:
+        return Multivector._wrap(up_coefficients(v))
+    arr = np.zeros(N_BLADES, dtype=object)  # casadi symbols
     arr[1:4] = v
     # ½|x|² (e4 + e5) + ½ (e5 - e4)
     arr[4] = half_sq - 0.5

@@ -94,7 +94,6 @@ def test_orientation_error_numpy_equals_cga(mode: str) -> None:
 @pytest.mark.parametrize(("x_p", "x_ref"), SAMPLES)
 def test_compiled_cga_path_equals_multivector_path(x_p: np.ndarray, x_ref: np.ndarray) -> None:
     from cgactl.control.task_errors import (
-        line_bivector_coefficients,
         line_multivector,
         orientation_error_cga,
         orientation_error_cga_fast,
@@ -109,9 +108,12 @@ def test_compiled_cga_path_equals_multivector_path(x_p: np.ndarray, x_ref: np.nd
     n, n_ref = _unit(x_p + 0.1), _unit(x_ref - 0.2)
     line = np.concatenate([n, np.cross(x_p, n)])
     ref_line = np.concatenate([n_ref, np.cross(x_ref, n_ref)])
-    np.testing.assert_array_equal(
-        line_bivector_coefficients(line), line_multivector(line).coefficients
+    from cgactl.entities.line import blades_to_plucker, plucker_to_blades
+
+    np.testing.assert_allclose(
+        plucker_to_blades(line), line_multivector(line).coefficients, rtol=0.0, atol=1e-15
     )
+    np.testing.assert_array_equal(blades_to_plucker(plucker_to_blades(line)), line)
     for mode in ("direction", "line"):
         np.testing.assert_allclose(
             orientation_error_cga_fast(mode, line, ref_line),

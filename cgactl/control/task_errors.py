@@ -23,7 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl import kernels
-from cgactl.basis import blade_index
+from cgactl.conformal import einf, up_coefficients
+from cgactl.entities.line import blades_to_plucker, plucker_to_blades
 from cgactl.errors import UnknownNameError
 
 if TYPE_CHECKING:
@@ -111,29 +112,7 @@ def printed_eq31_command(
 # ------------------------------------------------------------------ CGA path, per step
 # The same algebra as the Multivector functions above, run directly on 32-coefficient arrays
 # with the compiled product kernels (no Multivector objects per step): a few µs per step.
-_EINF = np.zeros(32)
-_EINF[[blade_index("e4")[0], blade_index("e5")[0]]] = 1.0
-# n1 e23 + n2 e31 + n3 e12 + m_i (e_i4 + e_i5)
-_LINE_BLADES = [
-    [blade_index("e23")],
-    [blade_index("e31")],
-    [blade_index("e12")],
-    [blade_index("e14"), blade_index("e15")],
-    [blade_index("e24"), blade_index("e25")],
-    [blade_index("e34"), blade_index("e35")],
-]
-_LINE_INDEX = np.array([b[0][0] for b in _LINE_BLADES])
-_LINE_SIGN = np.array([b[0][1] for b in _LINE_BLADES])
-_LINE_INDEX_5 = np.array([b[1][0] for b in _LINE_BLADES[3:]])
-
-
-def _up_coefficients(x: FloatArray) -> FloatArray:
-    c = np.zeros(32)
-    c[1:4] = x
-    half = 0.5 * float(x @ x)
-    c[4] = half - 0.5
-    c[5] = half + 0.5
-    return c
+_EINF = einf.coefficients
 
 
 def position_error_cga_fast(position: FloatArray, ref_position: FloatArray) -> FloatArray:
@@ -142,23 +121,14 @@ def position_error_cga_fast(position: FloatArray, ref_position: FloatArray) -> F
     The full grade-1 result (with its e∞ part) is :func:`position_error_cga`; tests hold the
     two equal."""
     eps = kernels.inner(
-        kernels.outer(_up_coefficients(ref_position), _up_coefficients(position)), _EINF
+        kernels.outer(up_coefficients(ref_position), up_coefficients(position)), _EINF
     )
     return np.array(eps[1:4])
 
 
-def line_bivector_coefficients(plucker: FloatArray) -> FloatArray:
-    """32 coefficients of the IPNS line ``n Ie − e∞ ∧ m`` of Plücker ``(n, m)``."""
-    c = np.zeros(32)
-    c[_LINE_INDEX] = _LINE_SIGN * plucker
-    c[_LINE_INDEX_5] = plucker[3:]
-    return c
-
-
 def orientation_error_cga_fast(mode: str, line: FloatArray, ref_line: FloatArray) -> FloatArray:
     """Eq. 38, ``ε_L = L'_p − L_ref`` as a bivector difference, read back as Plücker rows."""
-    eps = line_bivector_coefficients(line) - line_bivector_coefficients(ref_line)
-    plucker: FloatArray = _LINE_SIGN * eps[_LINE_INDEX]
+    plucker = blades_to_plucker(plucker_to_blades(line) - plucker_to_blades(ref_line))
     if mode == "direction":
         return plucker[:3]
     if mode == "line":

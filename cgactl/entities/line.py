@@ -34,14 +34,30 @@ _M4 = tuple(NAME_TO_INDEX[f"e{i}4"] for i in (1, 2, 3))
 _M5 = tuple(NAME_TO_INDEX[f"e{i}5"] for i in (1, 2, 3))
 
 
-def _line_from_unit(n: FloatArray, m: FloatArray) -> Multivector:
+_N_INDEX = np.array([idx for idx, _ in _N_SLOTS])
+_N_SIGN = np.array([sign for _, sign in _N_SLOTS])
+
+
+def plucker_to_blades(plucker: FloatArray) -> FloatArray:
+    """The 32 coefficients of ``n Ie − e∞ ∧ m`` for Plücker ``(n, m)`` ``(6,)``, as given (no
+    normalisation or checks: the fast path of the controllers; :func:`line_from_plucker`
+    validates)."""
     arr = np.zeros(32)
-    for (idx, sign), value in zip(_N_SLOTS, n, strict=True):
-        arr[idx] = sign * value
-    for i in range(3):  # m_i e_i∧e∞ = m_i (e_i4 + e_i5)
-        arr[_M4[i]] = m[i]
-        arr[_M5[i]] = m[i]
-    return Multivector(arr)
+    arr[_N_INDEX] = _N_SIGN * plucker[:3]
+    arr[list(_M4)] = plucker[3:]  # m_i e_i∧e∞ = m_i (e_i4 + e_i5)
+    arr[list(_M5)] = plucker[3:]
+    return arr
+
+
+def blades_to_plucker(c: FloatArray) -> FloatArray:
+    """Plücker ``(n, m)`` read from the coefficients of a line bivector (no checks; the inverse
+    of :func:`plucker_to_blades`, m from the e_i4 slots)."""
+    out: FloatArray = np.concatenate([_N_SIGN * c[_N_INDEX], c[list(_M4)]])
+    return out
+
+
+def _line_from_unit(n: FloatArray, m: FloatArray) -> Multivector:
+    return Multivector(plucker_to_blades(np.concatenate([n, m])))
 
 
 def line(point: Any, direction: Any) -> Multivector:
