@@ -12,11 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import lapack
 
 from cgactl.ik import DEFAULT_TOLERANCE, IKResult
 from cgactl.ik.kernels import LAMBDA_DOWN, LAMBDA_UP
 
 FloatArray = NDArray[np.float64]
+_dposv = lapack.dposv
 #: ``evaluate(q) -> (e (6,), J (6, dof))``: pose error (position [m], rotation vector [rad],
 #: base frame) and the world-aligned geometric Jacobian [J_x; J_w] at q.
 Evaluate = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
@@ -57,13 +59,19 @@ def pinned_damped_step(
     """``(Jᵀ J + λ I) dq = Jᵀ e`` with the joints that sit on a limit and would be pushed out
     held at dq = 0, scaled to ``|dq|_∞ ≤ max_step`` (the step of :mod:`cgactl.ik.kernels`)."""
     n = J.shape[1]
-    free = np.ones(n, dtype=bool)
-    dq = np.zeros(n)
+    dq = _damped_solve(J, e, lam)
+    biggest = float(np.abs(dq).max())
+    if biggest > max_step:
+        dq *= max_step / biggest
+    push = ((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0))
+    if not push.any():
+        return dq
+    free = ~push
     for _ in range(n):
-        Jf = J[:, free]
         dq = np.zeros(n)
-        dq[free] = np.linalg.solve(Jf.T @ Jf + lam * np.eye(Jf.shape[1]), Jf.T @ e)
-        biggest = float(np.abs(dq).max())
+        if free.any():
+            dq[free] = _damped_solve(J[:, free], e, lam)
+        biggest = float(np.abs(dq).max()) if free.any() else 0.0
         if biggest > max_step:
             dq *= max_step / biggest
         push = free & (((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0)))
@@ -71,6 +79,18 @@ def pinned_damped_step(
             break
         free &= ~push
     return dq
+
+
+def _damped_solve(J: FloatArray, e: FloatArray, lam: float) -> FloatArray:
+    """``(Jᵀ J + λ I)⁻¹ Jᵀ e`` by Cholesky (LAPACK ``dposv``; λ > 0 makes the matrix positive
+    definite), by LU where rounding defeats Cholesky."""
+    A = J.T @ J
+    A.flat[:: A.shape[0] + 1] += lam
+    b = J.T @ e
+    _, x, info = _dposv(A, b)
+    if info != 0:
+        return np.asarray(np.linalg.solve(A, b), dtype=np.float64)
+    return np.asarray(x, dtype=np.float64)
 
 
 def solve_with_restarts(

@@ -14,6 +14,8 @@ attempt that ipopt ends without reaching it is followed by the next restart.
 
 from __future__ import annotations
 
+import os
+import shutil
 from typing import Any
 
 import numpy as np
@@ -25,6 +27,14 @@ from cgactl.chain.serial_chain import SerialChain
 from cgactl.ik import DEFAULT_TOLERANCE, IKResult, pose_error, wrap_angles
 
 FloatArray = NDArray[np.float64]
+
+
+def c_compiler() -> str | None:
+    """The C compiler casadi's jit calls (``$CC``, else ``cc``, else ``gcc``), or None."""
+    for name in (os.environ.get("CC", ""), "cc", "gcc"):
+        if name and shutil.which(name):
+            return name
+    return None
 
 
 def motor_residual(chain: SerialChain) -> tuple[Any, Any, Any]:
@@ -50,6 +60,10 @@ class NlpIK:
         tolerance: [m and rad] of the success test on every axis; ipopt's own ``tol`` is
             set far below it (1e-12), with the adaptive barrier update (fewer iterations
             than the monotone one on this problem).
+        jit: compile the NLP's functions (objective, gradient, exact Hessian) to C with the
+            system compiler (casadi's jit; ~3 s per chain and process) instead of running them
+            in casadi's interpreter, which takes ~⅔ of a solve's time. Without a C compiler
+            the interpreter runs and :attr:`compiled` is False. The arithmetic is the same.
     """
 
     def __init__(
@@ -60,6 +74,7 @@ class NlpIK:
         *,
         iterations: int = 100,
         tolerance: float = DEFAULT_TOLERANCE,
+        jit: bool = False,
     ) -> None:
         import casadi
 
@@ -80,6 +95,14 @@ class NlpIK:
             "ipopt.mu_strategy": "adaptive",
             "error_on_fail": False,
         }
+        compiler = c_compiler() if jit else None
+        self.compiled = compiler is not None
+        if compiler is not None:
+            options.update(
+                jit=True,
+                compiler="shell",
+                jit_options={"compiler": compiler, "flags": ["-O1"], "verbose": False},
+            )
         self.nlp = casadi.nlpsol(
             "ik", "ipopt", {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}, options
         )

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from baselines.ik_loop import LoopSettings, pinned_damped_step, solve_with_restarts
 from cgactl.chain.from_pinocchio import PinocchioMap, chain_path, frame_id
 from cgactl.errors import InvalidInputError
-from cgactl.ik import IKResult, pose_error, wrap_angles
+from cgactl.ik import IKResult, pose_error_kernel, wrap_angles
 
 FloatArray = NDArray[np.float64]
 
@@ -64,6 +64,17 @@ class PinocchioIK:
         self.upper = np.asarray(upper, dtype=np.float64)
         self.continuous = np.isinf(self.lower) & np.isinf(self.upper)
         self.settings = settings or LoopSettings()
+        self._base_is_root = bool(np.array_equal(self._R, np.eye(3)))
+        self._error = pose_error_kernel()
+        # Every chain joint one Pinocchio coordinate with the identity velocity basis (the
+        # common case): the Pinocchio q is written in place; otherwise through the map.
+        simple = self.map.identity_basis and all(j.coding.nq == 1 for j in self.map.joints)
+        self._q_index: NDArray[np.int64] | None = None
+        if simple:
+            self._q_index = np.empty(self.dof, dtype=np.int64)
+            for joint in self.map.joints:
+                self._q_index[joint.coordinates[0]] = joint.idx_q
+        self._q_pin = np.array(self.map.neutral, dtype=float)
 
     def step(self, J: FloatArray, e: FloatArray, lam: float, q: FloatArray) -> FloatArray:
         """Damped normal equations with limit pinning (the step of cgactl.ik)."""
@@ -72,13 +83,21 @@ class PinocchioIK:
     def evaluate(self, target: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Pose error against the base-frame ``target`` and ``[J_x; J_w]`` (6, dof) at q."""
         pin, model, data = self._pin, self.model, self.data
-        pin.computeJointJacobians(model, data, self.map.to_pinocchio(q))
+        if self._q_index is None:
+            q_pin = self.map.to_pinocchio(q)
+        else:
+            q_pin = self._q_pin
+            q_pin[self._q_index] = q
+        pin.computeJointJacobians(model, data, q_pin)
         tip = pin.updateFramePlacement(model, data, self.tip_id)
         J = pin.getFrameJacobian(model, data, self.tip_id, pin.LOCAL_WORLD_ALIGNED)[:, self.columns]
         pose = np.ascontiguousarray((self.base_from_root * tip).homogeneous)
-        pos, rot = pose_error(target, pose)
+        e = np.empty(6)
+        self._error(target, pose, e)
+        if self._base_is_root:
+            return e, J
         R = self._R
-        return np.concatenate([pos, rot]), np.concatenate([R @ J[:3], R @ J[3:]])
+        return e, np.concatenate([R @ J[:3], R @ J[3:]])
 
     def solve(self, target: Any, seed: Any, restarts: Any) -> IKResult:
         """Solve for the 4×4 base → tip ``target`` from ``seed``, then the ``restarts`` rows."""

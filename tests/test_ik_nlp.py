@@ -50,3 +50,34 @@ def test_solutions_reach_the_target():
             solved += 1
             assert_reaches(chain, target, result.q)
     assert solved >= 6
+
+
+def test_the_compiled_nlp_takes_the_interpreters_steps():
+    """casadi's jit runs the same arithmetic in C: the same iterations and the same solution
+    bits as the interpreter (without a C compiler, the interpreter runs and says so)."""
+    from baselines.ik_nlp import c_compiler
+
+    chain = load_chain("ur5")
+    interpreted = NlpIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    compiled = NlpIK(chain.chain, chain.lower, chain.upper, iterations=30, jit=True)
+    assert not interpreted.compiled
+    assert compiled.compiled == (c_compiler() is not None)
+    rng = np.random.default_rng(14)
+    for q_target in uniform(chain, rng, 4):
+        target = pinocchio_pose(chain, q_target)
+        starts = uniform(chain, rng, 2)
+        a = interpreted.solve(target, chain.mid, starts)
+        b = compiled.solve(target, chain.mid, starts)
+        assert (a.converged, a.iterations, a.restarts) == (b.converged, b.iterations, b.restarts)
+        np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_the_jit_option_is_zero_or_one():
+    import pytest
+
+    from cgactl.errors import InvalidInputError
+    from studies.ik_benchmark.methods import METHODS
+
+    entry = METHODS.get("nlp")
+    with pytest.raises(InvalidInputError, match="'jit' must be 0 or 1"):
+        entry.build(load_chain("ur5"), entry.resolved({"jit": 2}))

@@ -6,6 +6,20 @@ judged by (:func:`pose_error`).
 - :mod:`cgactl.ik.solver`: the Python front end.
 """
 
-from cgactl.ik.solver import DEFAULT_TOLERANCE, CgaIK, IKResult, pose_error, wrap_angles
+from cgactl.ik.solver import (
+    DEFAULT_TOLERANCE,
+    CgaIK,
+    IKResult,
+    pose_error,
+    pose_error_kernel,
+    wrap_angles,
+)
 
-__all__ = ["DEFAULT_TOLERANCE", "CgaIK", "IKResult", "pose_error", "wrap_angles"]
+__all__ = [
+    "DEFAULT_TOLERANCE",
+    "CgaIK",
+    "IKResult",
+    "pose_error",
+    "pose_error_kernel",
+    "wrap_angles",
+]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -64,6 +65,13 @@ def pose_error(target: Any, pose: Any) -> tuple[FloatArray, FloatArray]:
     out = np.empty(6)
     _compiled()["error"](t, p, out)
     return out[:3], out[3:]
+
+
+def pose_error_kernel() -> Callable[[FloatArray, FloatArray, FloatArray], None]:
+    """``error(target, pose, out)``: :func:`pose_error` for C-contiguous float64 4×4 poses into
+    ``out (6,)``, without its checks (for the inner loops of the IK baselines)."""
+    kernel: Callable[[FloatArray, FloatArray, FloatArray], None] = _compiled()["error"]
+    return kernel
 
 
 def wrap_angles(q: FloatArray, continuous: NDArray[np.bool_]) -> FloatArray:

@@ -5,6 +5,11 @@ defaults and docs, one doc line), extensible through the entry-point group
 Budgets: every method's budget (iterations per attempt × restarts) takes longer to exhaust
 than the 5 ms timeout on this machine, so the rate within the timeout is limited by the
 timeout, not by the budget; a faster method gets more restarts for the same wall time.
+``cga``, ``pinocchio`` and ``qp`` run the same iteration with the same 40 iterations per
+attempt: an attempt that has not converged by then rarely does (on N = 10000 samples of the
+paper arm, 40 iterations × 200 restarts solve as many targets as 100 × 200, in ⅔ of the time;
+the Pinocchio loop on ur5 and panda solves as many with 40 × 20 as with 100 × 20 in 0.4 of the
+time). ``nlp``: 30 ipopt iterations × 6 attempts solve as many as 50 × 4 in ½-⅔ of the time.
 """
 
 from __future__ import annotations
@@ -117,7 +122,12 @@ def _pink(chain: IKChain, options: Mapping[str, Any]) -> Solver:
 def _nlp(chain: IKChain, options: Mapping[str, Any]) -> Solver:
     from baselines.ik_nlp import NlpIK
 
-    return NlpIK(chain.chain, chain.lower, chain.upper, iterations=int(options["iterations"]))
+    jit = options["jit"]
+    if jit not in (0, 1):
+        raise InvalidInputError(f"option 'jit' must be 0 or 1, got {jit!r}")
+    return NlpIK(
+        chain.chain, chain.lower, chain.upper, iterations=int(options["iterations"]), jit=jit == 1
+    )
 
 
 def _count(key: str, default: int, doc: str) -> Option:
@@ -138,7 +148,7 @@ METHODS.register(
         "damped least squares with limit pinning and restarts on the compiled CGA kinematics "
         "(cgactl.ik.CgaIK)",
         _cga,
-        (_iterations(100), _restarts(200)),
+        (_iterations(40), _restarts(200)),
         2000,
     ),
 )
@@ -147,7 +157,7 @@ METHODS.register(
     IKMethod(
         "the same iteration on Pinocchio's kinematics, in Python (the classical CLIK loop)",
         _pinocchio,
-        (_iterations(100), _restarts(20)),
+        (_iterations(40), _restarts(20)),
         250,
     ),
 )
@@ -157,7 +167,7 @@ METHODS.register(
         "iterated QP IK (daqp via QPDifferentialIK) with the joint limits as bounds, Pinocchio "
         "kinematics",
         _qp,
-        (_iterations(100), _restarts(20)),
+        (_iterations(40), _restarts(20)),
         250,
     ),
 )
@@ -180,7 +190,18 @@ METHODS.register(
         "casadi + ipopt on the CGA motor residual with the joint limits as bounds (accuracy "
         "reference)",
         _nlp,
-        (_count("iterations", 50, "ipopt iterations per attempt"), _restarts(3)),
+        (
+            _count("iterations", 30, "ipopt iterations per attempt"),
+            _restarts(5),
+            Option(
+                "jit",
+                "number",
+                1,
+                "1: compile the NLP's functions to C (casadi jit, needs a C compiler, else the "
+                "interpreter runs); 0: casadi's interpreter",
+                minimum=0,
+            ),
+        ),
         50,
     ),
 )
