@@ -275,7 +275,22 @@ def node_names(visual_model: Any) -> list[str]:
     return names
 
 
+#: ``(id of the visual model, max_triangles)`` → (the model, its meshes): a study's replays
+#: share their robot, whose meshes are read and decimated once per process.
+_MESHES: dict[tuple[int, int], tuple[Any, list[TriangleMesh]]] = {}
+
+
 def _robot_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMesh]:
+    key = (id(visual_model), max_triangles)
+    cached = _MESHES.get(key)
+    if cached is not None and cached[0] is visual_model:
+        return cached[1]
+    meshes = _decimated_meshes(visual_model, max_triangles)
+    _MESHES[key] = (visual_model, meshes)  # holds the model: its id is never reused meanwhile
+    return meshes
+
+
+def _decimated_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMesh]:
     meshes = [triangle_mesh(g) for g in visual_model.geometryObjects]
     total = sum(m.triangle_count for m in meshes)
     if total <= max_triangles:
@@ -316,16 +331,53 @@ def _translation(position: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _pose_clip(frames: NDArray[np.float64], poses: NDArray[np.float64], fps: float) -> Any:
-    from meshcat.animation import AnimationClip, AnimationTrack, js_position, js_quaternion
+    from meshcat.animation import AnimationClip, AnimationTrack
 
     keys = [float(f) for f in frames]
     tracks = {
-        "position": AnimationTrack("position", "vector3", keys, [js_position(p) for p in poses]),
+        "position": AnimationTrack("position", "vector3", keys, poses[:, :3, 3].tolist()),
         "quaternion": AnimationTrack(
-            "quaternion", "quaternion", list(keys), [js_quaternion(p) for p in poses]
+            "quaternion", "quaternion", list(keys), rotation_quaternions(poses[:, :3, :3]).tolist()
         ),
     }
     return AnimationClip(tracks=tracks, fps=fps)
+
+
+def rotation_quaternions(rotations: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unit quaternions ``(K, 4)`` as three.js orders them, (x, y, z, w) with w ≥ 0, of the
+    rotation matrices ``(K, 3, 3)``: Shepperd's method, each from its largest diagonal
+    combination (MeshCat's ``js_quaternion`` gives the same by an eigen-decomposition per
+    matrix, ~100× slower; a replay converts ~10⁴)."""
+    R = rotations
+    trace = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
+    pivots = np.stack([trace, R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]], axis=1).argmax(axis=1)
+    out = np.empty((R.shape[0], 4))  # x, y, z, w
+    for pivot in range(4):
+        rows = pivots == pivot
+        M = R[rows]
+        if pivot == 0:
+            w = 0.5 * np.sqrt(1.0 + trace[rows])
+            f = 0.25 / w
+            x, y, z = (
+                (M[:, 2, 1] - M[:, 1, 2]) * f,
+                (M[:, 0, 2] - M[:, 2, 0]) * f,
+                (M[:, 1, 0] - M[:, 0, 1]) * f,
+            )
+        else:
+            i = pivot - 1
+            j, k = (i + 1) % 3, (i + 2) % 3
+            big = 0.5 * np.sqrt(1.0 + M[:, i, i] - M[:, j, j] - M[:, k, k])
+            f = 0.25 / big
+            axis = np.empty((M.shape[0], 3))
+            axis[:, i] = big
+            axis[:, j] = (M[:, j, i] + M[:, i, j]) * f
+            axis[:, k] = (M[:, k, i] + M[:, i, k]) * f
+            w = (M[:, k, j] - M[:, j, k]) * f
+            x, y, z = axis[:, 0], axis[:, 1], axis[:, 2]
+        out[rows] = np.stack([x, y, z, w], axis=1)
+    out /= np.linalg.norm(out, axis=1, keepdims=True)
+    out[out[:, 3] < 0.0] *= -1.0
+    return out
 
 
 def _position_clip(frames: NDArray[np.float64], positions: NDArray[np.float64], fps: float) -> Any:

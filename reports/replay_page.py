@@ -33,13 +33,12 @@ class ReplayScene(NamedTuple):
 def replay_html(scene: ReplayScene, title: str = "") -> str:
     """Standalone HTML page: the meshcat viewer bundle plus the msgpack-encoded commands."""
     import meshcat
-    import umsgpack
 
     bundle = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     script = bundle.read_text(encoding="utf-8")
     if "</script" in script.lower():
         raise InvalidInputError(f"{bundle} contains '</script' and cannot be inlined")
-    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in scene.commands]
+    encoded = [base64.b64encode(pack_command(c)).decode("ascii") for c in scene.commands]
     x, y, z = (float(c) for c in scene.camera_target)
     heading = html.escape(title)
     return _PAGE.format(
@@ -50,6 +49,21 @@ def replay_html(scene: ReplayScene, title: str = "") -> str:
         commands=json.dumps(encoded),
         target=json.dumps([x, z, -y]),  # three.js world: MeshCat's scene is turned -90 deg about x
     )
+
+
+def pack_command(command: dict[str, Any]) -> bytes:
+    """The msgpack bytes of one lowered MeshCat command, by the C packer of ``msgpack`` (the
+    bytes MeshCat's own ``umsgpack`` writes, ~20× faster: a replay packs ~10⁵ objects)."""
+    import msgpack
+    import umsgpack
+
+    def ext(value: Any) -> Any:
+        if isinstance(value, umsgpack.Ext):
+            return msgpack.ExtType(value.type, value.data)
+        raise InvalidInputError(f"a MeshCat command holds a {type(value).__name__}")
+
+    packed: bytes = msgpack.packb(command, default=ext, use_bin_type=True)
+    return packed
 
 
 def decode_commands(page: str) -> list[dict[str, Any]]:

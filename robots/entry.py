@@ -111,6 +111,20 @@ class RobotEntry:
     package_dirs: tuple[Path, ...] = ()
     length_unit: str = "m"
     source: Mapping[str, str] = field(default_factory=dict)
+    _frames: dict[tuple[str, str | None], int] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+
+    def frame_index(self, frame: str, frame_type: str | None = None) -> int:
+        """Index of a frame in ``model.frames`` (FrameNotFoundError as
+        :func:`cgactl.chain.from_pinocchio.frame_id`), looked up once per name and type."""
+        key = (frame, frame_type)
+        index = self._frames.get(key)
+        if index is None:
+            from cgactl.chain.from_pinocchio import frame_id
+
+            index = self._frames[key] = frame_id(self.model, frame, frame_type)
+        return index
 
     def chain(self, chain_name: str) -> ChainSpec:
         """The :class:`ChainSpec` called ``chain_name`` (UnknownNameError otherwise)."""
@@ -145,12 +159,10 @@ class RobotEntry:
         ``frame_type`` picks one of several frames sharing the name."""
         import pinocchio as pin
 
-        from cgactl.chain.from_pinocchio import frame_id
-
-        index = frame_id(self.model, frame, frame_type)
+        index = self.frame_index(frame, frame_type)
         data = self.model.createData()
-        pin.framesForwardKinematics(self.model, data, self.configuration(chain_q))
-        return np.array(data.oMf[index].homogeneous)
+        pin.forwardKinematics(self.model, data, self.configuration(chain_q))
+        return np.array(pin.updateFramePlacement(self.model, data, index).homogeneous)
 
     def root_in_world(
         self, chain_q: Mapping[str, Any], chain_name: str | None = None
@@ -162,7 +174,11 @@ class RobotEntry:
         For a leg chain this is where the pelvis is when that foot stays put.
         """
         spec = self.chain(self.root_chain if chain_name is None else chain_name)
-        root_to_base = self.frame_placement(chain_q, spec.base_frame, spec.base_type)
+        frame = self.model.frames[self.frame_index(spec.base_frame, spec.base_type)]
+        if frame.parentJoint == 0:  # a base fixed to the root: its placement needs no q
+            root_to_base = np.array(frame.placement.homogeneous)
+        else:
+            root_to_base = self.frame_placement(chain_q, spec.base_frame, spec.base_type)
         return np.asarray(spec.base_in_world @ np.linalg.inv(root_to_base))
 
     def cga_chain(self, chain_name: str) -> Any:

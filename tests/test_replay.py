@@ -262,3 +262,38 @@ def test_bad_inputs_raise_specific_errors(tmp_path: Path) -> None:
     with pytest.raises(InvalidInputError, match="NaN"):
         write_replay(tmp_path / "d.html", *args, run.times, bad)
     assert not any(tmp_path.iterdir())
+
+
+def test_quaternions_equal_meshcats_eigen_decomposition() -> None:
+    """The vectorised quaternions against MeshCat's own js_quaternion (an eigen-decomposition
+    per matrix), including the half-turns where the scalar part is 0."""
+    from meshcat.animation import js_quaternion
+    from scipy.spatial.transform import Rotation
+
+    from reports.replay import rotation_quaternions
+
+    half_turns = [np.diag(d) for d in ([1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
+    R = np.concatenate([Rotation.random(2000, random_state=3).as_matrix(), [np.eye(3)], half_turns])
+    expected = []
+    for rotation in R:
+        T = np.eye(4)
+        T[:3, :3] = rotation
+        expected.append(js_quaternion(T))
+    np.testing.assert_allclose(rotation_quaternions(R), np.array(expected), rtol=0, atol=2e-15)
+
+
+def test_commands_pack_to_the_bytes_of_meshcats_packer(
+    page: tuple[Path, list[dict[str, Any]]], run: Run
+) -> None:
+    """msgpack's C packer writes the bytes MeshCat's umsgpack writes, for every command of a
+    real replay (meshes, lines, animation)."""
+    import umsgpack
+
+    from reports.replay import replay_scene
+    from reports.replay_page import pack_command
+
+    scene = replay_scene(run.model, run.visual_model, run.times, run.q,
+                         reference_path=reference_of(run))  # fmt: skip
+    assert len(scene.commands) > 5
+    for command in scene.commands:
+        assert pack_command(command) == umsgpack.packb(command)
