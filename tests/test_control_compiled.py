@@ -126,6 +126,26 @@ def test_compiled_step_flags_a_non_finite_state() -> None:
     assert step(np.array([0.0, np.nan, 0, 0, 0, 0]), ref) == layout.FAIL_Q
 
 
+def test_compiled_step_converts_or_refuses_other_q() -> None:
+    """The kernel is called without numba's dispatch: a q of another type is converted first
+    (the same q̇ as float64), a q of the wrong shape is refused by name."""
+    from cgactl.errors import ShapeError
+
+    q = [0.3, -0.2, 0.5, 0.7, -0.4, 1.0]
+    q_strided = np.zeros(12)
+    q_strided[::2] = q
+    results = []
+    for given in (np.array(q), q, q_strided[::2]):  # a fresh step each: it warm-starts
+        step = CompiledStep(TrackingController(CHAIN, TaskLaw()))
+        ref = step.load_reference(CircleReference().sample(0.0))
+        assert step(given, ref) == layout.OK
+        results.append(step.qdot.copy())
+    np.testing.assert_array_equal(results[1], results[0])
+    np.testing.assert_array_equal(results[2], results[0])
+    with pytest.raises(ShapeError, match="q"):
+        step(np.zeros(5), ref)
+
+
 BASE = np.array([[0.0, -1, 0, 0.1], [1, 0, 0, -0.2], [0, 0, 1, 0.3], [0, 0, 0, 1]])
 REFERENCES = [
     SetPoint(np.array([0.5, 0.1, 0.9]), np.array([0.0, 0.6, -0.8])),

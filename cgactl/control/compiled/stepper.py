@@ -12,6 +12,7 @@ from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.step import law_step
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import InvalidInputError
+from cgactl.validation import real_array
 
 FloatArray = NDArray[np.float64]
 
@@ -43,6 +44,9 @@ class CompiledStep:
         self.pose = self.mats[lay.M_POSE]
         self.point_line = self.vecs[lay.V_PL]
         self.errors = self.vecs[lay.V_E][: 3 + form.n_o]
+        self._kernel = _entry_point(
+            form.chain, form.law, self.qdot, self.ref, self.mats, self.vecs, self.qdot, self.diag
+        )
 
     def load_reference(self, ref: ReferenceSample) -> FloatArray:
         """Copy a reference sample into the step's reference buffer (layout R_*)."""
@@ -54,10 +58,33 @@ class CompiledStep:
         return buf
 
     def __call__(self, q: FloatArray, ref: FloatArray, diagnostics: bool = True) -> int:
-        """Evaluate the law at q ``(dof,)`` float64 for the reference buffer ``ref``; returns
-        ``layout.OK`` or a ``FAIL_*`` code (see ``layout.FAILURES``)."""
+        """Evaluate the law at q ``(dof,)`` for the reference buffer ``ref``; returns
+        ``layout.OK`` or a ``FAIL_*`` code (see ``layout.FAILURES``).
+
+        Raises:
+            ShapeError: q is not ``(dof,)`` or ``ref`` not ``(REF_SIZE,)``.
+        """
         f = self.form
-        code = law_step(
+        if type(q) is not np.ndarray or q.dtype != np.float64 or q.shape != (f.dof,):
+            q = np.ascontiguousarray(real_array(q, "q", (f.dof,), finite=False))
+        elif not q.flags.c_contiguous:
+            q = np.ascontiguousarray(q)
+        if ref is not self.ref:
+            ref = np.ascontiguousarray(real_array(ref, "ref", (lay.REF_SIZE,), finite=False))
+        code = self._kernel(
             f.chain, f.law, q, ref, self.mats, self.vecs, self.qdot, self.diag, diagnostics
         )
         return int(code)
+
+
+def _entry_point(
+    chain: FloatArray, law: FloatArray, q: FloatArray, ref: FloatArray,
+    mats: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...], qdot: FloatArray,
+    diag: FloatArray,
+) -> Any:  # fmt: skip
+    """:func:`law_step` compiled (or loaded from the cache) for exactly these argument types,
+    called without numba's type dispatch, which for 21 arrays costs more than the step."""
+    import numba
+
+    types = (chain, law, q, ref, mats, vecs, qdot, diag, True)
+    return law_step.compile(tuple(numba.typeof(a) for a in types))  # type: ignore[no-untyped-call]
