@@ -40,6 +40,7 @@ from studies.executors import (  # noqa: E402
     ExecutorOptions,
     executor_session,
     make_executor,
+    unused_options,
 )
 from studies.paper_addons import PAPER_ADDONS, AddonContext, AddonResult  # noqa: E402
 from studies.run_lock import output_lock, prepare_output_dir  # noqa: E402
@@ -157,6 +158,14 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(args_list)
     if args.jobs < 1 or (args.workers is not None and args.workers < 1):
         print("--jobs and --workers must be at least 1", file=sys.stderr)
+        return EXIT_USAGE
+    unused = unused_options(args.executor, ExecutorOptions(args.jobs, args.scheduler, args.workers))
+    addons_run = "paper" in args.targets and any(n not in args.skip for n in PAPER_ADDONS.names())
+    if unused and not addons_run:  # the paper add-ons run on Dask: they read both flags
+        flags = ", ".join(f"--{key}" for key in unused)
+        users = [n for n in EXECUTORS.names() if set(unused) <= set(EXECUTORS.get(n).uses)]
+        print(f"cgactl study: {flags} does nothing with --executor {args.executor}; it is for "
+              f"--executor {' or '.join(users) or '(none)'}", file=sys.stderr)  # fmt: skip
         return EXIT_USAGE
     try:
         case_fn = case_function(args.case_fn)

@@ -46,10 +46,23 @@ class ExecutorOptions:
 
 @dataclass(frozen=True)
 class ExecutorEntry:
-    """``make(options)`` returns the function that runs the pending cases; ``doc`` says how."""
+    """``make(options)`` returns the function that runs the pending cases; ``doc`` says how;
+    ``uses``: the :class:`ExecutorOptions` fields it reads beyond ``jobs`` (the command
+    refuses the others' flags instead of ignoring them)."""
 
     doc: str
     make: Callable[[ExecutorOptions], CaseExecutor]
+    uses: tuple[str, ...] = ()
+
+
+def unused_options(name: str, options: ExecutorOptions) -> list[str]:
+    """The fields of ``options`` set (not None) that the executor ``name`` does not read."""
+    entry = EXECUTORS.get(name)
+    return [
+        key
+        for key in ("scheduler", "workers")
+        if getattr(options, key) is not None and key not in entry.uses
+    ]
 
 
 EXECUTORS: Registry[ExecutorEntry] = Registry("executor", "cgactl.study_executors")
@@ -154,5 +167,6 @@ EXECUTORS.register(
     ExecutorEntry(
         "dask.distributed: a local cluster of --workers processes, or --scheduler ADDRESS",
         _dask,
+        uses=("scheduler", "workers"),
     ),
 )

@@ -122,3 +122,21 @@ def test_a_full_disk_with_one_job_is_a_message_and_the_case_is_missing(
     monkeypatch.undo()  # space again: the next run computes them
     assert main(["run", str(study), "--out", str(out), "--jobs", "1", "--quiet", "--no-report",
                  "--case-fn", CASE_FN]) == 0  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("flags", "named"),
+    [(["--workers", "3"], "--workers"), (["--scheduler", "tcp://127.0.0.1:1"], "--scheduler")],
+)
+def test_dask_flags_without_dask_are_refused_not_ignored(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], named: str
+) -> None:
+    study = write_study(tmp_path, duration=0.2)
+    out = tmp_path / "out"
+    args = ["run", str(study), "--out", str(out), "--executor", "local", "--quiet", *flags]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"cgactl study: {named} does nothing with --executor local; it is for --executor dask\n"
+    )
+    assert not out.exists() or not any(out.iterdir())
