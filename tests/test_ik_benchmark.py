@@ -95,6 +95,24 @@ def test_the_method_registry_holds_the_five_methods_with_their_budgets():
         METHODS.get("kdl")
 
 
+def test_a_runs_option_overrides_reach_its_chunks_and_report(tmp_path: Path) -> None:
+    from studies.ik_benchmark.run import config_facts
+
+    config = BenchmarkConfig(
+        robots=("ur5",), methods=("cga", "nlp"), samples=3, out=tmp_path,
+        options_by_method=(("nlp", (("jit", 0), ("restarts", 2))),),
+    )  # fmt: skip
+    config.validate()
+    options = {c.method: dict(c.options) for c in config.chunks()}
+    assert options["nlp"] == {"iterations": 30, "jit": 0, "restarts": 2}
+    assert options["cga"] == METHODS.get("cga").resolved()
+    assert dict((m, o) for m, _, o in config_facts(config)["methods"])["nlp"]["jit"] == 0
+    bad = BenchmarkConfig(robots=("ur5",), methods=("cga",), samples=3, out=tmp_path,
+                          options_by_method=(("cga", (("speed", 1),)),))  # fmt: skip
+    with pytest.raises(InvalidInputError, match="unknown option 'speed'"):
+        bad.validate()
+
+
 # ------------------------------------------------------------------- executors and workers
 SMALL = {"robots": ("ur5", "kinova"), "methods": ("cga", "pinocchio"), "samples": 200}
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from studies.ik_benchmark.chains import arm_names
 from studies.ik_benchmark.run import run_short_benchmark
@@ -29,15 +30,17 @@ PEER_CHAINS = ("paper_arm", "ur5", "panda")
 
 #: Time per solve [ms] of each method, mean over solves (the full benchmark's figures on this
 #: 2-core machine, unloaded); every sample is solved from two seeds.
-SOLVE_MS = {"cga": 0.1, "pink": 5.0, "pinocchio": 13.0, "qp": 15.0, "nlp": 70.0}
+SOLVE_MS = {"cga": 0.2, "pink": 5.0, "pinocchio": 3.5, "qp": 4.7, "nlp": 13.0}
 
 
 @dataclass(frozen=True)
 class MethodPlan:
-    """``samples`` per chain on ``chains`` (None: every chain)."""
+    """``samples`` per chain on ``chains`` (None: every chain), with the method's ``options``
+    overridden (``(key, value)`` pairs)."""
 
     samples: int
     chains: tuple[str, ...] | None = None
+    options: tuple[tuple[str, Any], ...] = ()
 
     def chain_names(self) -> tuple[str, ...]:
         return tuple(arm_names()) if self.chains is None else self.chains
@@ -56,14 +59,16 @@ class MethodPlan:
 
 
 #: N and chains per method: cga keeps N = 200 on every chain; the slower methods run on
-#: PEER_CHAINS with N cut so that each takes ~3 s of one core (nlp keeps N = 20), the short run
-#: ≈ 19 s of solves on 2 workers (~10 s wall) plus loading the chains.
+#: PEER_CHAINS with N cut so that each takes ~3 s of one core, the short run ≈ 12 s of solves
+#: on 2 workers (~6 s wall) plus loading the chains. nlp runs in casadi's interpreter here:
+#: compiling its functions (~6 s per chain and worker) would cost more than it saves on 40
+#: samples.
 PAPER_PLAN: dict[str, MethodPlan] = {
     "cga": MethodPlan(200),
     "pink": MethodPlan(100, PEER_CHAINS),
-    "pinocchio": MethodPlan(40, PEER_CHAINS),
-    "qp": MethodPlan(40, PEER_CHAINS),
-    "nlp": MethodPlan(20, PEER_CHAINS),
+    "pinocchio": MethodPlan(100, PEER_CHAINS),
+    "qp": MethodPlan(100, PEER_CHAINS),
+    "nlp": MethodPlan(40, PEER_CHAINS, (("jit", 0),)),
 }
 
 
@@ -79,6 +84,7 @@ def paper_short_run(context: AddonContext) -> AddonResult:
         robots_by_method={m: p.chain_names() for m, p in PAPER_PLAN.items()},
         robots=robots,
         methods=tuple(PAPER_PLAN),
+        options_by_method={m: dict(p.options) for m, p in PAPER_PLAN.items() if p.options},
         workers=context.workers,
         scheduler=context.scheduler,
         progress=context.progress,

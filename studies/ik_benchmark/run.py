@@ -50,6 +50,8 @@ class BenchmarkConfig:
         methods: method names (default every registered method).
         samples: N per chain; ``samples_by_method`` overrides it per method.
         robots_by_method: per method, the subset of ``robots`` it runs on (default all).
+        options_by_method: per method, option overrides (``(key, value)`` pairs) applied to
+            the registry's defaults.
         seed: protocol seed. timeout_s: wall-time limit of ``within_timeout`` [s].
         executor: ``"dask"`` or ``"serial"``; ``scheduler``: address of a running Dask
             scheduler (None: a local cluster of ``workers`` processes).
@@ -61,6 +63,7 @@ class BenchmarkConfig:
     samples: int = 10_000
     samples_by_method: tuple[tuple[str, int], ...] = ()
     robots_by_method: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    options_by_method: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
     seed: int = 0
     timeout_s: float = 5e-3
     executor: str = "dask"
@@ -99,6 +102,12 @@ class BenchmarkConfig:
                     f"the chains of {method!r} must be a non-empty subset of the robots, "
                     f"got {list(subset)}"
                 )
+        for method, _ in self.options_by_method:
+            self.options_for(method)  # an unknown method, key or a bad value raises
+
+    def options_for(self, method: str) -> dict[str, Any]:
+        """The resolved options of ``method`` (defaults with this run's overrides)."""
+        return METHODS.get(method).resolved(dict(dict(self.options_by_method).get(method, ())))
 
     def samples_for(self, method: str) -> int:
         return dict(self.samples_by_method).get(method, self.samples)
@@ -108,8 +117,9 @@ class BenchmarkConfig:
 
     def chunks(self) -> list[Chunk]:
         samples = {m: self.samples_for(m) for m in self.methods}
+        overrides = {m: dict(o) for m, o in self.options_by_method}
         chunks = plan_chunks(
-            list(self.robots), list(self.methods), samples, self.seed, self.timeout_s
+            list(self.robots), list(self.methods), samples, self.seed, self.timeout_s, overrides
         )
         return [c for c in chunks if c.chain in self.robots_for(c.method)]
 
@@ -193,7 +203,7 @@ def config_facts(config: BenchmarkConfig) -> dict[str, Any]:
         "samples": {m: config.samples_for(m) for m in config.methods},
         "chains": {m: list(config.robots_for(m)) for m in config.methods},
         "robots": [(r, arm_spec(r).description) for r in config.robots],
-        "methods": [(m, METHODS.get(m).doc, METHODS.get(m).resolved()) for m in config.methods],
+        "methods": [(m, METHODS.get(m).doc, config.options_for(m)) for m in config.methods],
         "executor": config.executor
         if config.executor == "serial"
         else (config.scheduler or f"dask LocalCluster, {config.workers} workers"),
@@ -214,6 +224,7 @@ def run_short_benchmark(
     scheduler: str | None = None,
     report: bool = True,
     methods: tuple[str, ...] | None = None,
+    options_by_method: dict[str, dict[str, Any]] | None = None,
 ) -> BenchmarkOutcome:
     """The paper report's short run: every method on ``robots`` (default every chain; a method
     of ``robots_by_method`` on its own subset), ``samples`` per chain (``nlp_samples`` for
@@ -230,6 +241,9 @@ def run_short_benchmark(
         samples=samples,
         samples_by_method=by_method,
         robots_by_method=tuple(sorted((robots_by_method or {}).items())),
+        options_by_method=tuple(
+            (m, tuple(sorted(o.items()))) for m, o in sorted((options_by_method or {}).items())
+        ),
         executor=executor,
         scheduler=scheduler,
         workers=workers,
