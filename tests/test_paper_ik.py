@@ -54,7 +54,7 @@ def test_the_paper_report_has_the_short_ik_table_from_the_parquet_rows(tmp_path,
         if kind == "mid":
             assert f"{100.0 * group['success'].mean():.2f}" in section, (chain, method)
     assert "<b>cga</b>: N = 12 per chain on every chain" in section
-    assert "<b>pinocchio</b>: N = 3 per chain on ur5 — 3 × 2 seeds × 1 chains × ~13 ms" in section
+    assert "<b>pinocchio</b>: N = 3 per chain on ur5 — 3 × 2 seeds × 1 chains × ~3.5 ms" in section
     assert "href='ik_short/index.html'" in section
     assert "full benchmark: not run under this output root" in section
     assert (out / "ik_short" / "index.html").exists()
