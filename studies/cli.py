@@ -160,8 +160,7 @@ def main(argv: list[str] | None = None) -> int:
         print("--jobs and --workers must be at least 1", file=sys.stderr)
         return EXIT_USAGE
     unused = unused_options(args.executor, ExecutorOptions(args.jobs, args.scheduler, args.workers))
-    addons_run = "paper" in args.targets and any(n not in args.skip for n in PAPER_ADDONS.names())
-    if unused and not addons_run:  # the paper add-ons run on Dask: they read both flags
+    if unused and "paper" not in args.targets:  # the paper's add-ons run on Dask: they read both
         flags = ", ".join(f"--{key}" for key in unused)
         users = [n for n in EXECUTORS.names() if set(unused) <= set(EXECUTORS.get(n).uses)]
         print(f"cgactl study: {flags} does nothing with --executor {args.executor}; it is for "
