@@ -13,8 +13,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.qp_common import controller_limits
+from baselines.qp_fast import fast_path
 from baselines.qp_solver import SOLVER_INFINITY, QPDifferentialIK, box_into, velocity_bounds
 from cgactl.control import ControlOutput, SolveInfo, manipulability
+from cgactl.control.compiled import active_path
 from cgactl.control.controller import control_output
 from cgactl.errors import InvalidInputError
 from cgactl.validation import real_array
@@ -22,6 +24,7 @@ from cgactl.validation import real_array
 if TYPE_CHECKING:
     from cgactl.chain.result import ChainKinematics
     from cgactl.control import KinematicsProvider, TaskLaw
+    from cgactl.control.compiled.loop import LoopRun
     from cgactl.control.references import ReferenceSample
 
 FloatArray = NDArray[np.float64]
@@ -84,6 +87,7 @@ class QPController:
             joint_names=list(kinematics.joint_names),
             **qp_options,
         )
+        self._fast = fast_path(self)
 
     @property
     def dof(self) -> int:
@@ -113,7 +117,26 @@ class QPController:
         return qdot, kin, SolveInfo(task, 0.0, manipulability(measure))
 
     def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
-        """Evaluate the QP law at time t [s], configuration q and reference sample ref."""
+        """Evaluate the QP law at time t [s], configuration q and reference sample ref: on the
+        fast path (:mod:`baselines.qp_fast`) when there is one and the path in force is not
+        ``"python"``, else (and for any step the fast path hands back) :meth:`python_step`."""
+        if self._fast is not None and active_path() != "python":
+            out = self._fast.step(t, q, ref)
+            if out is not None:
+                return out
+        return self.python_step(t, q, ref)
+
+    def compiled_run(
+        self, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str
+    ) -> LoopRun | None:
+        """The closed loop of :func:`cgactl.control.simulate` on the fast path (n samples at
+        period dt [s]), or None (no fast path, RK4, a reference without a compiled form)."""
+        if self._fast is None:
+            return None
+        return self._fast.run(reference, q0, dt, n, integrator)
+
+    def python_step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
+        """:meth:`step` through the Python objects (the readable reference path)."""
         q_arr = self.check_q(q)
         start = time.perf_counter()
         qdot, kin, info = self.velocity(q_arr, ref)

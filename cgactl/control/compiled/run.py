@@ -19,9 +19,16 @@ def compiled_run(
     controller: Any, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str
 ) -> loop.LoopRun | None:
     """The compiled run of n samples, or None when the path in force is ``"python"`` or the
-    controller or the reference has no compiled form (then the Python loop runs)."""
+    controller or the reference has no compiled form (then the Python loop runs).
+
+    Hook: a controller of a higher layer offers its own loop as a method
+    ``compiled_run(reference, q0, dt, n, integrator) -> LoopRun | None``; it runs instead."""
     if active_path() == "python":
         return None
+    own = getattr(controller, "compiled_run", None)
+    if own is not None:
+        run: loop.LoopRun | None = own(reference, q0, dt, n, integrator)
+        return run
     form = controller_form(controller)
     if form is None:
         return None

@@ -1,0 +1,233 @@
+"""The fast path of :class:`baselines.qp.QPController`: compiled rows, a direct QP solve.
+
+For a :class:`~cgactl.control.TaskLaw` over a :class:`~cgactl.SerialChain` with the ``daqp``
+or ``osqp`` backend, one step is one numba call (:func:`baselines.qp_rows.qp_rows`: kinematics,
+errors, task rows, velocity box, P, p and the diagnostics, written into arrays allocated once)
+and one solver call on those arrays (daqp directly; the controller's persistent, warm-started
+OSQP problem with the exact active-set refinement compiled). :meth:`QPFastPath.step` builds the
+``ControlOutput`` the Python path builds; :meth:`QPFastPath.run` is a whole zero-order-hold
+closed loop, recording into one preallocated array (the loop itself stays in Python around the
+solver call). Anything the fast path cannot take (other inputs, a failing step) is handed back
+to the Python path, which raises its specific errors.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any, NoReturn
+
+import numpy as np
+import scipy.sparse as sparse
+from numpy.typing import NDArray
+
+from baselines import qp_rows as rows
+from baselines.errors import QPSolveError
+from cgactl.chain.serial_chain import SerialChain
+from cgactl.control import ControlOutput, SolveInfo
+from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled.form import law_params
+from cgactl.control.compiled.loop import LoopRun
+from cgactl.control.compiled.reference import reference_params
+from cgactl.control.law import Task
+from cgactl.control.references import ReferenceSample
+from cgactl.errors import CgaError, SimulationError
+
+if TYPE_CHECKING:
+    from baselines.qp import QPController
+
+FloatArray = NDArray[np.float64]
+_ND, _F64 = np.ndarray, np.dtype(np.float64)
+_maximum, _minimum = np.maximum, np.minimum
+#: backends the fast path calls directly
+SOLVERS = ("daqp", "osqp")
+
+
+class QPFastPath:
+    """Buffers and calls of the fast path of one :class:`~baselines.qp.QPController`.
+
+    Build it with :func:`fast_path` (None when the controller has no fast path).
+    """
+
+    def __init__(self, controller: QPController, chain: FloatArray, law: FloatArray) -> None:
+        self.controller = controller
+        self.qp = controller.qp
+        n = self.n = controller.dof
+        self.chain, self.law = chain, law
+        self.n_o = 6 if law[lay.L_MODE] == 1.0 else 3
+        combination = law[lay.L_COMB]
+        if combination == lay.POSITION:
+            self.row0, self.m, self.ni = 0, 3, 3
+        elif combination == lay.ORIENTATION:
+            self.row0, self.m, self.ni = 3, self.n_o, (4 if self.n_o == 6 else 2)
+        else:
+            self.row0, self.m, self.ni = 0, 3 + self.n_o, 5
+        self.box = np.concatenate(
+            [controller.lower, controller.upper, controller.velocity_limit,
+             [controller.dt, self.qp.limit_tolerance, self.qp.regularization]]
+        )  # fmt: skip
+        self.work = np.zeros(rows.work_size(n))
+        o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, size = rows.offsets(n)
+        self.o = (o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px)
+        self.out = out = np.zeros(size)
+        self.P = out[o_P:o_p].reshape(n, n)
+        self.p, self.lb, self.ub = out[o_p:o_lb], out[o_lb:o_ub], out[o_ub:o_Px]
+        self.Px = out[o_Px:size]
+        self.ref = np.zeros(lay.REF_SIZE)
+        self.K, self.rhs, self.refined = np.zeros((n, n)), np.zeros(n), np.zeros(n)
+        self._solve = self._daqp if self.qp.solver == "daqp" else self._osqp
+
+    # ------------------------------------------------------------------ the solve
+    def _failure(self) -> QPSolveError:
+        """The QPSolveError of the Python path for the problem in the buffers."""
+        qp, o = self.qp, self.o
+        J = self.out[o[0] : o[1]].reshape(9, self.n)[self.row0 : self.row0 + self.m].copy()
+        v = self.out[rows.O_V + self.row0 : rows.O_V + self.row0 + self.m].copy()
+        extra = {"iterations": qp.last_iterations} if qp.solver == "osqp" else {}
+        problem = qp._problem(self.P, self.p, self.lb.copy(), self.ub.copy(), J, v, **extra)
+        return QPSolveError(qp.solver, qp.last_status, problem)
+
+    def _daqp(self) -> FloatArray:
+        x = self.qp._daqp(self.P, self.p, self.qp._no_rows, self.lb, self.ub)
+        if x is None:
+            raise self._failure()
+        return x
+
+    def _osqp(self) -> FloatArray:
+        qp = self.qp
+        if qp._osqp is None:
+            n = self.n
+            P_pattern = sparse.csc_matrix(
+                (self.Px.copy(), qp._triu_rows, qp._P_indptr), shape=(n, n)
+            )
+            eye = sparse.csc_matrix((np.ones(n), np.arange(n), np.arange(n + 1)), shape=(n, n))
+            qp._osqp_setup(P_pattern, self.p, eye, self.lb, self.ub)
+        solved = qp._osqp_run(self.Px, None, self.p, self.lb, self.ub)
+        if solved is None:
+            raise self._failure()
+        x, y = solved
+        if qp.refine and rows.refine_box(
+            self.P, self.p, self.lb, self.ub, x, y, self.K, self.rhs, self.refined
+        ):
+            qp.last_refined = True
+            return self.refined.copy()
+        return x
+
+    # ------------------------------------------------------------------ one step
+    def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
+        """``controller.step(t, q, ref)``, or None when the Python path must take the step
+        (input it does not take as it is, or a step that fails before the solve)."""
+        if type(q) is not _ND or q.dtype is not _F64 or q.shape != (self.n,):
+            return None
+        if type(ref) is not ReferenceSample:
+            return None
+        buf = self.ref
+        buf[lay.R_POS : lay.R_POS + 3] = ref.position
+        buf[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
+        buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
+        buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
+        start = time.perf_counter()
+        if rows.qp_rows(self.chain, self.law, q, buf, self.box, self.work, self.out) != lay.OK:
+            return None
+        x = self._solve()
+        qdot = _minimum(_maximum(x, self.lb), self.ub)
+        elapsed = time.perf_counter() - start
+        qp = self.qp
+        qp._last_raw, qp._last_clipped = x, qdot
+        return self._output(qdot, elapsed)
+
+    def _output(self, qdot: FloatArray, elapsed: float) -> ControlOutput:
+        """The ControlOutput of the step in the buffers (views into one copy of them)."""
+        c = self.out[: self.o[2]].copy()
+        n, n_o, r0, m = self.n, self.n_o, self.row0, self.m
+        J_all = c[self.o[0] : self.o[1]].reshape(9, n)
+        v_all = c[rows.O_V : rows.O_V + 3 + n_o]
+        J_ind = c[self.o[1] : self.o[2]].reshape(6, n)[: self.ni]
+        e_p, e_o = c[rows.O_E : rows.O_E + 3], c[rows.O_E + 3 : rows.O_E + 3 + n_o]
+        V_p, V_o, alpha, h, manip, smin, cond = c[rows.O_DIAG : rows.O_V].tolist()
+        task = Task(
+            J_all[r0 : r0 + m], v_all[r0 : r0 + m], J_all[:3], v_all[:3], J_all[3 : 3 + n_o],
+            v_all[3:], e_p, e_o, V_p, V_o, J_ind,
+        )  # fmt: skip
+        return ControlOutput(
+            qdot=qdot, pose=c[:16].reshape(4, 4), position=c[16:19], direction=c[19:22],
+            e_p=e_p, e_o=e_o, V_p=V_p, V_o=V_o, alpha=alpha, h=h, manipulability=manip,
+            sigma_min=smin, condition=cond, compute_time=elapsed,
+            info=SolveInfo(task, alpha, h),
+        )  # fmt: skip
+
+    # ------------------------------------------------------------------ a closed loop
+    def run(
+        self, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str
+    ) -> LoopRun | None:
+        """The zero-order-hold loop of :func:`cgactl.control.simulate` for n samples, or None
+        (RK4, or a reference without a compiled form: the Python loop runs). A failing step
+        is raised as the Python path raises it (:class:`SimulationError` naming the step)."""
+        if integrator != "zoh":
+            return None
+        params = reference_params(reference)
+        if params is None:
+            return None
+        dof, n_e = self.n, 3 + self.n_o
+        width = 2 * dof + 25 + lay.REF_SIZE + n_e + lay.DIAG_SIZE
+        rec = np.empty((n, width))
+        rec[0, :dof] = q0
+        x = np.zeros(dof)
+        step, solve, dt = rows.loop_step, self._solve, float(dt)
+        args = (self.chain, self.law, params, dt, self.box, self.work)
+        out = self.out
+        start = time.perf_counter()
+        for k in range(n):
+            code = step(k, *args, x, out, rec)
+            if code != lay.OK:
+                self._replay(reference, k, k * dt, rec[k, :dof].copy(), code)
+            try:
+                x = solve()
+            except QPSolveError as exc:
+                raise SimulationError(k, k * dt, str(exc)) from exc
+        step(n, *args, x, out, rec)
+        wall = time.perf_counter() - start
+        return LoopRun(self._arrays(rec, n_e, wall), lay.OK, n, wall)
+
+    def _replay(self, reference: Any, k: int, t: float, q: FloatArray, code: int) -> NoReturn:
+        """Raise what the Python path raises for the failed step k (SimulationError)."""
+        try:
+            self.controller.python_step(t, q, reference.sample(t))
+        except (CgaError, np.linalg.LinAlgError) as exc:
+            raise SimulationError(k, t, str(exc)) from exc
+        reason = lay.FAILURES.get(code, "the configuration is outside the joint limits")
+        raise SimulationError(k, t, f"the compiled step failed: {reason}")
+
+    def _arrays(self, rec: FloatArray, n_e: int, wall: float) -> dict[str, FloatArray]:
+        """The recorded columns as ``SimulationResult`` fields."""
+        dof = self.n
+        cols: dict[str, tuple[int, int]] = {}
+        c = 0
+        for name, size in (
+            ("q", dof), ("qdot", dof), ("pose", 16), ("position", 3), ("direction", 3),
+            ("line_moment", 3), ("ref_position", 3), ("ref_velocity", 3), ("ref_direction", 3),
+            ("ref_rate", 3), ("e_p", 3), ("e_o", n_e - 3),
+        ):  # fmt: skip
+            cols[name] = (c, c + size)
+            c += size
+        arrays = {
+            name: np.ascontiguousarray(rec[:, a:b])
+            for name, (a, b) in cols.items()
+            if name not in ("line_moment", "ref_rate")
+        }
+        arrays["pose"] = arrays["pose"].reshape(-1, 4, 4)
+        for i, name in enumerate(lay.DIAG_NAMES):
+            arrays[name] = np.ascontiguousarray(rec[:, c + i])
+        arrays["compute_time"] = np.full(rec.shape[0], wall / max(rec.shape[0], 1))
+        return arrays
+
+
+def fast_path(controller: QPController) -> QPFastPath | None:
+    """The fast path of a QPController: a TaskLaw (not ``priority``) over a SerialChain with
+    the daqp or osqp backend; None otherwise."""
+    kin = controller.kinematics
+    if type(kin) is not SerialChain or controller.qp.solver not in SOLVERS:
+        return None
+    law = law_params(controller.law)
+    if law is None or law[lay.L_COMB] == lay.PRIORITY:
+        return None
+    return QPFastPath(controller, np.ascontiguousarray(kin._data), law)

@@ -1,0 +1,326 @@
+"""The QP controller's task rows, velocity box, QP matrices and diagnostics in one numba call.
+
+:func:`qp_rows` does for :class:`baselines.qp.QPController` (a :class:`~cgactl.control.TaskLaw`
+over a :class:`~cgactl.SerialChain`) what ``kinematics(q)``, ``law.task``, the velocity box,
+the QP assembly and the diagnostics of ``ControlOutput`` do in Python: the chain's kinematics
+kernel, the errors and task velocities ``feed-forward − K e`` (the formulas of
+:func:`cgactl.control.compiled.step.law_step`), the rows ``[J_x; J_o]``, the independent rows,
+``P = JᵀJ + εI``, ``p = −Jᵀv`` (and P's upper triangle in OSQP's CSC order), the box of
+:func:`baselines.qp_solver.box_into`, and h, manipulability, σ_min, condition and V_p, V_o.
+Everything lands in one flat array ``out`` (offsets :func:`offsets`); the QP solve stays in
+daqp/OSQP. :func:`loop_step` adds the zero-order-hold bookkeeping of a closed loop (clip the
+previous answer into its box, integrate, sample the reference, record).
+
+:func:`refine_box` is :func:`baselines.qp_solver._refine_on_active_set` without allocation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from baselines.qp_common import SOLVER_INFINITY
+from cgactl.chain.kernels import kinematics_one
+from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled.linalg import manipulability, singular_values
+from cgactl.control.compiled.reference import sample
+from cgactl.control.compiled.step import _tangent_rows
+
+FloatArray = NDArray[np.float64]
+#: return code: q is outside the joint limits by more than the tolerance (JointLimitError)
+FAIL_LIMIT = 16
+#: ``box`` layout after the three ``(dof,)`` blocks lower, upper, velocity limit
+B_DT, B_TOL, B_EPS = 0, 1, 2
+#: fixed offsets of ``out``: pose (16), point/line (9), errors (9), diagnostics, v = [v_p; v_o]
+O_POSE, O_PL, O_E, O_DIAG = 0, 16, 25, 34
+O_V = O_DIAG + lay.DIAG_SIZE
+O_J = O_V + 9
+
+
+@njit(cache=True)
+def offsets(n: int) -> tuple[int, int, int, int, int, int, int, int]:
+    """Offsets in ``out`` of ``[J_x; J_o]`` (9, n), the independent rows (6, n), P (n, n),
+    p, lb, ub (n each), P's upper triangle (n(n+1)/2), and the total size."""
+    o_ind = O_J + 9 * n
+    o_P = o_ind + 6 * n
+    o_p = o_P + n * n
+    o_lb = o_p + n
+    o_ub = o_lb + n
+    o_Px = o_ub + n
+    return O_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, o_Px + n * (n + 1) // 2
+
+
+def work_size(n: int) -> int:
+    """Length of the scratch array of :func:`qp_rows` for n joints."""
+    big = max(n, 9)
+    return 12 * n + 2 * big * big + 48 + big
+
+
+@njit(cache=True)
+def qp_rows(
+    chain: FloatArray, law: FloatArray, q: FloatArray, ref: FloatArray, box: FloatArray,
+    work: FloatArray, out: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Fill ``out`` (module docstring) for configuration q and the reference sample ``ref``
+    (layout R_*); ``box`` is ``[lower, upper, velocity_limit, dt, tolerance, ε]``. Returns
+    layout.OK, a FAIL_* code or FAIL_LIMIT."""
+    n = q.shape[0]
+    for j in range(n):
+        if not math.isfinite(q[j]):
+            return lay.FAIL_Q
+    big = max(n, 9)
+    JL = work[: 6 * n].reshape((6, n))
+    Jxw = work[6 * n : 12 * n].reshape((6, n))
+    w0 = 12 * n
+    W = work[w0 : w0 + big * big].reshape((big, big))
+    V = work[w0 + big * big : w0 + 2 * big * big].reshape((big, big))
+    w1 = w0 + 2 * big * big
+    G = work[w1 : w1 + 36].reshape((6, 6))
+    sig = work[w1 + 36 : w1 + 36 + big]
+    B = work[w1 + 36 + big : w1 + 42 + big]
+    rate = work[w1 + 42 + big : w1 + 48 + big]
+    o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, _ = offsets(n)
+    pose = out[O_POSE : O_POSE + 16].reshape((4, 4))
+    pl, e, diag, v = out[O_PL : O_PL + 9], out[O_E : O_E + 9], out[O_DIAG:O_V], out[O_V:O_J]
+    J = out[o_J:o_ind].reshape((9, n))
+    Jind = out[o_ind:o_P].reshape((6, n))
+    P = out[o_P:o_p].reshape((n, n))
+    p, lb, ub = out[o_p:o_lb], out[o_lb:o_ub], out[o_ub:o_Px]
+    Px = out[o_Px : o_Px + n * (n + 1) // 2]
+    kinematics_one(chain, q, pose, pl, JL, Jxw)
+    for k in range(9):
+        if not math.isfinite(pl[k]):
+            return lay.FAIL_KIN
+    for k in range(6):
+        for j in range(n):
+            if not (math.isfinite(JL[k, j]) and (k >= 3 or math.isfinite(Jxw[k, j]))):
+                return lay.FAIL_KIN
+    # ---- the velocity box (qp_solver.box_into)
+    dt, tol, eps = box[3 * n + B_DT], box[3 * n + B_TOL], box[3 * n + B_EPS]
+    for i in range(n):
+        if q[i] < box[i] - tol or q[i] > box[n + i] + tol:
+            return FAIL_LIMIT
+    for i in range(n):
+        inside = min(max(q[i], box[i]), box[n + i])
+        lo = max(-box[2 * n + i], (box[i] - inside) / dt)
+        hi = min(box[2 * n + i], (box[n + i] - inside) / dt)
+        lb[i] = max(lo, -SOLVER_INFINITY)
+        ub[i] = min(hi, SOLVER_INFINITY)
+    # ---- errors and task velocities (law.TaskLaw.task, as in compiled.step.law_step)
+    line_mode = law[lay.L_MODE] == 1.0
+    combination = law[lay.L_COMB]
+    x1, x2, x3 = ref[lay.R_POS], ref[lay.R_POS + 1], ref[lay.R_POS + 2]
+    u1, u2, u3 = ref[lay.R_VEL], ref[lay.R_VEL + 1], ref[lay.R_VEL + 2]
+    r1, r2, r3 = ref[lay.R_DIR], ref[lay.R_DIR + 1], ref[lay.R_DIR + 2]
+    w1_, w2_, w3_ = ref[lay.R_RATE], ref[lay.R_RATE + 1], ref[lay.R_RATE + 2]
+    n_o = 6 if line_mode else 3
+    for k in range(3):
+        e[k] = pl[k] - ref[lay.R_POS + k]
+        e[3 + k] = pl[3 + k] - ref[lay.R_DIR + k]
+        rate[k] = ref[lay.R_RATE + k]
+    if line_mode:
+        e[6] = pl[6] - (x2 * r3 - x3 * r2)
+        e[7] = pl[7] - (x3 * r1 - x1 * r3)
+        e[8] = pl[8] - (x1 * r2 - x2 * r1)
+        rate[3] = (u2 * r3 - u3 * r2) + (x2 * w3_ - x3 * w2_)
+        rate[4] = (u3 * r1 - u1 * r3) + (x3 * w1_ - x1 * w3_)
+        rate[5] = (u1 * r2 - u2 * r1) + (x1 * w2_ - x2 * w1_)
+    V_p = 0.0
+    V_o = 0.0
+    for k in range(3):
+        v[k] = ref[lay.R_VEL + k] - law[lay.L_K1 + k] * e[k]
+        V_p += e[k] * e[k]
+    for k in range(n_o):
+        v[3 + k] = rate[k] - law[lay.L_K2 + k] * e[3 + k]
+        V_o += e[3 + k] * e[3 + k]
+    # ---- rows [J_x; J_o] and the independent rows
+    _tangent_rows(pl[3], pl[4], pl[5], B)
+    if combination == lay.POSITION:
+        row0, m, ni = 0, 3, 3
+    elif combination == lay.ORIENTATION:
+        row0, m, ni = 3, n_o, (4 if line_mode else 2)
+    else:
+        row0, m, ni = 0, 3 + n_o, 5
+    for j in range(n):
+        for k in range(3):
+            J[k, j] = Jxw[k, j]
+        for k in range(n_o):
+            J[3 + k, j] = JL[k, j]
+        d1 = B[0] * JL[0, j] + B[1] * JL[1, j] + B[2] * JL[2, j]
+        d2 = B[3] * JL[0, j] + B[4] * JL[1, j] + B[5] * JL[2, j]
+        if combination == lay.POSITION:
+            for k in range(3):
+                Jind[k, j] = Jxw[k, j]
+        elif combination == lay.ORIENTATION:
+            Jind[0, j], Jind[1, j] = d1, d2
+            if line_mode:  # closest point c = n × m moves ⟂ n: J_c = a × m + n × b
+                a1, a2, a3 = JL[0, j], JL[1, j], JL[2, j]
+                b1, b2, b3 = JL[3, j], JL[4, j], JL[5, j]
+                c1 = (a2 * pl[8] - a3 * pl[7]) + (pl[4] * b3 - pl[5] * b2)
+                c2 = (a3 * pl[6] - a1 * pl[8]) + (pl[5] * b1 - pl[3] * b3)
+                c3 = (a1 * pl[7] - a2 * pl[6]) + (pl[3] * b2 - pl[4] * b1)
+                Jind[2, j] = B[0] * c1 + B[1] * c2 + B[2] * c3
+                Jind[3, j] = B[3] * c1 + B[4] * c2 + B[5] * c3
+        else:
+            for k in range(3):
+                Jind[k, j] = Jxw[k, j]
+            Jind[3, j], Jind[4, j] = d1, d2
+    # ---- the QP: P = JᵀJ + εI, p = −Jᵀv over the combination's rows
+    idx = 0
+    for c in range(n):
+        acc = 0.0
+        for k in range(row0, row0 + m):
+            acc += J[k, c] * v[k]
+        p[c] = -acc
+        for r in range(c + 1):
+            acc = 0.0
+            for k in range(row0, row0 + m):
+                acc += J[k, r] * J[k, c]
+            if r == c:
+                acc += eps
+            P[r, c] = acc
+            P[c, r] = acc
+            Px[idx] = acc
+            idx += 1
+    # ---- diagnostics (control_output): α = 0, the QP has no adaptive damping
+    if law[lay.L_HMEAS] == 0.0:
+        h = manipulability(Jxw, 3, n, G)
+        manip = h
+    else:
+        h = manipulability(Jind, ni, n, G)
+        manip = manipulability(Jxw, 3, n, G)
+    r = singular_values(Jind, ni, n, W, V, sig)
+    if r < 0:
+        return lay.FAIL_LINALG
+    smin = math.inf
+    smax = 0.0
+    for i in range(r):
+        smin = min(smin, sig[i])
+        smax = max(smax, sig[i])
+    smin = smin if r > 0 else 0.0
+    diag[lay.D_VP] = 0.5 * V_p
+    diag[lay.D_VO] = 0.5 * V_o
+    diag[lay.D_ALPHA] = 0.0
+    diag[lay.D_H] = h
+    diag[lay.D_MANIP] = manip
+    diag[lay.D_SMIN] = smin
+    diag[lay.D_COND] = smax / smin if smin > 0.0 else math.inf
+    return lay.OK
+
+
+@njit(cache=True)
+def clip_into(x: FloatArray, lb: FloatArray, ub: FloatArray, out: FloatArray) -> None:
+    """``out = min(max(x, lb), ub)`` (what the Python path returns after the solve)."""
+    for i in range(x.shape[0]):
+        out[i] = min(max(x[i], lb[i]), ub[i])
+
+
+@njit(cache=True)
+def loop_step(
+    k: int, chain: FloatArray, law: FloatArray, params: FloatArray, dt: float,
+    box: FloatArray, work: FloatArray, x: FloatArray, out: FloatArray, rec: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Step k of a zero-order-hold loop recorded in ``rec`` (one row per sample: q, q̇, pose,
+    point/line, reference, errors (3 + n_o), diagnostics). For k > 0 first clip the previous
+    solution x into the previous box as row k − 1's q̇ and integrate into row k's q (row 0's q
+    is set by the caller); for k < rows, then sample the reference at t_k = k·dt (dt the
+    loop's period) and fill
+    ``out`` by :func:`qp_rows`. Returns layout.OK or the failure code."""
+    n = (box.shape[0] - 3) // 3
+    n_e = rec.shape[1] - 2 * n - 25 - lay.REF_SIZE - lay.DIAG_SIZE
+    _, _, _, _, o_lb, o_ub, _, _ = offsets(n)
+    if k > 0:
+        prev = rec[k - 1]
+        for i in range(n):
+            prev[n + i] = min(max(x[i], out[o_lb + i]), out[o_ub + i])
+        if k == rec.shape[0]:
+            return lay.OK
+        nxt = rec[k]
+        for i in range(n):
+            nxt[i] = prev[i] + dt * prev[n + i]
+    row = rec[k]
+    c = 2 * n
+    ref = row[c + 25 : c + 25 + lay.REF_SIZE]
+    code = sample(params, k * dt, ref)
+    if code != lay.OK:
+        return code
+    code = qp_rows(chain, law, row[:n], ref, box, work, out)
+    if code != lay.OK:
+        return code
+    for i in range(25):
+        row[c + i] = out[i]
+    c += 25 + lay.REF_SIZE
+    for i in range(n_e):
+        row[c + i] = out[O_E + i]
+    c += n_e
+    for i in range(lay.DIAG_SIZE):
+        row[c + i] = out[O_DIAG + i]
+    return lay.OK
+
+
+@njit(cache=True)
+def refine_box(
+    P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray, y: FloatArray,
+    K: FloatArray, rhs: FloatArray, out: FloatArray,
+) -> bool:  # fmt: skip  # pragma: no cover - compiled
+    """The exact minimiser on the active set guessed from OSQP's ``(x, y)`` into ``out``, or
+    False when it is not a KKT point (the rule of ``qp_solver._refine_on_active_set``: lower
+    bound i active when ``x_i − lb_i < −y_i``, upper when ``ub_i − x_i < y_i``; one n×n solve by
+    LU with partial pivoting, K and rhs scratch)."""
+    n = x.shape[0]
+    fixed = False
+    for i in range(n):
+        low = (x[i] - lb[i]) < -y[i]
+        up = ((ub[i] - x[i]) < y[i]) and not low
+        if low or up:
+            fixed = True
+        for j in range(n):
+            K[i, j] = (1.0 if i == j else 0.0) if (low or up) else P[i, j]
+        rhs[i] = lb[i] if low else (ub[i] if up else -p[i])
+    for c in range(n):  # LU with partial pivoting, applied to rhs as it goes
+        piv = c
+        for i in range(c + 1, n):
+            if abs(K[i, c]) > abs(K[piv, c]):
+                piv = i
+        if K[piv, c] == 0.0:
+            return False  # singular (numpy's LinAlgError)
+        if piv != c:
+            for j in range(n):
+                K[c, j], K[piv, j] = K[piv, j], K[c, j]
+            rhs[c], rhs[piv] = rhs[piv], rhs[c]
+        for i in range(c + 1, n):
+            f = K[i, c] / K[c, c]
+            for j in range(c + 1, n):
+                K[i, j] -= f * K[c, j]
+            rhs[i] -= f * rhs[c]
+    top = 0.0
+    for i in range(n - 1, -1, -1):
+        acc = rhs[i]
+        for j in range(i + 1, n):
+            acc -= K[i, j] * out[j]
+        out[i] = acc / K[i, i]
+        top = max(top, abs(out[i]))
+    if not math.isfinite(top):
+        return False
+    feasibility = 1e-12 * (1.0 + top)
+    for i in range(n):
+        if out[i] < lb[i] - feasibility or out[i] > ub[i] + feasibility:
+            return False
+    if fixed:
+        scale = 0.0
+        for i in range(n):
+            scale = max(scale, abs(p[i]))
+        tol = 1e-9 * (1.0 + scale)
+        for i in range(n):
+            low = (x[i] - lb[i]) < -y[i]
+            up = ((ub[i] - x[i]) < y[i]) and not low
+            if low or up:
+                g = p[i]
+                for j in range(n):
+                    g += P[i, j] * out[j]
+                if (low and g < -tol) or (up and g > tol):
+                    return False
+    return True
