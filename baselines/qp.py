@@ -104,7 +104,18 @@ class QPController:
     def velocity(
         self, q: FloatArray, ref: ReferenceSample
     ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
-        """``(q̇, kinematics, SolveInfo)`` at configuration q for the reference sample ref."""
+        """``(q̇, kinematics, SolveInfo)`` at configuration q for the reference sample ref (on
+        the fast path when :meth:`step` would take it)."""
+        if self._fast is not None and active_path() != "python":
+            solved = self._fast.velocity(q, ref)
+            if solved is not None:
+                return solved
+        return self.python_velocity(q, ref)
+
+    def python_velocity(
+        self, q: FloatArray, ref: ReferenceSample
+    ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
+        """:meth:`velocity` through the Python objects (the readable reference path)."""
         kin = self.kinematics.kinematics(q)
         task = self.law.task(kin, ref)
         lb, ub, qp = self._lb, self._ub, self.qp
@@ -139,6 +150,6 @@ class QPController:
         """:meth:`step` through the Python objects (the readable reference path)."""
         q_arr = self.check_q(q)
         start = time.perf_counter()
-        qdot, kin, info = self.velocity(q_arr, ref)
+        qdot, kin, info = self.python_velocity(q_arr, ref)
         elapsed = time.perf_counter() - start
         return control_output(t, qdot, kin, info, self.law.h_measure, elapsed)

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from baselines import qp_rows as rows
 from baselines.errors import QPSolveError
+from cgactl.chain.result import ChainKinematics, PackedKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput, SolveInfo
 from cgactl.control.compiled import layout as lay
@@ -38,6 +39,7 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)
 _maximum, _minimum = np.maximum, np.minimum
+_new = object.__new__
 #: backends the fast path calls directly
 SOLVERS = ("daqp", "osqp")
 
@@ -50,6 +52,8 @@ class QPFastPath:
 
     def __init__(self, controller: QPController, chain: FloatArray, law: FloatArray) -> None:
         self.controller = controller
+        self.owner = controller.kinematics._data  # type: ignore[attr-defined]  # a SerialChain
+        self._diag: list[float] = []
         self.qp = controller.qp
         n = self.n = controller.dof
         self.chain, self.law = chain, law
@@ -66,8 +70,8 @@ class QPFastPath:
              [controller.dt, self.qp.limit_tolerance, self.qp.regularization]]
         )  # fmt: skip
         self.work = np.zeros(rows.work_size(n))
-        o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, size = rows.offsets(n)
-        self.o = (o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px)
+        self.o = rows.offsets(n)
+        *_, o_P, o_p, o_lb, o_ub, o_Px, size = self.o
         self.out = out = np.zeros(size)
         self.P = out[o_P:o_p].reshape(n, n)
         self.p, self.lb, self.ub = out[o_p:o_lb], out[o_lb:o_ub], out[o_ub:o_Px]
@@ -79,9 +83,9 @@ class QPFastPath:
     # ------------------------------------------------------------------ the solve
     def _failure(self) -> QPSolveError:
         """The QPSolveError of the Python path for the problem in the buffers."""
-        qp, o = self.qp, self.o
-        J = self.out[o[0] : o[1]].reshape(9, self.n)[self.row0 : self.row0 + self.m].copy()
-        v = self.out[rows.O_V + self.row0 : rows.O_V + self.row0 + self.m].copy()
+        qp, (_, _, _, o_v, o_J, o_ind, *_) = self.qp, self.o
+        J = self.out[o_J:o_ind].reshape(9, self.n)[self.row0 : self.row0 + self.m].copy()
+        v = self.out[o_v + self.row0 : o_v + self.row0 + self.m].copy()
         extra = {"iterations": qp.last_iterations} if qp.solver == "osqp" else {}
         problem = qp._problem(self.P, self.p, self.lb.copy(), self.ub.copy(), J, v, **extra)
         return QPSolveError(qp.solver, qp.last_status, problem)
@@ -113,9 +117,10 @@ class QPFastPath:
         return x
 
     # ------------------------------------------------------------------ one step
-    def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
-        """``controller.step(t, q, ref)``, or None when the Python path must take the step
-        (input it does not take as it is, or a step that fails before the solve)."""
+    def _solved(self, q: Any, ref: Any) -> tuple[FloatArray, float] | None:
+        """Fill the buffers for (q, ref) and solve: ``(q̇, seconds)``, or None when the Python
+        path must take the step (input it does not take as it is, a failure before the
+        solve). Raises QPSolveError as the Python path does."""
         if type(q) is not _ND or q.dtype is not _F64 or q.shape != (self.n,):
             return None
         if type(ref) is not ReferenceSample:
@@ -133,27 +138,49 @@ class QPFastPath:
         elapsed = time.perf_counter() - start
         qp = self.qp
         qp._last_raw, qp._last_clipped = x, qdot
-        return self._output(qdot, elapsed)
+        return qdot, elapsed
 
-    def _output(self, qdot: FloatArray, elapsed: float) -> ControlOutput:
-        """The ControlOutput of the step in the buffers (views into one copy of them)."""
-        c = self.out[: self.o[2]].copy()
+    def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
+        """``controller.step(t, q, ref)``, or None (then the Python path takes the step)."""
+        solved = self._solved(q, ref)
+        if solved is None:
+            return None
+        kin, info = self._results()
+        V_p, V_o, _, _, manip, smin, cond = self._diag
+        return ControlOutput(
+            qdot=solved[0], pose=kin.pose, position=kin.position, direction=kin.direction,
+            e_p=info.task.e_p, e_o=info.task.e_o, V_p=V_p, V_o=V_o, alpha=info.alpha,
+            h=info.h, manipulability=manip, sigma_min=smin, condition=cond,
+            compute_time=solved[1], info=info,
+        )  # fmt: skip
+
+    def velocity(self, q: Any, ref: Any) -> tuple[FloatArray, ChainKinematics, SolveInfo] | None:
+        """``controller.velocity(q, ref)``, or None (then the Python path takes it)."""
+        solved = self._solved(q, ref)
+        if solved is None:
+            return None
+        kin, info = self._results()
+        return solved[0], kin, info
+
+    def _results(self) -> tuple[PackedKinematics, SolveInfo]:
+        """The kinematics and the SolveInfo of the step in the buffers, as views into one copy
+        of them (``_diag`` holds the diagnostics as floats)."""
+        _, o_E, o_diag, o_v, o_J, o_ind, o_P, *_ = self.o
+        c = self.out[:o_P].copy()
         n, n_o, r0, m = self.n, self.n_o, self.row0, self.m
-        J_all = c[self.o[0] : self.o[1]].reshape(9, n)
-        v_all = c[rows.O_V : rows.O_V + 3 + n_o]
-        J_ind = c[self.o[1] : self.o[2]].reshape(6, n)[: self.ni]
-        e_p, e_o = c[rows.O_E : rows.O_E + 3], c[rows.O_E + 3 : rows.O_E + 3 + n_o]
-        V_p, V_o, alpha, h, manip, smin, cond = c[rows.O_DIAG : rows.O_V].tolist()
+        kin = _new(PackedKinematics)
+        d = kin.__dict__
+        d["_packed"], d["_owner"] = c[:o_E], self.owner
+        J_all = c[o_J:o_ind].reshape(9, n)
+        v_all = c[o_v : o_v + 3 + n_o]
+        J_ind = c[o_ind:o_P].reshape(6, n)[: self.ni]
+        e_p, e_o = c[o_E : o_E + 3], c[o_E + 3 : o_E + 3 + n_o]
+        self._diag = diag = c[o_diag:o_v].tolist()
         task = Task(
             J_all[r0 : r0 + m], v_all[r0 : r0 + m], J_all[:3], v_all[:3], J_all[3 : 3 + n_o],
-            v_all[3:], e_p, e_o, V_p, V_o, J_ind,
+            v_all[3:], e_p, e_o, diag[0], diag[1], J_ind,
         )  # fmt: skip
-        return ControlOutput(
-            qdot=qdot, pose=c[:16].reshape(4, 4), position=c[16:19], direction=c[19:22],
-            e_p=e_p, e_o=e_o, V_p=V_p, V_o=V_o, alpha=alpha, h=h, manipulability=manip,
-            sigma_min=smin, condition=cond, compute_time=elapsed,
-            info=SolveInfo(task, alpha, h),
-        )  # fmt: skip
+        return kin, SolveInfo(task, diag[2], diag[3])
 
     # ------------------------------------------------------------------ a closed loop
     def run(

@@ -34,29 +34,36 @@ FloatArray = NDArray[np.float64]
 FAIL_LIMIT = 16
 #: ``box`` layout after the three ``(dof,)`` blocks lower, upper, velocity limit
 B_DT, B_TOL, B_EPS = 0, 1, 2
-#: fixed offsets of ``out``: pose (16), point/line (9), errors (9), diagnostics, v = [v_p; v_o]
-O_POSE, O_PL, O_E, O_DIAG = 0, 16, 25, 34
-O_V = O_DIAG + lay.DIAG_SIZE
-O_J = O_V + 9
+#: offsets of ``out``: pose (16), point/line (9), then [J_x; J_w] (6, n) and J_L (6, n) (so far
+#: the layout of :class:`cgactl.chain.result.PackedKinematics`), errors (9), diagnostics,
+#: v = [v_p; v_o] (9), then the blocks of :func:`offsets`
+O_POSE, O_PL, O_JXW = 0, 16, 25
 
 
 @njit(cache=True)
-def offsets(n: int) -> tuple[int, int, int, int, int, int, int, int]:
-    """Offsets in ``out`` of ``[J_x; J_o]`` (9, n), the independent rows (6, n), P (n, n),
-    p, lb, ub (n each), P's upper triangle (n(n+1)/2), and the total size."""
-    o_ind = O_J + 9 * n
+def offsets(n: int) -> tuple[int, int, int, int, int, int, int, int, int, int, int, int]:
+    """Offsets in ``out`` of J_L (6, n), the errors (9), the diagnostics, v (9), ``[J_x; J_o]``
+    (9, n), the independent rows (6, n), P (n, n), p, lb, ub (n each), P's upper triangle
+    (n(n+1)/2), and the total size."""
+    o_JL = O_JXW + 6 * n
+    o_E = o_JL + 6 * n
+    o_diag = o_E + 9
+    o_v = o_diag + lay.DIAG_SIZE
+    o_J = o_v + 9
+    o_ind = o_J + 9 * n
     o_P = o_ind + 6 * n
     o_p = o_P + n * n
     o_lb = o_p + n
     o_ub = o_lb + n
     o_Px = o_ub + n
-    return O_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, o_Px + n * (n + 1) // 2
+    total = o_Px + n * (n + 1) // 2
+    return o_JL, o_E, o_diag, o_v, o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, total
 
 
 def work_size(n: int) -> int:
     """Length of the scratch array of :func:`qp_rows` for n joints."""
     big = max(n, 9)
-    return 12 * n + 2 * big * big + 48 + big
+    return 2 * big * big + 48 + big
 
 
 @njit(cache=True)
@@ -72,19 +79,18 @@ def qp_rows(
         if not math.isfinite(q[j]):
             return lay.FAIL_Q
     big = max(n, 9)
-    JL = work[: 6 * n].reshape((6, n))
-    Jxw = work[6 * n : 12 * n].reshape((6, n))
-    w0 = 12 * n
-    W = work[w0 : w0 + big * big].reshape((big, big))
-    V = work[w0 + big * big : w0 + 2 * big * big].reshape((big, big))
-    w1 = w0 + 2 * big * big
+    W = work[: big * big].reshape((big, big))
+    V = work[big * big : 2 * big * big].reshape((big, big))
+    w1 = 2 * big * big
     G = work[w1 : w1 + 36].reshape((6, 6))
     sig = work[w1 + 36 : w1 + 36 + big]
     B = work[w1 + 36 + big : w1 + 42 + big]
     rate = work[w1 + 42 + big : w1 + 48 + big]
-    o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, _ = offsets(n)
+    o_JL, o_E, o_diag, o_v, o_J, o_ind, o_P, o_p, o_lb, o_ub, o_Px, _ = offsets(n)
     pose = out[O_POSE : O_POSE + 16].reshape((4, 4))
-    pl, e, diag, v = out[O_PL : O_PL + 9], out[O_E : O_E + 9], out[O_DIAG:O_V], out[O_V:O_J]
+    pl = out[O_PL:O_JXW]
+    Jxw, JL = out[O_JXW:o_JL].reshape((6, n)), out[o_JL:o_E].reshape((6, n))
+    e, diag, v = out[o_E : o_E + 9], out[o_diag:o_v], out[o_v:o_J]
     J = out[o_J:o_ind].reshape((9, n))
     Jind = out[o_ind:o_P].reshape((6, n))
     P = out[o_P:o_p].reshape((n, n))
@@ -231,7 +237,7 @@ def loop_step(
     ``out`` by :func:`qp_rows`. Returns layout.OK or the failure code."""
     n = (box.shape[0] - 3) // 3
     n_e = rec.shape[1] - 2 * n - 25 - lay.REF_SIZE - lay.DIAG_SIZE
-    _, _, _, _, o_lb, o_ub, _, _ = offsets(n)
+    _, o_E, o_diag, _, _, _, _, _, o_lb, o_ub, _, _ = offsets(n)
     if k > 0:
         prev = rec[k - 1]
         for i in range(n):
@@ -254,10 +260,10 @@ def loop_step(
         row[c + i] = out[i]
     c += 25 + lay.REF_SIZE
     for i in range(n_e):
-        row[c + i] = out[O_E + i]
+        row[c + i] = out[o_E + i]
     c += n_e
     for i in range(lay.DIAG_SIZE):
-        row[c + i] = out[O_DIAG + i]
+        row[c + i] = out[o_diag + i]
     return lay.OK
 
 

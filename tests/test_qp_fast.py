@@ -180,9 +180,14 @@ def test_fast_step_equals_python_step(solver: str, options: dict[str, str]) -> N
         for name in TASK_FIELDS:
             x, y = getattr(a.info.task, name), getattr(b.info.task, name)
             assert x.shape == y.shape and np.allclose(x, y, rtol=0, atol=1e-12), name
+        qdot, kin, info = fast.velocity(q, sample)
+        assert np.abs(qdot - b.qdot).max() <= max(1e-12, scale) and info.h == a.h
+        reference_kin = slow.kinematics.kinematics(q)  # the chain's own (Python) call
+        for name in ("pose", "position", "line", "J_x", "J_L", "J_w"):
+            assert np.allclose(getattr(kin, name), getattr(reference_kin, name), atol=1e-14)
         q = q + 0.01 * b.qdot
     if solver == "osqp":
-        assert fast.qp.warm_start_count == slow.qp.warm_start_count == 149
+        assert fast.qp.warm_start_count == 2 * slow.qp.warm_start_count + 1 == 299
         assert fast.qp.setup_count == slow.qp.setup_count == 1
 
 
@@ -211,6 +216,16 @@ def test_fast_simulate_equals_python_simulate(solver: str) -> None:
         assert a.shape == b.shape and np.allclose(a, b, rtol=1e-12, atol=1e-12), name
     assert np.max(python.q[:, 2]) <= controller.upper[2] + 1e-12  # the bound was active
     assert np.isclose(np.max(python.q[:, 2]), controller.upper[2], atol=1e-9)
+
+
+def test_rk4_runs_the_python_loop_on_fast_steps() -> None:
+    controller, reference, q0 = _ur5("daqp")
+    fast = simulate(controller, reference, q0, dt=0.01, duration=0.5, integrator="rk4")
+    controller, reference, q0 = _ur5("daqp")
+    with use_path("python"):
+        python = simulate(controller, reference, q0, dt=0.01, duration=0.5, integrator="rk4")
+    assert fast.path == python.path == "python"
+    assert np.abs(fast.q[:, :5] - python.q[:, :5]).max() <= TOL
 
 
 # ---------------------------------------------------------------------- errors, both paths
