@@ -40,6 +40,7 @@ FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)
 _maximum, _minimum = np.maximum, np.minimum
 _new = object.__new__
+_isfinite = np.isfinite
 #: backends the fast path calls directly
 SOLVERS = ("daqp", "osqp")
 
@@ -78,6 +79,11 @@ class QPFastPath:
         self.Px = out[o_Px:size]
         self.ref = np.zeros(lay.REF_SIZE)
         self.K, self.rhs, self.refined = np.zeros((n, n)), np.zeros(n), np.zeros(n)
+        self._sense = np.zeros(n, dtype=np.intc)  # daqp: every box row an inequality
+        if self.qp.solver == "daqp":
+            from daqp import solve  # as QPBackend._daqp: imported when daqp is the backend
+
+            self._daqp_solve = solve
         self._solve = self._daqp if self.qp.solver == "daqp" else self._osqp
 
     # ------------------------------------------------------------------ the solve
@@ -91,10 +97,18 @@ class QPFastPath:
         return QPSolveError(qp.solver, qp.last_status, problem)
 
     def _daqp(self) -> FloatArray:
-        x = self.qp._daqp(self.P, self.p, self.qp._no_rows, self.lb, self.ub)
-        if x is None:
-            raise self._failure()
-        return x
+        """``QPBackend._daqp`` with its arguments prepared once (box rows only)."""
+        qp = self.qp
+        x, _, exitflag, info = self._daqp_solve(
+            self.P, self.p, qp._no_rows, self.ub, self.lb, self._sense, **qp.solver_options
+        )
+        qp.last_iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
+        qp.last_refined = False
+        if exitflag > 0 and _isfinite(x).all():
+            qp.last_status = "solved"
+            return np.asarray(x, dtype=np.float64)
+        qp.last_status = "solved" if exitflag > 0 else f"daqp exit flag {exitflag}"
+        raise self._failure()
 
     def _osqp(self) -> FloatArray:
         qp = self.qp

@@ -11,7 +11,9 @@ per round, the loops take turns, and a step's time is the minimum over ``rounds`
 round's CPU time (``time.thread_time``: the machine is shared, so the time the process was
 not running is left out) divided by ``steps``. Goals: ratio ≤ 0.5 with daqp, ≤ 0.2 with OSQP.
 
-The profile replays recorded states through each part of the step alone (same timing rule).
+Our step runs the fast path (``baselines.qp_fast``: task rows, box, P, p and diagnostics in one
+numba call, then daqp / the warm-started OSQP); ``use_path("python")`` runs the Python objects.
+The profiles replay recorded states through each part of either path alone (same timing rule).
 """
 
 from __future__ import annotations
@@ -115,18 +117,29 @@ def our_loop(solver: str, diagnostics: bool) -> Callable[[int], Any]:
     return step
 
 
-def profile(solver: str, steps: int, rounds: int) -> dict[str, float]:
-    """CPU µs of each part of QPController.step, replayed on ``steps`` recorded states."""
-    from baselines.qp_solver import box_into
-    from cgactl.control import SolveInfo, manipulability
-    from cgactl.control.controller import control_output
-
+def _replay(solver: str, steps: int) -> tuple[Any, list[Any], list[np.ndarray]]:
+    """A controller, ``steps`` reference samples and the closed-loop states they lead to."""
     c, reference, q = ur5_controller(solver)
     samples = [reference.sample(k * DT) for k in range(steps)]
     qs = []
     for k in range(steps):
         qs.append(q)
         q = q + DT * c.step(k * DT, q, samples[k]).qdot
+    return c, samples, qs
+
+
+def cyclic(parts: dict[str, Callable[[int], Any]], steps: int) -> dict[str, Callable[[int], Any]]:
+    """Each part called on state ``k % steps``."""
+    return {name: (lambda k, f=f: f(k % steps)) for name, f in parts.items()}
+
+
+def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
+    """CPU µs of each part of QPController.step on the Python path, on recorded states."""
+    from baselines.qp_solver import box_into
+    from cgactl.control import SolveInfo, manipulability, use_path
+    from cgactl.control.controller import control_output
+
+    c, samples, qs = _replay(solver, steps)
     kins = [c.kinematics.kinematics(x) for x in qs]
     tasks = [c.law.task(kins[i], samples[i]) for i in range(steps)]
     boxes = []
@@ -136,7 +149,7 @@ def profile(solver: str, steps: int, rounds: int) -> dict[str, float]:
     infos = [SolveInfo(t, 0.0, manipulability(t.J_x)) for t in tasks]
     qdots = [c.qp._solve_box(t.J, t.v, *b) for t, b in zip(tasks, boxes, strict=True)]
     parts: dict[str, Callable[[int], Any]] = {
-        "step (all)": lambda i: c.step(i * DT, qs[i], samples[i]),
+        "step (all)": lambda i: c.python_step(i * DT, qs[i], samples[i]),
         "check_q": lambda i: c.check_q(qs[i]),
         "kinematics": lambda i: c.kinematics.kinematics(qs[i]).J_x,
         "law.task": lambda i: c.law.task(kins[i], samples[i]),
@@ -149,11 +162,49 @@ def profile(solver: str, steps: int, rounds: int) -> dict[str, float]:
             i * DT, qdots[i], kins[i], infos[i], c.law.h_measure, 0.0
         ),
     }
+    with use_path("python"):
+        best = cpu_per_step(cyclic(parts, steps), steps, rounds)
+    return {name: t * 1e6 for name, t in best.items()}
 
-    def cyclic(part: Callable[[int], Any]) -> Callable[[int], Any]:
-        return lambda k: part(k % steps)
 
-    best = cpu_per_step({name: cyclic(part) for name, part in parts.items()}, steps, rounds)
+def profile_fast(solver: str, steps: int, rounds: int) -> dict[str, float]:
+    """CPU µs of each part of QPController.step on the fast path, on recorded states."""
+    from baselines.qp_rows import qp_rows
+    from cgactl.control.compiled import layout
+
+    c, samples, qs = _replay(solver, steps)
+    f = c._fast
+    refs = [
+        np.concatenate([s.position, s.velocity, s.direction, s.direction_rate]) for s in samples
+    ]
+    filled, answers = [], []
+    for i in range(steps):
+        qp_rows(f.chain, f.law, qs[i], refs[i], f.box, f.work, f.out)
+        filled.append(f.out.copy())
+        answers.append(f._solve())
+
+    def load(i: int) -> None:
+        s, buf = samples[i], f.ref
+        buf[layout.R_POS : layout.R_POS + 3] = s.position
+        buf[layout.R_VEL : layout.R_VEL + 3] = s.velocity
+        buf[layout.R_DIR : layout.R_DIR + 3] = s.direction
+        buf[layout.R_RATE : layout.R_RATE + 3] = s.direction_rate
+
+    def solve(i: int) -> Any:
+        np.copyto(f.out, filled[i])
+        return f._solve()
+
+    parts: dict[str, Callable[[int], Any]] = {
+        "step (all)": lambda i: c.step(i * DT, qs[i], samples[i]),
+        "reference into buffer": load,
+        "rows (one numba call)": lambda i: qp_rows(
+            f.chain, f.law, qs[i], refs[i], f.box, f.work, f.out
+        ),
+        "QP solve (+ copyto)": solve,
+        "clip into the box": lambda i: np.minimum(np.maximum(answers[i], f.lb), f.ub),
+        "result objects": lambda i: f._results(),
+    }
+    best = cpu_per_step(cyclic(parts, steps), steps, rounds)
     return {name: t * 1e6 for name, t in best.items()}
 
 
@@ -185,12 +236,14 @@ def main() -> None:
     worst = max(float(np.abs(agree[0](k) - agree[1](k)).max()) for k in range(args.steps))
     print(f"  max |q̇ daqp − q̇ osqp| along {args.steps} steps of the loop: {worst:.1e} rad/s")
     for solver in ("daqp", "osqp"):
-        parts = profile(solver, args.steps, args.rounds)
-        total = parts.pop("step (all)")
-        print(f"\n  where a {solver} step goes (CPU µs, replayed states; step {total:.1f}):")
-        for name, value in parts.items():
-            print(f"    {name:22} {value:7.1f}  {value / total:5.0%}")
-        print(f"    {'(sum of the parts)':22} {sum(parts.values()):7.1f}")
+        for path, profile in (("fast", profile_fast), ("python", profile_python)):
+            parts = profile(solver, args.steps, args.rounds)
+            total = parts.pop("step (all)")
+            print(f"\n  where a {solver} step goes on the {path} path (CPU µs, replayed states; "
+                  f"step {total:.1f}):")  # fmt: skip
+            for name, value in parts.items():
+                print(f"    {name:22} {value:7.1f}  {value / total:5.0%}")
+            print(f"    {'(sum of the parts)':22} {sum(parts.values()):7.1f}")
 
 
 if __name__ == "__main__":
