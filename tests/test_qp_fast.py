@@ -30,7 +30,7 @@ import robots
 from baselines.errors import JointLimitError, QPSolveError
 from baselines.qp import QPController
 from cgactl.control import CircleReference, TaskLaw, simulate, use_path
-from cgactl.errors import NonFiniteError, SimulationError
+from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, SimulationError
 from studies import STUDIES_DIR
 from studies.cases import run_case
 from studies.spec import CaseSpec, expand_cases, load_study
@@ -238,6 +238,15 @@ def test_errors_are_the_same_on_both_paths(path: str) -> None:
     with use_path(path):
         with pytest.raises(NonFiniteError, match="q"):
             controller.step(0.0, np.array([np.nan, *q0[1:]]), sample)
+        with pytest.raises(ShapeError, match="q"):
+            controller.step(0.0, q0[:5], sample)
+        with pytest.raises(InvalidInputError, match="ReferenceSample"):
+            controller.step(0.0, q0, "not a sample")  # type: ignore[arg-type]
+        assert np.allclose(
+            controller.step(0.0, list(q0), sample).qdot,
+            controller.step(0.0, q0, sample).qdot,
+            atol=1e-15,
+        )  # a list goes through check_q, then the same step
         outside = q0.copy()
         outside[2] = controller.upper[2] + 0.1
         name = re.escape(controller.kinematics.joint_names[2])
