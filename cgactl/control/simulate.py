@@ -33,7 +33,8 @@ class SimulationResult:
     A task-list controller also gives ``residuals`` (task name → ``(N+1, dim)`` in the task's
     units) and ``nullspace_dim`` ``(N+1,)`` (dof − rank of the task rows). ``path`` says which
     loop ran: ``"compiled"`` (:mod:`cgactl.control.compiled`; ``compute_time`` is then the
-    loop's wall time shared equally by the steps) or ``"python"``.
+    loop's wall time shared equally by the steps) or ``"python"``, and ``path_reason`` why the
+    Python loop ran (empty when the compiled one did).
     """
 
     controller: str
@@ -60,6 +61,7 @@ class SimulationResult:
     condition: FloatArray
     compute_time: FloatArray
     path: str = "python"
+    path_reason: str = ""
     limit_margin: FloatArray | None = None
     lower: FloatArray | None = None
     upper: FloatArray | None = None
@@ -211,13 +213,15 @@ def simulate(
 
     path = "python"
     compiled = compiled_run(controller, reference, q, dt, n, integrator)
-    if compiled is not None:
+    reason = compiled if isinstance(compiled, str) else ""
+    if not isinstance(compiled, str):
         path = "compiled"
         if compiled.code != OK:  # the Python step raises the specific error
             k = compiled.step
             advance(k, k * dt, compiled.arrays["q"][k])
             raise SimulationError(k, k * dt, f"the compiled step failed: {FAILURES[compiled.code]}")
         rec.update(compiled.arrays)
+        residuals.update(compiled.residuals)
     else:
         for k in range(n):
             q = advance(k, k * dt, q)
@@ -240,5 +244,6 @@ def simulate(
         limit_margin=margin,
         residuals=residuals,
         path=path,
+        path_reason=reason,
         **rec,
     )

@@ -15,12 +15,14 @@ FAIL_KIN = 2  # the kinematics produced NaN/inf
 FAIL_QDOT = 3  # q̇ is NaN/inf
 FAIL_REF = 4  # the reference sample is NaN/inf
 FAIL_LINALG = 5  # the Jacobi SVD did not converge
+FAIL_TASK = 6  # a task could not be evaluated (degenerate geometry)
 FAILURES = {
     FAIL_Q: "the joint state is NaN/inf",
     FAIL_KIN: "the kinematics produced NaN/inf",
     FAIL_QDOT: "q̇ is NaN/inf",
     FAIL_REF: "the reference sample is NaN/inf",
     FAIL_LINALG: "the singular value decomposition did not converge",
+    FAIL_TASK: "a task could not be evaluated",
 }
 
 # ---- the law (TaskLaw) as numbers

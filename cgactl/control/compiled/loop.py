@@ -8,7 +8,8 @@ the Python loop, operation for operation. Every step is recorded (the metrics us
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -96,13 +97,14 @@ def run_loop(
 @dataclass(frozen=True)
 class LoopRun:
     """A compiled run: the recorded arrays (``SimulationResult`` field → array), the return
-    code and failing step (``code`` OK, ``step`` = samples, on success) and the loop's wall
-    time [s]."""
+    code and failing step (``code`` OK, ``step`` = samples, on success), the loop's wall
+    time [s] and, for a task list, every task's residuals (name → ``(n, dim)``)."""
 
     arrays: dict[str, FloatArray]
     code: int
     step: int
     wall_time: float
+    residuals: Mapping[str, FloatArray] = field(default_factory=dict)
 
 
 def run(form: ControllerForm, params: FloatArray, q0: FloatArray, dt: float, n: int,

@@ -7,32 +7,43 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import loop
+from cgactl.control.compiled import loop, task_loop
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.reference import reference_params
+from cgactl.control.compiled.task_form import stack_form
+from cgactl.control.tasks import TaskController
 
 FloatArray = NDArray[np.float64]
 
 
 def compiled_run(
     controller: Any, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str
-) -> loop.LoopRun | None:
-    """The compiled run of n samples, or None when the path in force is ``"python"`` or the
-    controller or the reference has no compiled form (then the Python loop runs).
+) -> loop.LoopRun | str:
+    """The compiled run of n samples, or why the Python loop runs instead: the path in force
+    is ``"python"``, or the controller or the reference has no compiled form.
 
     Hook: a controller of a higher layer offers its own loop as a method
     ``compiled_run(reference, q0, dt, n, integrator) -> LoopRun | None``; it runs instead."""
     if active_path() == "python":
-        return None
+        return "the path in force is 'python'"
     own = getattr(controller, "compiled_run", None)
     if own is not None:
         run: loop.LoopRun | None = own(reference, q0, dt, n, integrator)
+        if run is None:
+            return f"{type(controller).__name__} declined to run its compiled loop"
         return run
-    form = controller_form(controller)
-    if form is None:
-        return None
     params = reference_params(reference)
+    form = controller_form(controller)
+    if form is not None:
+        if params is None:
+            return f"the reference {type(reference).__name__} has no compiled form"
+        return loop.run(form, params, q0, dt, n, integrator)
+    if not isinstance(controller, TaskController):
+        return f"{type(controller).__name__} has no compiled form"
+    tasks = stack_form(controller)
+    if isinstance(tasks, str):
+        return f"{type(controller).__name__} has no compiled form: {tasks}"
     if params is None:
-        return None
-    return loop.run(form, params, q0, dt, n, integrator)
+        return f"the reference {type(reference).__name__} has no compiled form"
+    return task_loop.run(tasks, params, q0, dt, n, integrator)

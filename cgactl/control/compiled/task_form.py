@@ -1,0 +1,185 @@
+"""Compiled forms of task-list controllers: a :class:`~cgactl.control.tasks.TaskController` over
+a :class:`~cgactl.SerialChain` whose :class:`~cgactl.control.tasks.TaskStack` holds only the
+shipped task classes packs into rows of numbers (:mod:`.task_layout`); anything else (a plugin's
+task, a subclass, another kinematics provider) has none, and :func:`stack_form` says why."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl.chain.serial_chain import SerialChain
+from cgactl.conformal import up_coefficients
+from cgactl.control.compiled import task_layout as tl
+from cgactl.control.dls import DampedPinv, PlainPinv
+from cgactl.control.tasks import (
+    AbovePlane,
+    AxisInPlane,
+    AxisOnLine,
+    AxisThroughPoint,
+    DirectionTask,
+    InsideSphere,
+    LineTask,
+    OutsideSphere,
+    PointOnCircle,
+    PointOnLine,
+    PointOnPlane,
+    PointOnSphere,
+    PoseTask,
+    PositionTask,
+    PostureTask,
+    TaskController,
+    TaskStack,
+)
+from cgactl.entities.line import plucker_to_blades
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+CODES: dict[type, float] = {
+    PositionTask: tl.POSITION, DirectionTask: tl.DIRECTION, LineTask: tl.LINE,
+    PoseTask: tl.POSE, PostureTask: tl.POSTURE, PointOnPlane: tl.POINT_ON_PLANE,
+    PointOnSphere: tl.POINT_ON_SPHERE, PointOnLine: tl.POINT_ON_LINE,
+    PointOnCircle: tl.POINT_ON_CIRCLE, AxisThroughPoint: tl.AXIS_THROUGH_POINT,
+    AxisOnLine: tl.AXIS_ON_LINE, AxisInPlane: tl.AXIS_IN_PLANE,
+    OutsideSphere: tl.OUTSIDE_SPHERE, InsideSphere: tl.INSIDE_SPHERE,
+    AbovePlane: tl.ABOVE_PLANE,
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class StackForm:
+    """What the compiled task-list step needs (arguments of :func:`.stack_step.stack_step`):
+    the packed chain, the stack's numbers, one row per task then monitor, the levels (``order``
+    split at ``starts``), the measured tasks, the tool point and line in the tip frame
+    (``homes`` (2, 32)), each task's residual columns ``offsets`` and its ``names``."""
+
+    chain: FloatArray
+    stack: FloatArray
+    rows: FloatArray
+    order: IntArray
+    starts: IntArray
+    measured: IntArray
+    homes: FloatArray
+    offsets: IntArray
+    names: tuple[str, ...]
+    dof: int
+    max_dim: int
+    solve_rows: int
+    independent: int
+
+    def workspace(
+        self,
+    ) -> tuple[tuple[FloatArray, ...], tuple[FloatArray, ...], tuple[FloatArray, ...]]:
+        """Fresh work arrays for this form (:func:`.task_layout.workspace`)."""
+        return tl.workspace(self.dof, self.rows.shape[0], self.max_dim, self.solve_rows,
+                            self.independent)  # fmt: skip
+
+
+def _entity(row: FloatArray, slot: int, moving: Any) -> None:
+    """A MovingEntity's coefficients, generator and velocity into the row."""
+    row[slot : slot + 32] = moving.entity
+    row[tl.T_GEN : tl.T_GEN + 32] = moving._generator
+    row[tl.T_VEL : tl.T_VEL + 3] = moving.velocity
+    row[tl.T_MOVING] = 1.0 if moving.moving else 0.0
+
+
+def _task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
+    """The row of one task, or why it has none."""
+    code = CODES.get(type(task))
+    if code is None:
+        return f"task {task.name!r} ({type(task).__name__}) has no compiled form"
+    row = np.zeros(size)
+    dim = int(task.dim)
+    row[tl.T_CODE], row[tl.T_DIM], row[tl.T_NIND] = code, dim, int(task.independent_rows)
+    row[tl.T_GAIN : tl.T_GAIN + dim] = task.gain
+    if scaled and task.weight != 1.0:
+        row[tl.T_SCALE], row[tl.T_ROOT] = 1.0, np.sqrt(task.weight)
+    if code in (tl.POSITION, tl.POSE):
+        row[tl.T_FOLLOW] = 1.0 if task.point is None else 0.0
+        if task.point is not None:
+            row[tl.T_POINT : tl.T_POINT + 3] = task.point
+        row[tl.T_VEL : tl.T_VEL + 3] = task.velocity
+        if code == tl.POSE:
+            row[tl.T_ENT2 : tl.T_ENT2 + 32] = task._reverse
+    elif code == tl.DIRECTION:
+        row[tl.T_FOLLOW] = 1.0 if task.direction is None else 0.0
+        if task.direction is not None:
+            row[tl.T_POINT : tl.T_POINT + 3] = task.direction
+    elif code == tl.POSTURE:
+        if task.q_ref.shape != (dof,):
+            return f"task {task.name!r}: q_ref has {task.dim} joints, the chain {dof}"
+        row[tl.T_GAIN + dof : tl.T_GAIN + 2 * dof] = task.q_ref
+    elif code == tl.POINT_ON_CIRCLE:
+        _entity(row, tl.T_ENT, task.plane)
+        _entity(row, tl.T_ENT2, task.sphere)
+        row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = task.radius, task.radius_sq
+    elif code == tl.AXIS_THROUGH_POINT:
+        _entity(row, tl.T_ENT, task.entity)
+    elif code != tl.LINE:  # a target entity: plane, sphere or line
+        target = task.target
+        _entity(row, tl.T_ENT, target.entity)
+        if code in (tl.POINT_ON_SPHERE, tl.OUTSIDE_SPHERE, tl.INSIDE_SPHERE):
+            row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = target.radius, target.radius_sq
+        if code == tl.POINT_ON_LINE:
+            row[tl.T_ACROSS : tl.T_ACROSS + 6] = np.asarray(task._across).ravel()
+    return row
+
+
+def _solve_rows(row: FloatArray) -> int:
+    code = row[tl.T_CODE]
+    return int(row[tl.T_NIND] if code == tl.AXIS_THROUGH_POINT else row[tl.T_DIM])
+
+
+def stack_form(controller: Any) -> StackForm | str:
+    """The compiled form of a task-list ``controller``, or why it has none."""
+    if type(controller) is not TaskController:
+        return f"{type(controller).__name__} is not a TaskController"
+    chain = controller.kinematics
+    if type(chain) is not SerialChain:
+        return f"its kinematics {type(chain).__name__} is not a SerialChain"
+    stack = controller.law
+    if type(stack) is not TaskStack:
+        return f"its law {type(stack).__name__} is not a TaskStack"
+    pinv = stack.pinv
+    if type(pinv) not in (DampedPinv, PlainPinv):
+        return f"its pseudo-inverse {type(pinv).__name__} has no compiled form"
+    dof = int(chain.dof)
+    every = (*stack.tasks, *stack.monitors)
+    max_dim = max(max(int(t.dim) for t in every), dof)
+    rows = []
+    for task in every:
+        row = _task_row(task, tl.row_size(max_dim), dof, stack._weighted)
+        if isinstance(row, str):
+            return row
+        rows.append(row)
+    table = np.ascontiguousarray(np.array(rows))
+    numbers = np.zeros(tl.STACK_SIZE)
+    if type(pinv) is DampedPinv:
+        numbers[tl.S_PINV], numbers[tl.S_ALPHA0], numbers[tl.S_HS] = 1.0, pinv.alpha0, pinv.h_s
+        numbers[tl.S_SCHED] = 0.0 if pinv.schedule == "linear" else 1.0
+    numbers[tl.S_RTOL] = pinv.rtol
+    numbers[tl.S_HMEAS] = 0.0 if stack.h_measure == "position" else 1.0
+    numbers[tl.S_EXACT] = 1.0 if stack.exact_null else 0.0
+    numbers[tl.S_EP], numbers[tl.S_EO] = controller._offsets
+    codes = set(table[:, tl.T_CODE].tolist())
+    numbers[tl.S_POINT] = 1.0 if codes & set(tl.USES_POINT) else 0.0
+    numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
+    order = np.array([i for level in stack.levels for i in level], dtype=np.int64)
+    starts = np.cumsum([0, *(len(level) for level in stack.levels)]).astype(np.int64)
+    measured = np.array(stack._measured, dtype=np.int64)
+    homes = np.stack([
+        up_coefficients(np.asarray(chain.ee_point, dtype=np.float64)),
+        np.asarray(plucker_to_blades(chain.ee_line), dtype=np.float64),
+    ])  # fmt: skip
+    offsets = np.cumsum([0, *(int(t.dim) for t in every)]).astype(np.int64)
+    return StackForm(
+        chain=np.ascontiguousarray(chain._data), stack=numbers, rows=table, order=order,
+        starts=starts, measured=measured, homes=homes, offsets=offsets,
+        names=tuple(t.name for t in every), dof=dof, max_dim=max_dim,
+        solve_rows=sum(_solve_rows(table[i]) for i in order),
+        independent=sum(int(table[i, tl.T_NIND]) for i in measured),
+    )  # fmt: skip
