@@ -1,8 +1,8 @@
-"""The compiled (numba) control path: the tracking step and the whole closed loop.
+"""The compiled (numba) control path: the tracking and task-list steps and the closed loop.
 
-:func:`cgactl.control.simulate` runs :func:`loop.run` when the controller
-(:func:`form.controller_form`) and the reference (:func:`reference.reference_params`) have
-compiled forms and the path in force (:func:`use_path`, ``$CGACTL_PATH``) allows it; the
+:func:`cgactl.control.simulate` runs :func:`loop.run` (:func:`task_loop.run` for a task list)
+when the controller (:func:`form.controller_form`, :func:`task_form.stack_form`) and the
+reference (:func:`reference.reference_params`) have compiled forms and the path in force (:func:`use_path`, ``$CGACTL_PATH``) allows it; the
 Python objects remain the readable reference path, held equal by the tests.
 """
 
@@ -10,14 +10,19 @@ from cgactl.control.compiled.form import ControllerForm, controller_form, law_pa
 from cgactl.control.compiled.path import PATHS, active_path, use_path
 from cgactl.control.compiled.reference import reference_params
 from cgactl.control.compiled.stepper import CompiledStep
+from cgactl.control.compiled.task_form import StackForm, stack_form
+from cgactl.control.compiled.task_stepper import CompiledTaskStep
 
 __all__ = [
     "PATHS",
     "CompiledStep",
+    "CompiledTaskStep",
     "ControllerForm",
+    "StackForm",
     "active_path",
     "controller_form",
     "law_params",
     "reference_params",
+    "stack_form",
     "use_path",
 ]

@@ -16,6 +16,7 @@ from cgactl.conformal import up_coefficients
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.tasks import (
+    EQUALITY,
     AbovePlane,
     AxisInPlane,
     AxisOnLine,
@@ -94,7 +95,9 @@ def _task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
         return f"task {task.name!r} ({type(task).__name__}) has no compiled form"
     row = np.zeros(size)
     dim = int(task.dim)
-    row[tl.T_CODE], row[tl.T_DIM], row[tl.T_NIND] = code, dim, int(task.independent_rows)
+    # an inequality (a monitor here) carries its one row as its TaskValue's independent rows
+    nind = int(task.independent_rows) if task.kind == EQUALITY else dim
+    row[tl.T_CODE], row[tl.T_DIM], row[tl.T_NIND] = code, dim, nind
     row[tl.T_GAIN : tl.T_GAIN + dim] = task.gain
     if scaled and task.weight != 1.0:
         row[tl.T_SCALE], row[tl.T_ROOT] = 1.0, np.sqrt(task.weight)
