@@ -74,7 +74,9 @@ def test_every_task_equals_the_python_task_at_random_q(name: str, tmp_path: Any)
                 assert code == layout.OK, (name, task.name, layout.FAILURES.get(code))
                 got = step.value(index)
                 for part, a, b in zip(TaskValue._fields[:4], got, want[:4], strict=True):
-                    np.testing.assert_allclose(a, b, rtol=0, atol=TOL, err_msg=f"{task.name} {part}")
+                    np.testing.assert_allclose(
+                        a, b, rtol=0, atol=TOL, err_msg=f"{task.name} {part}"
+                    )
 
 
 def _stacks(chain: Any, q: np.ndarray) -> list[TaskStack]:
@@ -90,8 +92,12 @@ def _stacks(chain: Any, q: np.ndarray) -> list[TaskStack]:
     return [
         TaskStack([look, plane, trace, posture]),
         TaskStack([look, plane, trace, posture], pinv=DampedPinv(alpha0=0.02, h_s=5.0)),
-        TaskStack([look, plane, sphere, posture], pinv=DampedPinv(alpha0=0.02, h_s=5.0),
-                  exact_null=False, h_measure="task"),  # fmt: skip
+        TaskStack(
+            [look, plane, sphere, posture],
+            pinv=DampedPinv(alpha0=0.02, h_s=5.0),
+            exact_null=False,
+            h_measure="task",
+        ),
         TaskStack([look, trace, posture], pinv=PlainPinv(), h_measure="task"),
         TaskStack([plane, PositionTask(gain=2.0)], monitors=[posture]),  # one weighted level
         TaskStack([posture]),  # nothing measured: σ_min 0, the whole null space
@@ -136,8 +142,9 @@ def test_whole_runs_agree_on_both_paths(integrator: str) -> None:
         slow = simulate(TaskController(chain, stack), reference, q0, **args)
     assert (fast.path, slow.path, fast.path_reason) == ("compiled", "python", "")
     assert slow.path_reason == "the path in force is 'python'"
-    for key in ("q", "qdot", "pose", "position", "direction", "ref_position", "e_p", "e_o",
-                "V_p", "V_o", "alpha", "h", "manipulability", "sigma_min", "nullspace_dim"):  # fmt: skip
+    keys = ("q", "qdot", "pose", "position", "direction", "ref_position", "e_p", "e_o", "V_p",
+            "V_o", "alpha", "h", "manipulability", "sigma_min", "nullspace_dim")  # fmt: skip
+    for key in keys:
         np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=0, atol=TOL)
     assert list(fast.residuals) == list(slow.residuals)
     for key, value in slow.residuals.items():

@@ -130,7 +130,11 @@ def stack_step(
                 JI[ni, j] = IND[i, a, j]
             ni += 1
     # ---- h, α and the levels (hierarchy.solve_levels)
-    h = manipulability(Jxw, 3, dof, G) if stack[tl.S_HMEAS] == 0.0 else manipulability(JI, ni, dof, G)
+    h = (
+        manipulability(Jxw, 3, dof, G)
+        if stack[tl.S_HMEAS] == 0.0
+        else manipulability(JI, ni, dof, G)
+    )
     alpha = 0.0
     if stack[tl.S_PINV] == 1.0 and h < stack[tl.S_HS]:
         ratio = 1.0 - h / stack[tl.S_HS]
@@ -140,7 +144,9 @@ def stack_step(
     first = 0
     for p in range(starts[0], starts[1]):
         i = order[p]
-        first += int(rows[i, tl.T_NIND] if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT else rows[i, tl.T_DIM])
+        first += int(
+            rows[i, tl.T_NIND] if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT else rows[i, tl.T_DIM]
+        )
     if pinv(JA, first, dof, alpha, rtol, P, W, V, s, sig) < 0:
         return lay.FAIL_LINALG
     for a in range(dof):
@@ -164,7 +170,11 @@ def stack_step(
             mk = 0
             for p in range(starts[lev], starts[lev + 1]):
                 i = order[p]
-                mk += int(rows[i, tl.T_NIND] if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT else rows[i, tl.T_DIM])
+                mk += int(
+                    rows[i, tl.T_NIND]
+                    if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
+                    else rows[i, tl.T_DIM]
+                )
             for k in range(mk):  # J_sec = J_k N and the residual v_k − J_k q̇
                 acc = 0.0
                 for b in range(dof):

@@ -182,7 +182,11 @@ def evaluate_task(
             r1, r2, r3 = ref[lay.R_DIR], ref[lay.R_DIR + 1], ref[lay.R_DIR + 2]
             w1, w2, w3 = ref[lay.R_RATE], ref[lay.R_RATE + 1], ref[lay.R_RATE + 2]
             ref_line[0], ref_line[1], ref_line[2] = r1, r2, r3
-            ref_line[3], ref_line[4], ref_line[5] = x2 * r3 - x3 * r2, x3 * r1 - x1 * r3, x1 * r2 - x2 * r1
+            ref_line[3], ref_line[4], ref_line[5] = (
+                x2 * r3 - x3 * r2,
+                x3 * r1 - x1 * r3,
+                x1 * r2 - x2 * r1,
+            )
             ff[0], ff[1], ff[2] = w1, w2, w3
             ff[3] = (u2 * r3 - u3 * r2) + (x2 * w3 - x3 * w2)
             ff[4] = (u3 * r1 - u1 * r3) + (x3 * w1 - x1 * w3)
@@ -254,7 +258,11 @@ def evaluate_task(
             for j in range(dof):
                 jac[k, j] = values[1 + k, 1 + j]
         for a in range(2):
-            c1, c2, c3 = row[tl.T_ACROSS + 3 * a], row[tl.T_ACROSS + 3 * a + 1], row[tl.T_ACROSS + 3 * a + 2]
+            c1, c2, c3 = (
+                row[tl.T_ACROSS + 3 * a],
+                row[tl.T_ACROSS + 3 * a + 1],
+                row[tl.T_ACROSS + 3 * a + 2],
+            )
             for j in range(dof):
                 ind[a, j] = c1 * jac[0, j] + c2 * jac[1, j] + c3 * jac[2, j]
     elif code == tl.POINT_ON_CIRCLE:
@@ -297,7 +305,9 @@ def evaluate_task(
             for k in range(3):
                 bas[a, k] = B[3 * a + k]
             for j in range(dof):
-                ind[a, j] = B[3 * a] * jac[0, j] + B[3 * a + 1] * jac[1, j] + B[3 * a + 2] * jac[2, j]
+                ind[a, j] = (
+                    B[3 * a] * jac[0, j] + B[3 * a + 1] * jac[1, j] + B[3 * a + 2] * jac[2, j]
+                )
     elif code == tl.AXIS_ON_LINE:
         _at(row, tl.T_ENT, t, now, rate)
         diff = np.empty((32, 1))
