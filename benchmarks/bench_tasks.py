@@ -1,6 +1,6 @@
 """Step-time ratios of task lists, all measured in this one run.
 
-    python benchmarks/bench_tasks.py [--steps 2000]
+    python benchmarks/bench_tasks.py [--steps 2000] [--sections 1234]
 
 1. The paper's pair on the ur5: today's ``TrackingController(chain, TaskLaw(error_path="cga"))``
    step vs a ``TaskController`` over the same two tasks as objects (``TaskLaw.tasks()``, which
@@ -9,6 +9,9 @@
    Euclidean twins on Pinocchio, and the task-list QP (OSQP cascade) vs the paper pair's
    QPController: the pen on a table (3 levels) and the keep-out obstacle (an inequality).
 3. ``SerialChain.entity_jacobian`` of the tool point and line vs one ``kinematics`` call.
+4. The compiled steps (``cgactl.control.compiled``): the paper's pair as a compiled task list
+   (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (``CompiledStep``), and the shipped
+   task-list studies' cga lists compiled vs their Python ``TaskController.step``.
 
 Ratios are measured with the methods interleaved step by step (the machine is shared, so the
 same load hits each); times are medians in µs.
@@ -73,7 +76,8 @@ def section_pair(steps: int) -> None:
           f"ratio list/law = {t['list'] / t['law']:.3f}x   (goal ≤ 1.1x)")  # fmt: skip
 
 
-def _study_stepper(file: str, case: str) -> tuple[Callable[[int], Any], str]:
+def _study_parts(file: str, case: str) -> tuple[Any, Any, np.ndarray]:
+    """The controller, the reference (in the chain's base frame) and q0 of a study case."""
     import robots
     from cgactl.control import in_base_frame
     from studies import STUDIES_DIR
@@ -96,7 +100,12 @@ def _study_stepper(file: str, case: str) -> tuple[Callable[[int], Any], str]:
         controller = METHODS.get(method.kind).build_tasks(method, context, stack)  # type: ignore[misc]
     else:
         controller = make_controller(method, context)
-    return closed_loop(controller, reference, q0[chain]), type(controller).__name__
+    return controller, reference, q0[chain]
+
+
+def _study_stepper(file: str, case: str) -> tuple[Callable[[int], Any], str]:
+    controller, reference, q0 = _study_parts(file, case)
+    return closed_loop(controller, reference, q0), type(controller).__name__
 
 
 def section_primitives(steps: int) -> None:
@@ -131,13 +140,73 @@ def section_entity_jacobian(steps: int) -> None:
           f"µs ({t['line'] / t['kinematics']:.2f}x)")  # fmt: skip
 
 
+def compiled_loop(
+    step: Any, reference: Any, q0: np.ndarray, task_list: bool, steps: int
+) -> Callable[[int], Any]:
+    """A zero-order-hold loop whose every call is one compiled step with diagnostics (the
+    reference samples are loaded before the timing: the compiled loop samples in numba)."""
+    state = {"q": q0.copy()}
+    buffers = [step.load_reference(reference.sample(k * DT)).copy() for k in range(steps)]
+
+    def call(k: int) -> None:
+        if task_list:
+            step(k * DT, state["q"], buffers[k])
+        else:
+            step(state["q"], buffers[k])
+        state["q"] = state["q"] + DT * step.qdot
+
+    return call
+
+
+def section_compiled(steps: int) -> None:
+    import robots
+    from cgactl.control import CircleReference, TaskLaw, TrackingController
+    from cgactl.control.compiled import CompiledStep, CompiledTaskStep
+    from cgactl.control.tasks import TaskController, TaskStack
+
+    entry = robots.load("ur5")
+    chain, q0 = entry.cga_chain("arm"), np.array(entry.chain("arm").q_nominal)
+    kin = chain.kinematics(q0)
+    reference = CircleReference(centre=kin.position - [0.05, 0.0, 0.0], radius=0.05,
+                                omega=np.pi, plane="xy", direction=kin.direction)  # fmt: skip
+    law = TaskLaw(k1=5.0, k2=5.0, error_path="cga")
+    stack = TaskStack(law.tasks(), pinv=law.pinv_solver, exact_null=False)
+    law_step = CompiledStep(TrackingController(chain, law))
+    list_step = CompiledTaskStep(TaskController(chain, stack))
+    t = interleaved(
+        {"law": compiled_loop(law_step, reference, q0, False, steps),
+         "list": compiled_loop(list_step, reference, q0, True, steps)}, steps,
+    )  # fmt: skip
+    print(f"\n[4] compiled steps with diagnostics, {steps} interleaved closed-loop steps (the "
+          "studies' lists: a quarter of them)")  # fmt: skip
+    print(f"  ur5 paper pair: compiled TaskLaw step {t['law']:6.2f} µs   compiled task list "
+          f"{t['list']:6.2f} µs   ratio list/law = {t['list'] / t['law']:.2f}x")  # fmt: skip
+    for file in ("ur5_pen_on_plane.toml", "panda_look_at.toml", "panda_peg_approach.toml"):
+        controller, ref, q_start = _study_parts(file, "cga")
+        call = closed_loop(controller, ref, q_start)
+        n = max(steps // 4, 100)
+        fast = compiled_loop(CompiledTaskStep(controller), ref, q_start, True, n)
+        peer = compiled_loop(law_step, reference, q0, False, n)
+        t = interleaved({"compiled": fast, "law": peer}, n)  # the Python step apart: it
+        slow = interleaved({"python": call}, n)["python"]  # evicts the caches of the others
+        print(f"  {file:24} compiled {t['compiled']:6.2f} µs   compiled TaskLaw step "
+              f"{t['law']:.2f} µs: ratio {t['compiled'] / t['law']:.2f}x   Python step "
+              f"{slow:7.1f} µs ({slow / t['compiled']:.0f}x the compiled one)")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="closed-loop steps per method")
+    parser.add_argument("--sections", default="1234", help="which sections to run, e.g. 4")
     args = parser.parse_args()
-    section_pair(args.steps)
-    section_primitives(max(args.steps // 4, 100))
-    section_entity_jacobian(args.steps)
+    if "1" in args.sections:
+        section_pair(args.steps)
+    if "2" in args.sections:
+        section_primitives(max(args.steps // 4, 100))
+    if "3" in args.sections:
+        section_entity_jacobian(args.steps)
+    if "4" in args.sections:
+        section_compiled(args.steps)
 
 
 if __name__ == "__main__":

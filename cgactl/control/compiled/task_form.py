@@ -51,6 +51,13 @@ CODES: dict[type, float] = {
 }  # fmt: skip
 
 
+#: Tasks solved on exactly their independent rows (the Jacobian is those rows, or the look-at
+#: task's basis puts them there): a first level of only these, unscaled, that is also the
+#: measured set, gives the diagnostics' singular values from its own SVD.
+SAME_ROWS = (tl.POSITION, tl.POSE, tl.POINT_ON_PLANE, tl.POINT_ON_SPHERE, tl.POINT_ON_CIRCLE,
+             tl.AXIS_THROUGH_POINT, tl.AXIS_IN_PLANE)  # fmt: skip
+
+
 @dataclass(frozen=True)
 class StackForm:
     """What the compiled task-list step needs (arguments of :func:`.stack_step.stack_step`):
@@ -171,6 +178,9 @@ def stack_form(controller: Any) -> StackForm | str:
     codes = set(table[:, tl.T_CODE].tolist())
     numbers[tl.S_POINT] = 1.0 if codes & set(tl.USES_POINT) else 0.0
     numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
+    first = list(stack.levels[0])
+    same = [i for i in first if table[i, tl.T_CODE] in SAME_ROWS and table[i, tl.T_SCALE] == 0.0]
+    numbers[tl.S_REUSE] = 1.0 if first == list(stack._measured) == same else 0.0
     order = np.array([i for level in stack.levels for i in level], dtype=np.int64)
     starts = np.cumsum([0, *(len(level) for level in stack.levels)]).astype(np.int64)
     measured = np.array(stack._measured, dtype=np.int64)

@@ -60,7 +60,8 @@ S_EP = 7  # index of the task whose residual is e_p (-1: x' − x_ref)
 S_EO = 8  # index of the task whose residual is e_o (-1: n' − n_ref)
 S_POINT = 9  # 1: some task reads the carried tool point
 S_LINE = 10  # 1: some task reads the carried tool line
-STACK_SIZE = 11
+S_REUSE = 11  # 1: the first level's rows are the measured independent rows (one SVD for both)
+STACK_SIZE = 12
 
 # ---- diagnostics: layout.D_* then the null-space dimension
 D_NULL = 7
@@ -68,9 +69,9 @@ DIAG_SIZE = 8
 
 # ---- work arrays: indices into the 2-D, 3-D and 1-D tuples of :func:`workspace`
 (M_POSE, M_JL, M_JXW, M_DX, M_DL, M_XS, M_LS, M_RES, M_FF, M_JA, M_JI, M_P, M_P2, M_N, M_JS,
- M_W, M_V, M_G) = range(18)  # fmt: skip
+ M_W, M_V, M_G, M_WARM, M_WARM_IND) = range(20)  # fmt: skip
 C_JAC, C_IND, C_BAS = range(3)
-V_PL, V_X, V_L, V_E1, V_R1, V_E2, V_R2, V_VA, V_TMP, V_S, V_SIG, V_E, V_B, V_Q = range(14)
+V_PL, V_X, V_L, V_E1, V_R1, V_E2, V_R2, V_VA, V_TMP, V_S, V_SIG, V_E, V_B, V_Q, V_KEEP = range(15)
 
 
 def workspace(
@@ -98,6 +99,8 @@ def workspace(
         np.zeros((big, big)),  # Jacobi columns
         np.zeros((big, big)),  # Jacobi rotations
         np.zeros((max(independent, 3), max(independent, 3))),  # M Mᵀ
+        np.eye(big),  # the first level's last rotations (its next Jacobi starts there)
+        np.eye(big),  # the same for the SVD of the measured independent rows
     )
     cubes = (
         np.zeros((n_tasks, max_dim, dof)),  # Jacobians
@@ -118,6 +121,7 @@ def workspace(
         np.zeros(big),  # singular values
         np.zeros(6),  # e_p, e_o
         np.zeros(6),  # tangent basis b1, b2
-        np.zeros(dof),  # scratch (q̇ increments)
+        np.zeros(dof),  # scratch
+        np.zeros(big),  # the first level's singular values (when the diagnostics need them)
     )
     return mats, cubes, vecs
