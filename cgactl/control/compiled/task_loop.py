@@ -29,8 +29,8 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def _entry_point(stamp: str) -> Any:
-    """The compiled loop as a closure over ``stamp`` (see :func:`.stack_step._entry_point`)."""
+def _rate_entry(stamp: str) -> Any:
+    """One RK4 stage's q̇, a closure over ``stamp`` (see :func:`.stack_step._entry_point`)."""
 
     @njit(cache=True)
     def _rate(
@@ -46,6 +46,14 @@ def _entry_point(stamp: str) -> Any:
         code = stack_step(chain, stack, rows, order, starts, measured, homes, q, t, ref, mats,
                           cubes, vecs, out, diag, False)  # fmt: skip
         return int(code)
+
+    return _rate
+
+
+def _entry_point(stamp: str) -> Any:
+    """The compiled loop as a closure over ``stamp`` (see :func:`.stack_step._entry_point`; the
+    functions it calls are module globals, not closure cells: a dispatcher in a cell would
+    change the cache key in every process)."""
 
     @njit(cache=True)
     def run_task_loop(
@@ -119,6 +127,7 @@ def _entry_point(stamp: str) -> Any:
 
 #: SHA-256 of the modules the loop calls into.
 SOURCE_STAMP = source_stamp(stack_step_module, reference, lay, tl) + STEP_STAMP
+_rate = _rate_entry(SOURCE_STAMP)
 run_task_loop = _entry_point(SOURCE_STAMP)
 
 
