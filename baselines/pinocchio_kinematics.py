@@ -14,10 +14,16 @@ coordinates q (one per joint between base and tip, see ``cgactl.chain.from_pinoc
   in the child frame; planar: linear velocity in the child frame) enter through the exact map
   E of ``PinocchioMap.velocity_basis`` (Jacobian columns J E); mimic joints through
   Pinocchio's mimic model (``mimic=True``), whose leader column already holds the sum.
+
+``kinematics_feed(buffer)`` is the hook of cgactl's compiled step
+(:mod:`cgactl.control.compiled.feed`): the same Pinocchio calls, their results read from
+Pinocchio's own arrays and written into a preallocated buffer in one compiled call, bit for bit
+what ``kinematics(q)`` returns.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -141,6 +147,7 @@ class PinocchioKinematics:
         self.map = PinocchioMap(path.joints, np.array(pin.neutral(model), dtype=float),
                                 path.coordinates)  # fmt: skip
         self.columns = np.array(self.map.columns)
+        self._coupled = path.coupled  # a mimic joint on the path
         self._basis = not self.map.identity_basis  # J E needed (spherical, planar joints)
         self.dof = len(path.coordinates)
         self.joint_names = tuple(c.name for c in path.coordinates)
@@ -187,6 +194,47 @@ class PinocchioKinematics:
         )
         return ChainKinematics(pose=pose, position=x, line=line, J_x=J_x, J_L=J_L, J_w=w)
 
+    def kinematics_feed(self, buffer: FloatArray) -> Callable[[FloatArray], None] | None:
+        """The compiled step's hook (:mod:`cgactl.control.compiled.feed`): ``fill(q)`` writes
+        :meth:`kinematics` at chain coordinates q ``(dof,)`` into ``buffer``
+        ``(25 + 12·dof,)`` (pose 16 | position 3 | line 6 | [J_x; J_w] 6·dof | J_L 6·dof):
+        the same Pinocchio calls and arithmetic, no Python objects per step beyond
+        Pinocchio's own. None for chains with a velocity basis (spherical, planar joints) or
+        a mimic joint on the path (the Python loop runs them)."""
+        model, data, tip, base = self.model, self.data, self.tip_id, self.base_id
+        coords = self.map.coordinates
+        extended = [int(model.joints[c.joint_id].idx_vExtended) for c in coords]
+        if self._basis or self._coupled or extended != list(self.columns):
+            return None
+        below = () if base is None else tuple(model.supports[model.frames[base].parentJoint])
+        above = tuple(model.supports[model.frames[tip].parentJoint])
+        index = np.array([list(self.columns), [c.joint_id in above for c in coords],
+                          [c.joint_id in below for c in coords]], dtype=np.int64)  # fmt: skip
+        ee = np.concatenate([self.ee_point, self.ee_direction, self.ee_line_point])
+        scatter = all(joint.coding.nq == 1 for joint in self.map.joints)
+        q_pin = np.array(self.map.neutral, dtype=np.float64)
+        at = np.array([c.idx_q for c in coords], dtype=np.int64)
+        J_world = data.J  # a view of Pinocchio's joint Jacobians, refreshed by each call
+        R_t, p_t = data.oMf[tip].rotation, data.oMf[tip].translation  # views, likewise
+        R_b, p_b = (np.empty((0, 3)), np.empty(0)) if base is None else (
+            data.oMf[base].rotation, data.oMf[base].translation)  # fmt: skip
+
+        def fill(q: FloatArray) -> None:
+            if scatter:
+                q_pin[at] = q
+                pin.computeJointJacobians(model, data, q_pin)
+            else:  # continuous joints: (cos, sin) as kinematics() builds them
+                pin.computeJointJacobians(model, data, self.map.to_pinocchio(q))
+            pin.updateFramePlacement(model, data, tip)
+            if base is None:
+                J = pin.getFrameJacobian(model, data, tip, pin.LOCAL_WORLD_ALIGNED)
+                _feed(J, R_t, p_t, R_b, p_b, index, ee, buffer)
+                return
+            pin.updateFramePlacement(model, data, base)
+            _feed(J_world, R_t, p_t, R_b, p_b, index, ee, buffer)
+
+        return fill
+
     def evaluate_task(self, task: Any, state: Any) -> Any:
         """The controllers' hook for tasks on this provider: the Euclidean twin of ``task``
         (:mod:`baselines.euclidean_tasks`, no cgactl algebra) at a
@@ -194,3 +242,54 @@ class PinocchioKinematics:
         from baselines.euclidean_tasks import evaluate_twin
 
         return evaluate_twin(task, state)
+
+
+@njit(cache=True)
+def _feed(
+    J: FloatArray, R_t: FloatArray, p_t: FloatArray, R_b: FloatArray, p_b: FloatArray,
+    index: NDArray[np.int64], ee: FloatArray, out: FloatArray,
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """:meth:`PinocchioKinematics.kinematics` after Pinocchio's calls, into the packed buffer
+    ``out`` (pose 16 | position 3 | line 6 | [J_x; J_w] 6·dof | J_L 6·dof).
+
+    ``index`` ``(3, dof)``: the chain's Jacobian columns and whether each joint supports the
+    tip and the base frame; ``ee``: end-effector point, direction and line point (tip frame).
+    Root base (``R_b`` empty): J is the tip's LOCAL_WORLD_ALIGNED frame Jacobian and the pose
+    the tip placement (R_t, p_t). Base frame: J is Pinocchio's joint Jacobians ``data.J``
+    (WORLD), whose columns on a frame's support are that frame's WORLD Jacobian (zero
+    elsewhere), so tip minus base on the chain's columns is (column or 0) − (column or 0); the
+    pose is oMb⁻¹ oMt as Pinocchio's SE3 product computes it (Rᵀ, −Rᵀp, then the product)."""
+    dof = index.shape[1]
+    pose = np.zeros((4, 4))
+    pose[3, 3] = 1.0
+    if R_b.shape[0] == 0:
+        pose[:3, :3] = R_t
+        pose[:3, 3] = p_t
+        v_t = np.empty((3, dof))
+        w = np.empty((3, dof))
+        for j in range(dof):
+            for i in range(3):
+                v_t[i, j] = J[i, index[0, j]]
+                w[i, j] = J[3 + i, index[0, j]]
+    else:
+        for i in range(3):
+            back = -(R_b[0, i] * p_b[0] + R_b[1, i] * p_b[1] + R_b[2, i] * p_b[2])
+            for c in range(3):
+                pose[i, c] = R_b[0, i] * R_t[0, c] + R_b[1, i] * R_t[1, c] + R_b[2, i] * R_t[2, c]
+            pose[i, 3] = (R_b[0, i] * p_t[0] + R_b[1, i] * p_t[1] + R_b[2, i] * p_t[2]) + back
+        J_rel = np.empty((dof, 6)).T  # column-major, as Pinocchio's frame Jacobians
+        for j in range(dof):
+            for i in range(6):
+                x = J[i, index[0, j]]
+                J_rel[i, j] = (x if index[1, j] else 0.0) - (x if index[2, j] else 0.0)
+        v_t, w = _relative_twist(R_b, p_b, J_rel, pose[:3, 3].copy())
+    x, line, J_x, J_L = _line_jacobians(
+        np.ascontiguousarray(pose[:3, :3]), pose[:3, 3].copy(), v_t, w, ee[:3], ee[3:6], ee[6:],
+    )  # fmt: skip
+    out[:16] = pose.ravel()
+    out[16:19] = x
+    out[19:25] = line
+    split = 25 + 6 * dof
+    out[25:split].reshape(6, dof)[:3] = J_x
+    out[25:split].reshape(6, dof)[3:] = w
+    out[split:].reshape(6, dof)[:] = J_L

@@ -2,9 +2,11 @@
 
 [4] one ur5 step with diagnostics: ``TrackingController.step`` (Python objects) vs the
     compiled step (``cgactl.control.compiled.CompiledStep``) vs the Pinocchio baseline's step
-    vs pink's ``solve_ik`` with daqp, interleaved in one closed loop each; the flop count of
-    the compiled step (an operation count of its kernels, with the Jacobi sweeps it used) and
-    the rate it achieves.
+    vs pink's ``solve_ik`` with daqp, interleaved in one closed loop each; then the Pinocchio
+    baseline on the ``"compiled-step"`` path of ``simulate`` (Pinocchio's calls and one
+    compiled call per step, ``cgactl.control.compiled.feed``) against those; the flop count
+    of the compiled step (an operation count of its kernels, with the Jacobi sweeps it used)
+    and the rate it achieves.
 [5] ``simulate`` of the paper arm, eq. 46 circle, 10 s at 1 ms (10,001 steps), compiled loop
     vs Python loop.
 [6] the first call in a fresh process (import + first compiled ``simulate``) with a cold and
@@ -119,6 +121,7 @@ def section_compiled_step(
     flops = step_flops(spec.dof, 5, sweeps)
     step_py = cga.step(dt, q, reference.sample(dt))
     worst = float(np.abs(compiled.qdot - step_py.qdot).max())
+    fed, fed_python = compiled_step_over_pinocchio(pin, reference, q0, dt, steps)
     print(
         f"  TrackingController.step  python {t['python']:7.2f} µs   compiled {t['compiled']:6.2f}"
         f" µs   pinocchio {t['pinocchio']:7.2f} µs"
@@ -132,10 +135,37 @@ def section_compiled_step(
         ratios += f"   compiled/pink = {t['compiled'] / t['pink']:.3f}x (goal ≤ 0.15x)"
     print(ratios + "   (goal: compiled ≤ 10 µs)")
     print(
+        f"  simulate, pinocchio: compiled-step {fed:6.2f} µs/step (Pinocchio's calls + one "
+        f"compiled call)   python {fed_python:7.2f} µs/step   ratio compiled-step/python = "
+        f"{fed / fed_python:.3f}x   (goal ≤ 30 µs; medians of compute_time, alternating runs)"
+    )
+    print(
         f"  compiled step: ~{flops} flops (operation count, {sweeps} Jacobi sweeps on the 5×6 "
         f"independent rows) → {flops / (t['compiled'] * 1e3):.2f} GFLOP/s achieved; "
         f"max |q̇ compiled − python| = {worst:.1e} rad/s"
     )
+
+
+def compiled_step_over_pinocchio(
+    controller: Any, reference: Any, q0: np.ndarray, dt: float, steps: int
+) -> tuple[float, float]:
+    """Median step time [µs] of ``simulate`` on the ``"compiled-step"`` path (the provider's
+    fill and one compiled call per step) and on the Python path, from ``compute_time`` (each
+    step's wall time; on the Python path kinematics + law only, so the ratio is conservative):
+    the medians over three alternating pairs of runs of ``steps`` steps from the same start."""
+    from cgactl.control import simulate, use_path
+
+    simulate(controller, reference, q0, dt=dt, duration=2 * dt)  # compile / load the cache
+    fed, python = [], []
+    for _ in range(3):
+        run = simulate(controller, reference, q0, dt=dt, duration=steps * dt)
+        if run.path != "compiled-step":
+            raise RuntimeError(f"the pinocchio controller ran on the {run.path!r} path")
+        fed.append(float(np.median(run.compute_time)))
+        with use_path("python"):
+            slow = simulate(controller, reference, q0, dt=dt, duration=steps * dt)
+        python.append(float(np.median(slow.compute_time)))
+    return float(np.median(fed) * 1e6), float(np.median(python) * 1e6)
 
 
 def section_compiled_simulate() -> None:

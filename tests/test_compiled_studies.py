@@ -1,5 +1,6 @@
-"""Every shipped study case on the CGA tracking controller, run through the compiled loop and
-through the Python loop: the same joint trajectories (≤ 1e-12 rad at every step) and the same
+"""Every shipped study case on the CGA tracking controller (run through the compiled loop) and
+on the Pinocchio one (the compiled step in a Python loop, ``path`` "compiled-step"), against
+the Python loop: the same joint trajectories (≤ 1e-12 rad at every step) and the same
 metrics. Durations are capped at CAP seconds to keep the suite fast (the cases keep their
 reference, gains, start, dt and singular passages; ``singularity`` crosses its singular region
 at t ≈ 1.4 s).
@@ -37,6 +38,8 @@ FIT_RTOL = 1e-5
 METRIC_RTOL = 1e-9
 #: [length or rad] an error this small is rounding: a log-linear fit through it fits noise.
 ROUNDING = 1e-10
+#: The path each method kind's tracking cases take when the compiled path may run.
+PATHS = {"cga": "compiled", "pinocchio": "compiled-step"}
 FITTED = {"decay_rate": "position_error", "orientation_decay_rate": "orientation_angle"}
 
 
@@ -53,7 +56,7 @@ def _cases() -> list[Any]:
             store_every=1,
         )
         for case in expand_cases(short):
-            if case.method.kind == "cga":
+            if case.method.kind in PATHS:
                 params.append(pytest.param(case, id=f"{study.name}/{case.name}"))
     return params
 
@@ -83,7 +86,8 @@ def test_compiled_and_python_paths_agree(case: CaseSpec, monkeypatch: pytest.Mon
     compiled = run_case(case, lambda fraction: None)
     with use_path("python"):
         python = run_case(case, lambda fraction: None)
-    assert compiled.info["path"] == ["compiled"] and python.info["path"] == ["python"]
+    assert compiled.info["path"] == [PATHS[case.method.kind]]
+    assert python.info["path"] == ["python"]
     departure = _departure(compiled, python)
     if departure.max() <= TOL:
         bad = {

@@ -33,8 +33,11 @@ class SimulationResult:
     A task-list controller also gives ``residuals`` (task name → ``(N+1, dim)`` in the task's
     units) and ``nullspace_dim`` ``(N+1,)`` (dof − rank of the task rows). ``path`` says which
     loop ran: ``"compiled"`` (:mod:`cgactl.control.compiled`; ``compute_time`` is then the
-    loop's wall time shared equally by the steps) or ``"python"``, and ``path_reason`` why the
-    Python loop ran (empty when the compiled one did).
+    loop's wall time shared equally by the steps), ``"compiled-step"`` (a Python loop around
+    a provider that numba cannot call, e.g. Pinocchio: per step its ``kinematics_feed`` fill
+    and one compiled call for the rest, :mod:`cgactl.control.compiled.feed`; ``compute_time``
+    is each step's wall time) or ``"python"`` (the Python objects), and ``path_reason`` why
+    the Python loop ran (empty when a compiled path did).
     """
 
     controller: str
@@ -127,7 +130,8 @@ def simulate(
         - Joint limits (``lower``/``upper`` [rad], scalars or ``(dof,)``) are only recorded as
           margins; the kinematic loop does not enforce them.
         - The loop runs compiled when the controller and the reference have compiled forms
-          (:mod:`cgactl.control.compiled`) unless ``use_path("python")`` or
+          (:mod:`cgactl.control.compiled`; over a provider with a ``kinematics_feed`` hook,
+          the step runs compiled in a Python loop) unless ``use_path("python")`` or
           ``CGACTL_PATH=python`` asks for the Python loop; ``result.path`` says which ran. A
           failing compiled step is replayed in Python, so both paths raise the same errors.
 
@@ -215,7 +219,7 @@ def simulate(
     compiled = compiled_run(controller, reference, q, dt, n, integrator)
     reason = compiled if isinstance(compiled, str) else ""
     if not isinstance(compiled, str):
-        path = "compiled"
+        path = compiled.path
         if compiled.code != OK:  # the Python step raises the specific error
             k = compiled.step
             advance(k, k * dt, compiled.arrays["q"][k])

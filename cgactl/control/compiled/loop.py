@@ -98,29 +98,29 @@ def run_loop(
 class LoopRun:
     """A compiled run: the recorded arrays (``SimulationResult`` field → array), the return
     code and failing step (``code`` OK, ``step`` = samples, on success), the loop's wall
-    time [s] and, for a task list, every task's residuals (name → ``(n, dim)``)."""
+    time [s], for a task list every task's residuals (name → ``(n, dim)``), and the ``path``
+    it took (``SimulationResult.path``)."""
 
     arrays: dict[str, FloatArray]
     code: int
     step: int
     wall_time: float
     residuals: Mapping[str, FloatArray] = field(default_factory=dict)
+    path: str = "compiled"
 
 
-def run(form: ControllerForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
-        integrator: str) -> LoopRun:  # fmt: skip
-    """Allocate the records of n samples and run the compiled loop over them."""
-    dof = form.dof
-    mats, vecs = lay.workspace(dof)
-    Q, QD = np.empty((n, dof)), np.empty((n, dof))
-    POSE, PL, REF = np.empty((n, 4, 4)), np.empty((n, 9)), np.empty((n, lay.REF_SIZE))
-    E, DIAG = np.empty((n, 3 + form.n_o)), np.empty((n, lay.DIAG_SIZE))
-    start = time.perf_counter()
-    code, step = run_loop(
-        form.chain, form.law, params, np.ascontiguousarray(q0, dtype=np.float64), float(dt),
-        integrator == "rk4", mats, vecs, Q, QD, POSE, PL, REF, E, DIAG,
+def records(n: int, dof: int, n_o: int) -> tuple[FloatArray, ...]:
+    """The per-sample records of n samples: Q, QD ``(n, dof)``, POSE ``(n, 4, 4)``, PL
+    ``(n, 9)``, REF ``(n, REF_SIZE)``, E ``(n, 3 + n_o)`` and DIAG ``(n, DIAG_SIZE)``."""
+    return (
+        np.empty((n, dof)), np.empty((n, dof)), np.empty((n, 4, 4)), np.empty((n, 9)),
+        np.empty((n, lay.REF_SIZE)), np.empty((n, 3 + n_o)), np.empty((n, lay.DIAG_SIZE)),
     )  # fmt: skip
-    wall = time.perf_counter() - start
+
+
+def result_arrays(recs: tuple[FloatArray, ...], compute_time: FloatArray) -> dict[str, FloatArray]:
+    """The :func:`records` as ``SimulationResult`` fields, with the per-step ``compute_time``."""
+    Q, QD, POSE, PL, REF, E, DIAG = recs
     arrays = {
         "q": Q, "qdot": QD, "pose": POSE,
         "position": np.ascontiguousarray(PL[:, :3]),
@@ -130,8 +130,23 @@ def run(form: ControllerForm, params: FloatArray, q0: FloatArray, dt: float, n: 
         "ref_direction": np.ascontiguousarray(REF[:, lay.R_DIR : lay.R_DIR + 3]),
         "e_p": np.ascontiguousarray(E[:, :3]),
         "e_o": np.ascontiguousarray(E[:, 3:]),
-        "compute_time": np.full(n, wall / max(n, 1)),
+        "compute_time": compute_time,
     }  # fmt: skip
     for i, name in enumerate(lay.DIAG_NAMES):
         arrays[name] = np.ascontiguousarray(DIAG[:, i])
+    return arrays
+
+
+def run(form: ControllerForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
+        integrator: str) -> LoopRun:  # fmt: skip
+    """Allocate the records of n samples and run the compiled loop over them."""
+    mats, vecs = lay.workspace(form.dof)
+    recs = records(n, form.dof, form.n_o)
+    start = time.perf_counter()
+    code, step = run_loop(
+        form.chain, form.law, params, np.ascontiguousarray(q0, dtype=np.float64), float(dt),
+        integrator == "rk4", mats, vecs, *recs,
+    )  # fmt: skip
+    wall = time.perf_counter() - start
+    arrays = result_arrays(recs, np.full(n, wall / max(n, 1)))
     return LoopRun(arrays, int(code), int(step), wall)

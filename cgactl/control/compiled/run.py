@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import loop, task_loop
+from cgactl.control.compiled import feed, loop, task_loop
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.reference import reference_params
@@ -22,6 +22,10 @@ def compiled_run(
 ) -> loop.LoopRun | str:
     """The compiled run of n samples, or why the Python loop runs instead: the path in force
     is ``"python"``, or the controller or the reference has no compiled form.
+
+    The whole loop compiles over a ``SerialChain`` (``LoopRun.path`` ``"compiled"``); over a
+    provider with a ``kinematics_feed`` hook the loop stays in Python around one compiled call
+    per step (:mod:`.feed`, path ``"compiled-step"``).
 
     Hook: a controller of a higher layer offers its own loop as a method
     ``compiled_run(reference, q0, dt, n, integrator) -> LoopRun | None``; it runs instead."""
@@ -39,6 +43,14 @@ def compiled_run(
         if params is None:
             return f"the reference {type(reference).__name__} has no compiled form"
         return loop.run(form, params, q0, dt, n, integrator)
+    fed = feed.feed_form(controller)
+    if fed is not None:
+        if params is None:
+            return f"the reference {type(reference).__name__} has no compiled form"
+        fed_run = feed.run(fed, params, q0, dt, n, integrator)
+        if fed_run is None:
+            return f"{type(fed.provider).__name__} declined to feed the compiled step"
+        return fed_run
     if not isinstance(controller, TaskController):
         return f"{type(controller).__name__} has no compiled form"
     tasks = stack_form(controller)

@@ -6,8 +6,10 @@ errors e_p = x'_p − x_ref and e_o (eq. 38, direction or line mode), the task v
 ``feed-forward − K e``, the task rows of the combination, h and the adaptive damping α
 (eq. 43), the stacked or priority solve and the diagnostics (V_p, V_o, α, h, manipulability,
 σ_min and condition of the independent rows). Arrays come from :mod:`.workspace`; the law's
-numbers from :mod:`.layout`. A non-zero return code says what failed (see ``layout.FAIL_*``);
-the caller then replays the step on the Python path, which raises the specific error.
+numbers from :mod:`.layout`. :func:`law_on_kinematics` is everything after the kinematics,
+for kinematics a provider wrote into the workspace (:mod:`.feed`). A non-zero return code
+says what failed (see ``layout.FAIL_*``); the caller then replays the step on the Python
+path, which raises the specific error.
 """
 
 from __future__ import annotations
@@ -55,16 +57,28 @@ def law_step(
     """q̇ [rad/s] into ``qdot`` and (``want_diag``) the diagnostics into ``diag`` (layout.D_*)
     for configuration q and the reference sample ``ref`` (layout.R_*). Returns layout.OK or a
     FAIL_* code."""
-    dof = q.shape[0]
-    for j in range(dof):
+    for j in range(q.shape[0]):
         if not math.isfinite(q[j]):
             return lay.FAIL_Q
+    kinematics_one(chain, q, mats[lay.M_POSE], vecs[lay.V_PL], mats[lay.M_JL], mats[lay.M_JXW])
+    return law_on_kinematics(law, ref, mats, vecs, qdot, diag, want_diag)
+
+
+@njit(cache=True)
+def law_on_kinematics(
+    law: FloatArray, ref: FloatArray, mats: tuple[FloatArray, ...],
+    vecs: tuple[FloatArray, ...], qdot: FloatArray, diag: FloatArray, want_diag: bool,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The law of :func:`law_step` on kinematics already in the workspace: the tool pose
+    ``mats[M_POSE]``, point and line (x', n, m) ``vecs[V_PL]``, J_L ``mats[M_JL]`` and
+    [J_x; J_w] ``mats[M_JXW]`` (what ``SerialChain``'s kernel or a provider's
+    ``kinematics_feed`` writes). Returns layout.OK or a FAIL_* code."""
+    dof = qdot.shape[0]
     JL, Jxw, J, Jind = mats[lay.M_JL], mats[lay.M_JXW], mats[lay.M_J], mats[lay.M_JIND]
     N, Jsec, P, P2 = mats[lay.M_N], mats[lay.M_JSEC], mats[lay.M_P], mats[lay.M_P2]
     W, V, G = mats[lay.M_W], mats[lay.M_V], mats[lay.M_G]
     pl, v, s, e = vecs[lay.V_PL], vecs[lay.V_V], vecs[lay.V_S], vecs[lay.V_E]
     rate, tmp, B, sig = vecs[lay.V_RATE], vecs[lay.V_TMP], vecs[lay.V_B], vecs[lay.V_SIG]
-    kinematics_one(chain, q, mats[lay.M_POSE], pl, JL, Jxw)
     for k in range(9):
         if not math.isfinite(pl[k]):
             return lay.FAIL_KIN
