@@ -275,4 +275,4 @@ def run(form: FeedForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
     wall = clock() - start
     step = n if code == lay.OK else k
     arrays = result_arrays(_split(rec, dof, form.n_o), times)
-    return LoopRun(arrays, int(code), step, wall, PATH)
+    return LoopRun(arrays, int(code), step, wall, path=PATH)
