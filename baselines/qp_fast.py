@@ -227,7 +227,7 @@ class QPFastPath:
                 raise SimulationError(k, k * dt, str(exc)) from exc
         step(n, *args, x, out, rec)
         wall = time.perf_counter() - start
-        return LoopRun(self._arrays(rec, n_e, wall), lay.OK, n, wall)
+        return LoopRun(self._arrays(rec, n_e, wall), lay.OK, n, wall, path="compiled-step")
 
     def _replay(self, reference: Any, k: int, t: float, q: FloatArray, code: int) -> NoReturn:
         """Raise what the Python path raises for the failed step k (SimulationError)."""

@@ -99,7 +99,7 @@ def test_fast_and_python_paths_agree(case: CaseSpec, monkeypatch: pytest.MonkeyP
     fast = run_case(case, lambda fraction: None)
     with use_path("python"):
         python = run_case(case, lambda fraction: None)
-    assert fast.info["path"] == ["compiled"] and python.info["path"] == ["python"]
+    assert fast.info["path"] == ["compiled-step"] and python.info["path"] == ["python"]
     departure = _departure(fast, python)
     moved = float(departure.max())
     bad = {k: (v, fast.metrics[k]) for k, v in python.metrics.items()
@@ -204,7 +204,7 @@ def test_fast_simulate_equals_python_simulate(solver: str) -> None:
     controller, reference, q0 = _ur5(solver)
     with use_path("python"):
         python = simulate(controller, reference, q0, dt=0.01, duration=1.0)
-    assert (fast.path, python.path) == ("compiled", "python")
+    assert (fast.path, python.path) == ("compiled-step", "python")
     assert np.abs(fast.q[:, :5] - python.q[:, :5]).max() <= TOL
     roll = np.arange(fast.q.shape[0]) * 0.01 * np.finfo(float).eps / eps
     assert (np.abs(fast.q[:, 5] - python.q[:, 5]) <= TOL + roll).all()

@@ -34,9 +34,10 @@ class SimulationResult:
     units) and ``nullspace_dim`` ``(N+1,)`` (dof − rank of the task rows). ``path`` says which
     loop ran: ``"compiled"`` (:mod:`cgactl.control.compiled`; ``compute_time`` is then the
     loop's wall time shared equally by the steps), ``"compiled-step"`` (a Python loop around
-    a provider that numba cannot call, e.g. Pinocchio: per step its ``kinematics_feed`` fill
-    and one compiled call for the rest, :mod:`cgactl.control.compiled.feed`; ``compute_time``
-    is each step's wall time) or ``"python"`` (the Python objects), and ``path_reason`` why
+    one compiled call per step and what numba cannot call: a provider's ``kinematics_feed``
+    fill, e.g. Pinocchio (:mod:`cgactl.control.compiled.feed`; ``compute_time`` is each step's
+    wall time), or a QP solver (a controller's own ``compiled_run`` loop; ``compute_time``
+    shared equally)) or ``"python"`` (the Python objects), and ``path_reason`` why
     the Python loop ran (empty when a compiled path did).
     """
 
