@@ -27,7 +27,7 @@ from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.linalg import manipulability, singular_values
 from cgactl.control.compiled.reference import sample
-from cgactl.control.compiled.step import _tangent_rows
+from cgactl.control.compiled.step import task_rows
 
 FloatArray = NDArray[np.float64]
 #: return code: q is outside the joint limits by more than the tolerance (JointLimitError)
@@ -115,65 +115,8 @@ def qp_rows(
         hi = min(box[2 * n + i], (box[n + i] - inside) / dt)
         lb[i] = max(lo, -SOLVER_INFINITY)
         ub[i] = min(hi, SOLVER_INFINITY)
-    # ---- errors and task velocities (law.TaskLaw.task, as in compiled.step.law_step)
-    line_mode = law[lay.L_MODE] == 1.0
-    combination = law[lay.L_COMB]
-    x1, x2, x3 = ref[lay.R_POS], ref[lay.R_POS + 1], ref[lay.R_POS + 2]
-    u1, u2, u3 = ref[lay.R_VEL], ref[lay.R_VEL + 1], ref[lay.R_VEL + 2]
-    r1, r2, r3 = ref[lay.R_DIR], ref[lay.R_DIR + 1], ref[lay.R_DIR + 2]
-    w1_, w2_, w3_ = ref[lay.R_RATE], ref[lay.R_RATE + 1], ref[lay.R_RATE + 2]
-    n_o = 6 if line_mode else 3
-    for k in range(3):
-        e[k] = pl[k] - ref[lay.R_POS + k]
-        e[3 + k] = pl[3 + k] - ref[lay.R_DIR + k]
-        rate[k] = ref[lay.R_RATE + k]
-    if line_mode:
-        e[6] = pl[6] - (x2 * r3 - x3 * r2)
-        e[7] = pl[7] - (x3 * r1 - x1 * r3)
-        e[8] = pl[8] - (x1 * r2 - x2 * r1)
-        rate[3] = (u2 * r3 - u3 * r2) + (x2 * w3_ - x3 * w2_)
-        rate[4] = (u3 * r1 - u1 * r3) + (x3 * w1_ - x1 * w3_)
-        rate[5] = (u1 * r2 - u2 * r1) + (x1 * w2_ - x2 * w1_)
-    V_p = 0.0
-    V_o = 0.0
-    for k in range(3):
-        v[k] = ref[lay.R_VEL + k] - law[lay.L_K1 + k] * e[k]
-        V_p += e[k] * e[k]
-    for k in range(n_o):
-        v[3 + k] = rate[k] - law[lay.L_K2 + k] * e[3 + k]
-        V_o += e[3 + k] * e[3 + k]
-    # ---- rows [J_x; J_o] and the independent rows
-    _tangent_rows(pl[3], pl[4], pl[5], B)
-    if combination == lay.POSITION:
-        row0, m, ni = 0, 3, 3
-    elif combination == lay.ORIENTATION:
-        row0, m, ni = 3, n_o, (4 if line_mode else 2)
-    else:
-        row0, m, ni = 0, 3 + n_o, 5
-    for j in range(n):
-        for k in range(3):
-            J[k, j] = Jxw[k, j]
-        for k in range(n_o):
-            J[3 + k, j] = JL[k, j]
-        d1 = B[0] * JL[0, j] + B[1] * JL[1, j] + B[2] * JL[2, j]
-        d2 = B[3] * JL[0, j] + B[4] * JL[1, j] + B[5] * JL[2, j]
-        if combination == lay.POSITION:
-            for k in range(3):
-                Jind[k, j] = Jxw[k, j]
-        elif combination == lay.ORIENTATION:
-            Jind[0, j], Jind[1, j] = d1, d2
-            if line_mode:  # closest point c = n × m moves ⟂ n: J_c = a × m + n × b
-                a1, a2, a3 = JL[0, j], JL[1, j], JL[2, j]
-                b1, b2, b3 = JL[3, j], JL[4, j], JL[5, j]
-                c1 = (a2 * pl[8] - a3 * pl[7]) + (pl[4] * b3 - pl[5] * b2)
-                c2 = (a3 * pl[6] - a1 * pl[8]) + (pl[5] * b1 - pl[3] * b3)
-                c3 = (a1 * pl[7] - a2 * pl[6]) + (pl[3] * b2 - pl[4] * b1)
-                Jind[2, j] = B[0] * c1 + B[1] * c2 + B[2] * c3
-                Jind[3, j] = B[3] * c1 + B[4] * c2 + B[5] * c3
-        else:
-            for k in range(3):
-                Jind[k, j] = Jxw[k, j]
-            Jind[3, j], Jind[4, j] = d1, d2
+    # ---- errors, task velocities and rows (law.TaskLaw.task, compiled.step.task_rows)
+    V_p, V_o, m, ni, row0 = task_rows(law, ref, pl, JL, Jxw, e, rate, v, B, J, Jind, True)
     # ---- the QP: P = JᵀJ + εI, p = −Jᵀv over the combination's rows
     idx = 0
     for c in range(n):
