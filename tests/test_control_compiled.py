@@ -127,7 +127,8 @@ def test_compiled_step_flags_a_non_finite_state() -> None:
 
 
 def test_compiled_step_converts_or_refuses_other_q() -> None:
-    """The kernel is called without numba's dispatch: a q of another type is converted first
+    """The kernel is called without numba's dispatch: a q of another type, layout or byte
+    order, and a reference given as a list instead of the step's buffer, are converted first
     (the same q̇ as float64), a q of the wrong shape is refused by name."""
     from cgactl.errors import ShapeError
 
@@ -135,13 +136,19 @@ def test_compiled_step_converts_or_refuses_other_q() -> None:
     q_strided = np.zeros(12)
     q_strided[::2] = q
     results = []
-    for given in (np.array(q), q, q_strided[::2]):  # a fresh step each: it warm-starts
+    swapped = np.array(q, dtype=">f8")
+    for given in (np.array(q), q, q_strided[::2], swapped):  # a fresh step each: it warm-starts
         step = CompiledStep(TrackingController(CHAIN, TaskLaw()))
         ref = step.load_reference(CircleReference().sample(0.0))
         assert step(given, ref) == layout.OK
         results.append(step.qdot.copy())
-    np.testing.assert_array_equal(results[1], results[0])
-    np.testing.assert_array_equal(results[2], results[0])
+    for result in results[1:]:
+        np.testing.assert_array_equal(result, results[0])
+    step = CompiledStep(TrackingController(CHAIN, TaskLaw()))
+    listed = list(step.load_reference(CircleReference().sample(0.0)))
+    step.ref[:] = 0.0
+    assert step(np.array(q), listed) == layout.OK
+    np.testing.assert_array_equal(step.qdot, results[0])
     with pytest.raises(ShapeError, match="q"):
         step(np.zeros(5), ref)
 

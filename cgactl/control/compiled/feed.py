@@ -10,9 +10,9 @@ float64 ``buffer`` of ``cgactl.chain.kernels.packed_size(dof)`` entries, in the 
 :class:`~cgactl.chain.result.PackedKinematics` (pose 16 | position 3 | line 6 | [J_x; J_w] 6·dof
 | J_L 6·dof, row-major), or returns None when it cannot (then the Python loop runs).
 
-A numba call costs about 0.1 µs plus ~0.2 µs per array argument, so the step's arrays live in
-one flat buffer (law, reference parameters, state, workspace) and one record array, and
-:func:`feed_step` makes their views inside the compiled code.
+The step's arrays live in one flat buffer (law, reference parameters, state, workspace) and one
+record array, and :func:`feed_step` makes their views inside the compiled code
+(:mod:`.views`).
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from cgactl.chain.kernels import packed_size
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled import views
 from cgactl.control.compiled.form import law_params
 from cgactl.control.compiled.loop import LoopRun, result_arrays
 from cgactl.control.compiled.reference import PARAMS_SIZE, sample
@@ -68,8 +69,7 @@ def feed_form(controller: Any) -> FeedForm | None:
 
 
 # ---- the flat buffer: law | reference params | q | qs | S (4×dof) | ref | kinematics | rest
-N_MATS, N_VECS = 13, 8  # the workspace's matrices and vectors (layout.M_*, layout.V_*)
-FIXED = N_MATS + N_VECS  # first view-table row of the fixed parts
+FIXED = views.AFTER_WORKSPACE  # first view-table row of the fixed parts
 
 
 def _layout(dof: int, n_o: int) -> tuple[FloatArray, NDArray[np.int64], int, int]:
@@ -80,8 +80,6 @@ def _layout(dof: int, n_o: int) -> tuple[FloatArray, NDArray[np.int64], int, int
     and M_JL, laid out as one packed buffer. Returns (buffer, table, offset of the packed
     kinematics, record width)."""
     mats, vecs = lay.workspace(dof)
-    if (len(mats), len(vecs)) != (N_MATS, N_VECS):  # pragma: no cover - a layout change
-        raise RuntimeError("layout.workspace changed: update N_MATS, N_VECS and _views")
     fixed = [(lay.LAW_SIZE, 0), (PARAMS_SIZE, 0), (dof, 0), (dof, 0), (4, dof),
              (lay.REF_SIZE, 0)]  # fmt: skip
     kin = sum(r * max(c, 1) for r, c in fixed)
@@ -109,37 +107,6 @@ def _layout(dof: int, n_o: int) -> tuple[FloatArray, NDArray[np.int64], int, int
 
 
 @njit(cache=True)
-def _m(work: FloatArray, table: NDArray[np.int64], i: int) -> FloatArray:  # pragma: no cover
-    return work[table[i, 0] : table[i, 0] + table[i, 1] * table[i, 2]].reshape(
-        (table[i, 1], table[i, 2])
-    )
-
-
-@njit(cache=True)
-def _v(work: FloatArray, table: NDArray[np.int64], i: int) -> FloatArray:  # pragma: no cover
-    return work[table[i, 0] : table[i, 0] + table[i, 1]]
-
-
-@njit(cache=True)
-def _views(
-    work: FloatArray, table: NDArray[np.int64]
-) -> tuple[tuple[FloatArray, ...], tuple[FloatArray, ...]]:  # pragma: no cover - compiled
-    """The workspace of :func:`.layout.workspace` as views of ``work`` (13 matrices, 8
-    vectors, in the M_* and V_* order)."""
-    t = table
-    mats = (
-        _m(work, t, 0), _m(work, t, 1), _m(work, t, 2), _m(work, t, 3), _m(work, t, 4),
-        _m(work, t, 5), _m(work, t, 6), _m(work, t, 7), _m(work, t, 8), _m(work, t, 9),
-        _m(work, t, 10), _m(work, t, 11), _m(work, t, 12),
-    )  # fmt: skip
-    vecs = (
-        _v(work, t, 13), _v(work, t, 14), _v(work, t, 15), _v(work, t, 16), _v(work, t, 17),
-        _v(work, t, 18), _v(work, t, 19), _v(work, t, 20),
-    )  # fmt: skip
-    return mats, vecs
-
-
-@njit(cache=True)
 def feed_step(
     work: FloatArray, table: NDArray[np.int64], rec: FloatArray, k: int, stage: int, dt: float,
     rk4: bool,
@@ -152,10 +119,11 @@ def feed_step(
     1-3 (RK4, kinematics at qs): the stage rate into S[stage] and the next stage point into
     qs, or after stage 3 the RK4 update of q. The arithmetic is that of
     :func:`.loop.run_loop`. Returns layout.OK or a FAIL_* code."""
-    mats, vecs = _views(work, table)
+    mats, vecs = views.workspace(work, table)
     base = FIXED
-    law, params = _v(work, table, base), _v(work, table, base + 1)
-    q, qs, S = _v(work, table, base + 2), _v(work, table, base + 3), _m(work, table, base + 4)
+    law, params = views.vector(work, table, base), views.vector(work, table, base + 1)
+    q, qs = views.vector(work, table, base + 2), views.vector(work, table, base + 3)
+    S = views.matrix(work, table, base + 4)
     n = rec.shape[0]
     dof = q.shape[0]
     t = k * dt
@@ -200,7 +168,7 @@ def feed_step(
     for j in range(dof):
         if not math.isfinite(qs[j]):
             return lay.FAIL_Q
-    ref = _v(work, table, base + 5)
+    ref = views.vector(work, table, base + 5)
     code = sample(params, t + (dt if stage == 3 else 0.5 * dt), ref)
     if code != lay.OK:
         return code

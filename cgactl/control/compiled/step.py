@@ -5,8 +5,9 @@ One call does what ``controller.step`` does in Python: the chain's kinematics ke
 errors e_p = x'_p − x_ref and e_o (eq. 38, direction or line mode), the task velocities
 ``feed-forward − K e``, the task rows of the combination, h and the adaptive damping α
 (eq. 43), the stacked or priority solve and the diagnostics (V_p, V_o, α, h, manipulability,
-σ_min and condition of the independent rows). Arrays come from :mod:`.workspace`; the law's
-numbers from :mod:`.layout`. :func:`law_on_kinematics` is everything after the kinematics,
+σ_min and condition of the independent rows). Arrays come from :func:`.layout.workspace`; the law's
+numbers from :mod:`.layout`; :func:`flat_law_step` is :func:`law_step` on arrays held in one
+buffer (:mod:`.views`). :func:`law_on_kinematics` is everything after the kinematics,
 for kinematics a provider wrote into the workspace (:mod:`.feed`). A non-zero return code
 says what failed (see ``layout.FAIL_*``); the caller then replays the step on the Python
 path, which raises the specific error.
@@ -22,6 +23,7 @@ from numpy.typing import NDArray
 
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled import views
 from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm, singular_values
 
 FloatArray = NDArray[np.float64]
@@ -137,6 +139,27 @@ def law_step(
             return lay.FAIL_Q
     kinematics_one(chain, q, mats[lay.M_POSE], vecs[lay.V_PL], mats[lay.M_JL], mats[lay.M_JXW])
     return law_on_kinematics(law, ref, mats, vecs, qdot, diag, want_diag)
+
+
+#: View-table rows of :func:`flat_law_step` after the workspace's: chain, law, ref, q̇, diag.
+FLAT_CHAIN, FLAT_LAW, FLAT_REF, FLAT_QDOT, FLAT_DIAG = range(
+    views.AFTER_WORKSPACE, views.AFTER_WORKSPACE + 5
+)
+
+
+@njit(cache=True)
+def flat_law_step(
+    q: FloatArray, work: FloatArray, table: NDArray[np.int64], want_diag: bool
+) -> int:  # pragma: no cover - compiled
+    """:func:`law_step` on arrays held in one buffer (:mod:`.views`): rows 0-20 of ``table``
+    the workspace, then the chain data, the law, the reference sample, q̇ and the diagnostics
+    (rows ``FLAT_*``). Three array arguments instead of 21 (numba unboxes each one)."""
+    mats, vecs = views.workspace(work, table)
+    return law_step(
+        views.vector(work, table, FLAT_CHAIN), views.vector(work, table, FLAT_LAW), q,
+        views.vector(work, table, FLAT_REF), mats, vecs, views.vector(work, table, FLAT_QDOT),
+        views.vector(work, table, FLAT_DIAG), want_diag,
+    )  # fmt: skip
 
 
 @njit(cache=True)

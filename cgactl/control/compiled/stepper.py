@@ -8,13 +8,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled import views
 from cgactl.control.compiled.form import controller_form
-from cgactl.control.compiled.step import law_step
+from cgactl.control.compiled.step import flat_law_step
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import InvalidInputError
 from cgactl.validation import real_array
 
 FloatArray = NDArray[np.float64]
+_FLOAT64 = np.dtype(np.float64)
 
 
 class CompiledStep:
@@ -37,16 +39,20 @@ class CompiledStep:
                 "TrackingController with a TaskLaw over a SerialChain)"
             )
         self.form = form
-        self.mats, self.vecs = lay.workspace(form.dof)
-        self.qdot = np.zeros(form.dof)
-        self.diag = np.zeros(lay.DIAG_SIZE)
-        self.ref = np.zeros(lay.REF_SIZE)
+        mats, vecs = lay.workspace(form.dof)
+        extra = (form.chain, form.law, np.zeros(lay.REF_SIZE), np.zeros(form.dof),
+                 np.zeros(lay.DIAG_SIZE))  # fmt: skip
+        self._work, self._table = views.pack((*mats, *vecs, *extra))
+        shared = views.unpack(self._work, self._table)
+        n_m = len(mats)
+        self.mats = tuple(shared[:n_m])
+        self.vecs = tuple(shared[n_m : n_m + len(vecs)])
+        self.ref, self.qdot, self.diag = shared[-3:]
         self.pose = self.mats[lay.M_POSE]
         self.point_line = self.vecs[lay.V_PL]
         self.errors = self.vecs[lay.V_E][: 3 + form.n_o]
-        self._kernel = _entry_point(
-            form.chain, form.law, self.qdot, self.ref, self.mats, self.vecs, self.qdot, self.diag
-        )
+        self._shape = (form.dof,)
+        self._kernel = _entry_point(self.qdot, self._work, self._table)
 
     def load_reference(self, ref: ReferenceSample) -> FloatArray:
         """Copy a reference sample into the step's reference buffer (layout R_*)."""
@@ -64,27 +70,22 @@ class CompiledStep:
         Raises:
             ShapeError: q is not ``(dof,)`` or ``ref`` not ``(REF_SIZE,)``.
         """
-        f = self.form
-        if type(q) is not np.ndarray or q.dtype != np.float64 or q.shape != (f.dof,):
-            q = np.ascontiguousarray(real_array(q, "q", (f.dof,), finite=False))
-        elif not q.flags.c_contiguous:
-            q = np.ascontiguousarray(q)
+        if not (
+            type(q) is np.ndarray
+            and q.dtype is _FLOAT64
+            and q.shape == self._shape
+            and q.flags.c_contiguous
+        ):
+            q = np.ascontiguousarray(real_array(q, "q", self._shape, finite=False))
         if ref is not self.ref:
-            ref = np.ascontiguousarray(real_array(ref, "ref", (lay.REF_SIZE,), finite=False))
-        code = self._kernel(
-            f.chain, f.law, q, ref, self.mats, self.vecs, self.qdot, self.diag, diagnostics
-        )
-        return int(code)
+            self.ref[:] = real_array(ref, "ref", (lay.REF_SIZE,), finite=False)
+        return int(self._kernel(q, self._work, self._table, diagnostics))
 
 
-def _entry_point(
-    chain: FloatArray, law: FloatArray, q: FloatArray, ref: FloatArray,
-    mats: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...], qdot: FloatArray,
-    diag: FloatArray,
-) -> Any:  # fmt: skip
-    """:func:`law_step` compiled (or loaded from the cache) for exactly these argument types,
-    called without numba's type dispatch, which for 21 arrays costs more than the step."""
+def _entry_point(q: FloatArray, work: FloatArray, table: NDArray[np.int64]) -> Any:
+    """:func:`flat_law_step` compiled (or loaded from the cache) for exactly these argument
+    types, called without numba's type dispatch (a few µs of a ~10 µs step)."""
     import numba
 
-    types = (chain, law, q, ref, mats, vecs, qdot, diag, True)
-    return law_step.compile(tuple(numba.typeof(a) for a in types))  # type: ignore[no-untyped-call]
+    types = (q, work, table, True)
+    return flat_law_step.compile(tuple(numba.typeof(a) for a in types))  # type: ignore[no-untyped-call]
