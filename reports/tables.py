@@ -36,6 +36,15 @@ Q_DIFF_DOC = (
     "cga case with the same law (for qp, which has no pseudo-inverse: the same gains and "
     "combination, preferring a damped cga case)"
 )
+PATH = "path"
+#: the definition of the column saying which loop ran each case
+PATH_DOC = (
+    "which loop ran the case: compiled (the whole closed loop in one compiled call), "
+    "compiled-step (a Python loop around the provider's or solver's calls and one compiled "
+    "call per step) or python (the readable reference objects, with the reason when the "
+    "compiled loop was not possible); every path gives the same trajectories to 1e-12 rad "
+    "(tested)"
+)
 _NOT_LAW: dict[str, Any] = {"name": "", "kind": "", "description": "", "options": ()}
 
 
@@ -55,6 +64,14 @@ def reference_cases(outcome: StudyOutcome) -> dict[str, str]:
         if same:
             out[case.name] = case.name if case.name in same else same[0]
     return out
+
+
+def loop_path(info: dict[str, Any]) -> str:
+    """The case's loop path(s) from its record (``python (reason)`` when a reason is given)."""
+    paths = info.get("path") or []
+    text = "+".join(str(p) for p in paths)
+    reasons = info.get("path_reason") or []
+    return f"{text} ({'; '.join(map(str, reasons))})" if reasons else text
 
 
 def _q_diff(outcome: StudyOutcome, name: str, reference: dict[str, Any] | None) -> float:
@@ -79,6 +96,7 @@ def summary_frame(outcome: StudyOutcome) -> Any:
             "case": name,
             "kind": record.info.get("kind", ""),
             "status": "ok" if record.status == "ok" else record.reason,
+            "path": loop_path(record.info),
         }
         for metric in study.metrics:
             value = record.metrics.get(metric)
@@ -90,7 +108,7 @@ def summary_frame(outcome: StudyOutcome) -> Any:
         rows.append(row)
     for name in outcome.missing:
         rows.append({"case": name, "status": "missing (not computed: rerun the study)"})
-    columns = ["case", "kind", "status", *study.metrics, Q_DIFF]
+    columns = ["case", "kind", "status", "path", *study.metrics, Q_DIFF]
     return pd.DataFrame(rows, columns=columns).set_index("case")
 
 
@@ -130,6 +148,9 @@ def legend(
     out = []
     for column in dict.fromkeys(columns):
         family, _, task = column.partition(":")
+        if column == PATH:
+            out.append((PATH, PATH_DOC))
+            continue
         if column == Q_DIFF:
             doc = Q_DIFF_DOC
             pairs = [f"{c} vs {r}" for c, r in (references or {}).items() if c != r]

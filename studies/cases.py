@@ -259,6 +259,9 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         "variant": dict(case.variant),
         "steps": int(next(iter(runs.values())).t.size),
         "path": sorted({getattr(run, "path", "python") for run in runs.values()}),
+        "path_reason": sorted(
+            {r for run in runs.values() if (r := getattr(run, "path_reason", ""))}
+        ),
         "robot_source": dict(entry.source),
         "provenance": {c: chain_provenance(study, entry, c, *limits[c], q0[c]) for c in chains},
     }

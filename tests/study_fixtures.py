@@ -102,4 +102,7 @@ def standin_case(case: CaseSpec, progress) -> CaseResult:  # type: ignore[no-unt
         "peak_qdot": 1.0,
         "convergence_time": float("inf"),
     }
-    return CaseResult(arrays, metrics, {"chains": ["arm"], "kind": case.method.kind})
+    info = {"chains": ["arm"], "kind": case.method.kind, "path": ["compiled"], "path_reason": []}
+    if case.method.kind == "pinocchio":  # as a provider without a compiled form would record
+        info |= {"path": ["python"], "path_reason": ["no kinematics feed"]}
+    return CaseResult(arrays, metrics, info)

@@ -87,7 +87,9 @@ def test_compiled_and_python_paths_agree(case: CaseSpec, monkeypatch: pytest.Mon
     with use_path("python"):
         python = run_case(case, lambda fraction: None)
     assert compiled.info["path"] == [PATHS[case.method.kind]]
+    assert compiled.info["path_reason"] == []
     assert python.info["path"] == ["python"]
+    assert python.info["path_reason"] == ["the path in force is 'python'"]
     departure = _departure(compiled, python)
     if departure.max() <= TOL:
         bad = {

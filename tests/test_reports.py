@@ -32,11 +32,13 @@ def test_summary_table_has_a_row_per_case_and_the_study_metrics(outcome: StudyOu
     paths = write_tables(outcome, outcome.study_dir)
     with open(paths["csv"], newline="") as handle:
         rows = list(csv.DictReader(handle))
-    assert list(rows[0]) == ["case", "kind", "status", *METRICS, Q_DIFF]
+    assert list(rows[0]) == ["case", "kind", "status", "path", *METRICS, Q_DIFF]
     by_case = {row["case"]: row for row in rows}
     assert sorted(by_case) == ["broken", "cga", "pinocchio", "qp", "same_law"]
     assert by_case["broken"]["status"].startswith("SimulationError: simulation stopped at step 7")
     assert by_case["broken"]["decay_rate"] == ""
+    assert by_case["cga"]["path"] == "compiled"
+    assert by_case["pinocchio"]["path"] == "python (no kinematics feed)"
     decay = [float(by_case[c]["decay_rate"]) for c in ("cga", "pinocchio", "qp", "same_law")]
     assert decay == [1.0, 2.0, 3.0, 1.0]
     cases = {c.name: c for c in expand_cases(outcome.study)}
@@ -49,8 +51,9 @@ def test_summary_table_has_a_row_per_case_and_the_study_metrics(outcome: StudyOu
     assert by_case["pinocchio"][Q_DIFF] == by_case["qp"][Q_DIFF] == ""
     md = paths["md"].read_text().splitlines()
     headers = [column_label(c) for c in [*METRICS, Q_DIFF]]
-    assert md[0] == "| " + " | ".join(["case", "kind", "status", *headers]) + " |"
+    assert md[0] == "| " + " | ".join(["case", "kind", "status", "path", *headers]) + " |"
     assert md[2 + 5] == ""  # the table, then its legend
+    assert md[3 + 5].startswith("- `path`: which loop ran the case: compiled")
     assert "| broken | cga | SimulationError" in paths["md"].read_text()
     html = paths["html"].read_text()
     assert html.count("<tr>") == 1 + 5  # the index-name row and 5 cases (+ a styled header)
