@@ -18,6 +18,7 @@ Pinocchio baseline; qp differs by design where its limits or its regularisation 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -66,7 +67,7 @@ def reference_cases(outcome: StudyOutcome) -> dict[str, str]:
     return out
 
 
-def loop_path(info: dict[str, Any]) -> str:
+def loop_path(info: Mapping[str, Any]) -> str:
     """The case's loop path(s) from its record (``python (reason)`` when a reason is given)."""
     paths = info.get("path") or []
     text = "+".join(str(p) for p in paths)
