@@ -21,6 +21,13 @@ is re-linearised there (Newton on ``c(q̇) = h(q_k + dt q̇, t_k + dt) − (1 �
 and the cascade solved again, until every ``c ≥ −tolerance``. Since ``1 − γ dt > 0``, a
 feasible start then stays feasible step after step (``constraint_violation_max`` ≤ the
 tolerance) under the zero-order hold.
+
+Over a :class:`~cgactl.SerialChain` whose stack has a compiled form, with the ``osqp``
+backend, :meth:`TaskQPController.step`, :meth:`~TaskQPController.velocity` and the closed loop
+of :func:`cgactl.control.simulate` run on the fast path (:mod:`baselines.qp_task_fast`:
+compiled tasks, rows and level QPs around the same OSQP problems) unless the path in force is
+``"python"``; ``python_step``/``python_velocity`` are the readable reference path, and
+``fast_path_reason`` says why a controller has no fast path.
 """
 
 from __future__ import annotations
@@ -34,7 +41,10 @@ from baselines.errors import QPSolveError
 from baselines.qp_common import controller_limits
 from baselines.qp_constrained import ConstrainedQP
 from baselines.qp_solver import velocity_bounds
+from baselines.qp_task_fast import TaskQPFastPath, fast_path
+from baselines.qp_task_rows import EXACT_TOLERANCE, HELD_RTOL, MAX_CORRECTIONS
 from cgactl.control import ControlOutput, manipulability
+from cgactl.control.compiled import active_path
 from cgactl.control.controller import check_kinematics
 from cgactl.control.tasks import TaskStack, TaskValue, evaluate_tasks
 from cgactl.control.tasks.controller import (
@@ -50,15 +60,10 @@ from cgactl.validation import real_array
 if TYPE_CHECKING:
     from cgactl.chain.result import ChainKinematics
     from cgactl.control import KinematicsProvider, SolveInfo
+    from cgactl.control.compiled.loop import LoopRun
     from cgactl.control.references import ReferenceSample
 
 FloatArray = NDArray[np.float64]
-#: [length] margin the exact step aims above the discrete damper bound (it accepts c ≥ 0).
-EXACT_TOLERANCE = 1e-13
-#: Singular values of the held rows below this share of the largest count as zero.
-HELD_RTOL = 1e-10
-#: Newton corrections of the exact step before it gives up (QPSolveError).
-MAX_CORRECTIONS = 8
 
 
 class TaskQPController:
@@ -70,7 +75,9 @@ class TaskQPController:
     ``regularization`` ε, ``exact`` (the discrete-step correction), ``name``, and ``qp_options``
     for :class:`~baselines.qp_constrained.ConstrainedQP`.
 
-    Attributes: ``corrections`` (how many re-linearisations the exact step needed so far).
+    Attributes: ``corrections`` (how many re-linearisations the exact step needed so far),
+    ``qps`` (one :class:`~baselines.qp_constrained.ConstrainedQP` per priority level, set up at
+    the first step), ``fast_path_reason`` (empty when the fast path is available).
     """
 
     def __init__(
@@ -110,6 +117,9 @@ class TaskQPController:
         }  # fmt: skip
         #: one QP per priority level, set up at the first step (when the level sizes are known)
         self.qps: list[ConstrainedQP] = []
+        fast = fast_path(self)
+        self._fast: TaskQPFastPath | None = None if isinstance(fast, str) else fast
+        self.fast_path_reason = fast if isinstance(fast, str) else ""
 
     @property
     def dof(self) -> int:
@@ -137,11 +147,7 @@ class TaskQPController:
         rank r by an SVD with the 1e-10 relative cut; zero rows pad it to a fixed size), so the
         equality rows are independent however the tasks' rows depend on each other."""
         n = self.dof
-        if not self.qps:
-            sizes = np.cumsum([0] + [J.shape[0] for J, _ in levels[:-1]])
-            self.qps = [
-                ConstrainedQP(n, G_ineq.shape[0] + min(int(m), n), **self._qp_args) for m in sizes
-            ]
+        self._level_qps([J.shape[0] for J, _ in levels[:-1]], G_ineq.shape[0])
         held: list[FloatArray] = []
         qdot = np.zeros(n)
         infinite = np.full(g_ineq.size, np.inf)
@@ -161,10 +167,32 @@ class TaskQPController:
             held.append(J)
         return qdot
 
+    def _level_qps(self, sizes: list[int], inequalities: int) -> list[ConstrainedQP]:
+        """The level QPs, made at the first call: level k holds the inequalities and at most
+        dof rows of the levels above (``sizes``: the row counts of every level but the last)."""
+        if not self.qps:
+            n = self.dof
+            held = np.cumsum([0, *sizes])
+            self.qps = [
+                ConstrainedQP(n, inequalities + min(int(m), n), **self._qp_args) for m in held
+            ]
+        return self.qps
+
     def velocity(
         self, q: FloatArray, ref: ReferenceSample
     ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
-        """``(q̇, kinematics, SolveInfo)`` at q [rad] for the reference sample ``ref``."""
+        """``(q̇, kinematics, SolveInfo)`` at q [rad] for the reference sample ``ref`` (on the
+        fast path when there is one and the path in force is not ``"python"``)."""
+        if self._fast is not None and active_path() != "python":
+            solved = self._fast.velocity(q, ref)
+            if solved is not None:
+                return solved
+        return self.python_velocity(q, ref)
+
+    def python_velocity(
+        self, q: FloatArray, ref: ReferenceSample
+    ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
+        """:meth:`velocity` through the Python objects (the readable reference path)."""
         kin = self.kinematics.kinematics(q)
         check_kinematics(kin)
         values = evaluate_tasks(self._all, self._hook, self._source, q, kin, ref)
@@ -228,8 +256,40 @@ class TaskQPController:
         )
 
     def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
-        """Evaluate the QP law at time t [s], configuration q and reference sample ref."""
-        return task_step(self, self._names, t, q, ref)
+        """Evaluate the QP law at time t [s], configuration q and reference sample ref: on the
+        fast path when there is one and the path in force is not ``"python"``, else (and for
+        any step the fast path hands back) :meth:`python_step`."""
+        if self._fast is not None and active_path() != "python":
+            out = self._fast.step(t, q, ref)
+            if out is not None:
+                return out
+        return self.python_step(t, q, ref)
+
+    def python_step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
+        """:meth:`step` through the Python objects (the readable reference path)."""
+        return task_step(_PythonPath(self), self._names, t, q, ref)
+
+    def compiled_run(
+        self, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str
+    ) -> LoopRun | str:
+        """The closed loop of :func:`cgactl.control.simulate` on the fast path (n samples at
+        period dt [s]), or why it does not run (no fast path, RK4, a reference without a
+        compiled form)."""
+        if self._fast is None:
+            return f"TaskQPController has no fast path: {self.fast_path_reason}"
+        run = self._fast.run(reference, q0, dt, n, integrator)
+        if run is None:
+            return f"the fast path of TaskQPController does not run {integrator} or this reference"
+        return run
+
+
+class _PythonPath:
+    """The controller as ``task_step`` sees it, with ``velocity`` on the Python path."""
+
+    def __init__(self, controller: TaskQPController) -> None:
+        self.check_q = controller.check_q
+        self.velocity = controller.python_velocity
+        self.law = controller.law
 
 
 def _shifted(ref: ReferenceSample, dt: float) -> Any:

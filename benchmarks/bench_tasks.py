@@ -12,6 +12,9 @@
 4. The compiled steps (``cgactl.control.compiled``): the paper's pair as a compiled task list
    (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (``CompiledStep``), and the shipped
    task-list studies' cga lists compiled vs their Python ``TaskController.step``.
+5. The task-list QP (``TaskQPController``, OSQP cascade) of the shipped qp cases: its fast
+   step (compiled tasks and level QPs, :mod:`baselines.qp_task_fast`) vs its Python step vs
+   pink's ``solve_ik`` (OSQP) on the ur5 frame task of ``bench_control.py``.
 
 Ratios are measured with the methods interleaved step by step (the machine is shared, so the
 same load hits each); times are medians in µs.
@@ -194,10 +197,42 @@ def section_compiled(steps: int) -> None:
               f"{slow:7.1f} µs ({slow / t['compiled']:.0f}x the compiled one)")  # fmt: skip
 
 
+def python_loop(controller: Any, reference: Any, q0: np.ndarray) -> Callable[[int], Any]:
+    """:func:`closed_loop` with every step on the Python path."""
+    from cgactl.control import use_path
+
+    call = closed_loop(controller, reference, q0)
+
+    def step(k: int) -> None:
+        with use_path("python"):
+            call(k)
+
+    return step
+
+
+def section_task_qp(steps: int) -> None:
+    from bench_control import pink_stepper
+
+    print(f"\n[5] task-list QP steps (osqp), {steps} interleaved closed-loop steps; pink: "
+          "solve_ik (osqp) on the ur5 tool0 frame task")  # fmt: skip
+    for file in ("ur5_pen_on_plane.toml", "ur5_keep_out.toml", "panda_look_at.toml",
+                 "panda_peg_approach.toml", "paper_arm_on_circle.toml"):  # fmt: skip
+        fast, ref, q_start = _study_parts(file, "qp")
+        slow, _, _ = _study_parts(file, "qp")
+        pink = pink_stepper("osqp")
+        t = interleaved(
+            {"fast": closed_loop(fast, ref, q_start), "python": python_loop(slow, ref, q_start),
+             "pink": pink}, steps,
+        )  # fmt: skip
+        print(f"  {file:26} fast {t['fast']:6.1f} µs   Python {t['python']:7.1f} µs   pink "
+              f"{t['pink']:6.1f} µs   fast/Python = {t['fast'] / t['python']:.2f}x   "
+              f"fast/pink = {t['fast'] / t['pink']:.2f}x")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="closed-loop steps per method")
-    parser.add_argument("--sections", default="1234", help="which sections to run, e.g. 4")
+    parser.add_argument("--sections", default="12345", help="which sections to run, e.g. 4")
     args = parser.parse_args()
     if "1" in args.sections:
         section_pair(args.steps)
@@ -207,6 +242,8 @@ def main() -> None:
         section_entity_jacobian(args.steps)
     if "4" in args.sections:
         section_compiled(args.steps)
+    if "5" in args.sections:
+        section_task_qp(max(args.steps // 4, 100))
 
 
 if __name__ == "__main__":

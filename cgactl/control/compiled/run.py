@@ -28,12 +28,13 @@ def compiled_run(
     per step (:mod:`.feed`, path ``"compiled-step"``).
 
     Hook: a controller of a higher layer offers its own loop as a method
-    ``compiled_run(reference, q0, dt, n, integrator) -> LoopRun | None``; it runs instead."""
+    ``compiled_run(reference, q0, dt, n, integrator) -> LoopRun | str | None``; it runs
+    instead (a string or None: it declined, the string saying why)."""
     if active_path() == "python":
         return "the path in force is 'python'"
     own = getattr(controller, "compiled_run", None)
     if own is not None:
-        run: loop.LoopRun | None = own(reference, q0, dt, n, integrator)
+        run: loop.LoopRun | str | None = own(reference, q0, dt, n, integrator)
         if run is None:
             return f"{type(controller).__name__} declined to run its compiled loop"
         return run

@@ -148,14 +148,21 @@ def stack_form(controller: Any) -> StackForm | str:
     """The compiled form of a task-list ``controller``, or why it has none."""
     if type(controller) is not TaskController:
         return f"{type(controller).__name__} is not a TaskController"
-    chain = controller.kinematics
+    return task_list_form(controller.kinematics, controller.law, controller._offsets)
+
+
+def task_list_form(
+    chain: Any, stack: Any, offsets: tuple[int, int], *, pinv_solved: bool = True
+) -> StackForm | str:
+    """The compiled form of a :class:`TaskStack` over ``chain`` (``offsets``: the tasks whose
+    residuals are e_p and e_o, or -1), or why it has none. A stack solved otherwise than by
+    its pseudo-inverse (``pinv_solved`` False: a QP) does not need a compiled pseudo-inverse."""
     if type(chain) is not SerialChain:
         return f"its kinematics {type(chain).__name__} is not a SerialChain"
-    stack = controller.law
     if type(stack) is not TaskStack:
         return f"its law {type(stack).__name__} is not a TaskStack"
     pinv = stack.pinv
-    if type(pinv) not in (DampedPinv, PlainPinv):
+    if pinv_solved and type(pinv) not in (DampedPinv, PlainPinv):
         return f"its pseudo-inverse {type(pinv).__name__} has no compiled form"
     dof = int(chain.dof)
     every = (*stack.tasks, *stack.monitors)
@@ -174,7 +181,7 @@ def stack_form(controller: Any) -> StackForm | str:
     numbers[tl.S_RTOL] = pinv.rtol
     numbers[tl.S_HMEAS] = 0.0 if stack.h_measure == "position" else 1.0
     numbers[tl.S_EXACT] = 1.0 if stack.exact_null else 0.0
-    numbers[tl.S_EP], numbers[tl.S_EO] = controller._offsets
+    numbers[tl.S_EP], numbers[tl.S_EO] = offsets
     codes = set(table[:, tl.T_CODE].tolist())
     numbers[tl.S_POINT] = 1.0 if codes & set(tl.USES_POINT) else 0.0
     numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
@@ -188,10 +195,10 @@ def stack_form(controller: Any) -> StackForm | str:
         up_coefficients(np.asarray(chain.ee_point, dtype=np.float64)),
         np.asarray(plucker_to_blades(chain.ee_line), dtype=np.float64),
     ])  # fmt: skip
-    offsets = np.cumsum([0, *(int(t.dim) for t in every)]).astype(np.int64)
+    columns = np.cumsum([0, *(int(t.dim) for t in every)]).astype(np.int64)
     return StackForm(
         chain=np.ascontiguousarray(chain._data), stack=numbers, rows=table, order=order,
-        starts=starts, measured=measured, homes=homes, offsets=offsets,
+        starts=starts, measured=measured, homes=homes, offsets=columns,
         names=tuple(t.name for t in every), dof=dof, max_dim=max_dim,
         solve_rows=sum(_solve_rows(table[i]) for i in order),
         independent=sum(int(table[i, tl.T_NIND]) for i in measured),

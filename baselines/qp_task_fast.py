@@ -1,0 +1,317 @@
+"""The fast path of :class:`baselines.qp_tasks.TaskQPController`: compiled tasks and level QPs.
+
+For a :class:`~cgactl.control.tasks.TaskStack` with a compiled form over a
+:class:`~cgactl.SerialChain` and the ``osqp`` backend, one step is a handful of numba calls
+(:mod:`baselines.qp_task_rows`: every task and monitor, the levels' rows, the box and the
+inequality rows in one; each level's QP assembled in one; the exact re-solve on OSQP's active
+set and the exact step's check at the predicted state in one each) around the controller's own
+persistent, warm-started OSQP problems (one per priority level, ``controller.qps``). No task
+object is evaluated and no matrix is built in Python. :meth:`TaskQPFastPath.step` and
+:meth:`~TaskQPFastPath.velocity` build the ``ControlOutput`` and ``SolveInfo`` the Python path
+builds (with ``control_output``); :meth:`~TaskQPFastPath.run` is a whole zero-order-hold closed
+loop recording into preallocated arrays (path ``"compiled-step"``: a Python loop around the
+compiled calls and the solver). Anything the fast path cannot take as it is (other inputs, a
+step whose compiled evaluation fails) is handed back to the Python path, which raises its
+specific errors; a solver failure raises the Python path's :class:`QPSolveError`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from baselines import qp_task_rows as kern
+from baselines.errors import QPSolveError
+from cgactl.chain.result import PackedKinematics
+from cgactl.control import ControlOutput
+from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled import task_layout as tl
+from cgactl.control.compiled.loop import LoopRun
+from cgactl.control.compiled.reference import reference_params, sample
+from cgactl.control.compiled.task_form import StackForm, task_list_form
+from cgactl.control.controller import control_output
+from cgactl.control.references import ReferenceSample
+from cgactl.control.tasks import TaskValue
+from cgactl.control.tasks.controller import diagnostic_task, solve_info
+from cgactl.errors import CgaError, SimulationError
+
+if TYPE_CHECKING:
+    from baselines.qp_tasks import TaskQPController
+    from cgactl.control import SolveInfo
+
+FloatArray = NDArray[np.float64]
+_ND, _F64 = np.ndarray, np.dtype(np.float64)
+_new = object.__new__
+#: backends the fast path calls directly
+SOLVERS = ("osqp",)
+#: ``qp_solver.velocity_bounds``' default tolerance [rad or m], the one the controller uses
+LIMIT_TOLERANCE = 1e-9
+
+
+class TaskQPFastPath:
+    """Buffers and calls of the fast path of one TaskQPController (:func:`fast_path`)."""
+
+    def __init__(self, controller: TaskQPController, form: StackForm) -> None:
+        self.controller = controller
+        self.form = form
+        self.owner = controller.kinematics._data  # type: ignore[attr-defined]  # a SerialChain
+        n = self.n = controller.dof
+        self.mats, self.cubes, self.vecs = form.workspace()
+        self.ahead = form.workspace()  # the exact step's predicted-state evaluations
+        self.every = np.arange(len(form.names), dtype=np.int64)
+        self.ineq = np.array(controller._inequalities, dtype=np.int64)
+        self.rates = np.asarray(controller._rates, dtype=np.float64)
+        sizes = [
+            sum(int(form.rows[i, tl.T_NIND] if form.rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
+                    else form.rows[i, tl.T_DIM]) for i in level)
+            for level in controller.law.levels
+        ]  # fmt: skip
+        self.sizes = sizes
+        self.lev = np.cumsum([0, *sizes]).astype(np.int64)
+        self.held = np.minimum(self.lev[:-1], n).astype(np.int64)
+        args = controller._qp_args
+        self.eps = float(args["regularization"])
+        self.box = np.concatenate([controller.lower, controller.upper, controller.velocity_limit,
+                                   [controller.dt, LIMIT_TOLERANCE, self.eps]])  # fmt: skip
+        ni = self.ineq.size
+        m = ni + int(self.held.max())
+        self.lb, self.ub, self.qdot, self.refined = (
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+        )
+        self.Gi, self.gi, self.floor, self.c = (
+            np.zeros((ni, n)),
+            np.zeros(ni),
+            np.zeros(ni),
+            np.zeros(ni),
+        )
+        self.P, self.p, self.Px = np.zeros((n, n)), np.zeros(n), np.zeros(n * (n + 1) // 2)
+        self.lo, self.hi = np.zeros(n + m), np.zeros(n + m)
+        self.Ax, self.Gk = np.zeros((m + 1) * n), np.zeros((max(m, 1), n))
+        self.diag = np.zeros(tl.DIAG_SIZE)
+        self.ref = np.zeros(lay.REF_SIZE)
+
+    # ------------------------------------------------------------------ one step
+    def _cascade(self) -> int:
+        """The level QPs in priority order (``TaskQPController._cascade``) into ``qdot``."""
+        c, n = self.controller, self.n
+        qps = c._level_qps(self.sizes[:-1], self.ineq.size)
+        P, p, Px, lo, hi, Ax, Gk = self.P, self.p, self.Px, self.lo, self.hi, self.Ax, self.Gk
+        JA, VA = self.mats[tl.M_JA], self.vecs[tl.V_VA]
+        for k, qp in enumerate(qps):
+            code = kern.assemble(k, self.lev, self.held, JA, VA, self.Gi, self.gi, self.lb,
+                                 self.ub, self.qdot, self.eps, P, p, Px, lo, hi, Ax,
+                                 Gk)  # fmt: skip
+            if code != lay.OK:
+                return int(code)
+            m = qp.m
+            lo_k, hi_k, Ax_k = lo[: n + m], hi[: n + m], Ax[: (m + 1) * n]
+            if qp._osqp is None:
+                qp._setup(Px.copy(), Ax_k.copy(), p.copy(), lo_k.copy(), hi_k.copy())
+            got = qp._osqp_run(Px, Ax_k, p, lo_k, hi_k)
+            if got is None:
+                problem = qp._data(P.copy(), p.copy(), Gk[:m].copy(), lo_k.copy(), hi_k.copy())
+                raise QPSolveError("osqp", qp.last_status, problem)
+            qp.last_refined = kern.solved(qp.refine, P, p, Gk, m, lo_k, hi_k, *got, self.lb,
+                                          self.ub, self.refined, self.qdot)  # fmt: skip
+        return lay.OK
+
+    def _solve(self, q: FloatArray, t: float, ref: FloatArray) -> int:
+        """The step at (q, t, ref): q̇ into ``qdot``, the tasks and diagnostics in the buffers.
+        Returns OK or a failure code (the Python path then takes the step); raises
+        QPSolveError as the Python path does."""
+        f, c = self.form, self.controller
+        code = kern.begin(f.chain, f.stack, f.rows, self.every, f.order, f.homes, self.ineq,
+                          self.rates, self.box, q, t, ref, self.mats, self.cubes, self.vecs,
+                          self.lb, self.ub, self.Gi, self.gi, self.floor)  # fmt: skip
+        if code != lay.OK:
+            return int(code)
+        code = self._cascade()
+        if code != lay.OK:
+            return code
+        if c.exact and self.ineq.size:
+            for _ in range(kern.MAX_CORRECTIONS + 1):
+                code = kern.predict(f.chain, f.stack, f.rows, self.ineq, f.homes, q, self.qdot,
+                                    c.dt, t + c.dt, ref, self.floor, *self.ahead, self.Gi,
+                                    self.gi, self.c)  # fmt: skip
+                if code == lay.OK:
+                    break
+                if code != kern.AGAIN:
+                    return int(code)
+                c.corrections += 1
+                code = self._cascade()
+                if code != lay.OK:
+                    return code
+            else:
+                raise QPSolveError(
+                    c.qps[-1].solver, "exact step did not converge",
+                    {"q": q, "qdot": self.qdot.copy(), "c": self.c.copy()},
+                    f"the inequalities stay {float(-self.c.min()):.3g} below the damper after "
+                    f"{kern.MAX_CORRECTIONS} corrections",
+                )  # fmt: skip
+        if kern.finish(f.stack, f.rows, f.measured, ref, self.mats, self.cubes, self.vecs,
+                       self.n, self.diag) < 0:  # fmt: skip
+            return lay.FAIL_LINALG
+        return lay.OK
+
+    def _take(self, q: Any, ref: Any) -> float | None:
+        """Solve the step for (q, ref): its wall time [s], or None (the Python path takes it)."""
+        if type(q) is not _ND or q.dtype is not _F64 or q.shape != (self.n,):
+            return None
+        if type(ref) is not ReferenceSample:
+            return None
+        buf = self.ref
+        buf[lay.R_POS : lay.R_POS + 3] = ref.position
+        buf[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
+        buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
+        buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
+        start = time.perf_counter()
+        if self._solve(q, float(ref.t), buf) != lay.OK:
+            return None
+        return time.perf_counter() - start
+
+    def _results(self, ref: ReferenceSample) -> tuple[FloatArray, PackedKinematics, SolveInfo]:
+        """q̇, the kinematics and the SolveInfo of the step in the buffers (copies)."""
+        mats, cubes, f = self.mats, self.cubes, self.form
+        kin = _new(PackedKinematics)
+        d = kin.__dict__
+        d["_packed"] = np.concatenate([mats[tl.M_POSE].ravel(), self.vecs[tl.V_PL],
+                                       mats[tl.M_JXW].ravel(), mats[tl.M_JL].ravel()])  # fmt: skip
+        d["_owner"] = self.owner
+        res, ff, jac, ind, bas = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC],
+                                  cubes[tl.C_IND], cubes[tl.C_BAS])  # fmt: skip
+        values = []
+        for i in range(len(f.names)):
+            row = f.rows[i]
+            dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
+            basis = bas[i, :, :dim].copy() if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT else None
+            values.append(TaskValue(res[i, :dim].copy(), jac[i, :dim].copy(), ff[i, :dim].copy(),
+                                    ind[i, :nind].copy(), basis))  # fmt: skip
+        total = int(self.lev[-1])
+        ni = sum(int(f.rows[i, tl.T_NIND]) for i in f.measured)
+        J, v = mats[tl.M_JA][:total].copy(), self.vecs[tl.V_VA][:total].copy()
+        E = self.vecs[tl.V_E]
+        task = diagnostic_task(kin, ref, J, v, mats[tl.M_JI][:ni].copy(), E[:3].copy(),
+                               E[3:6].copy())  # fmt: skip
+        h = self.diag[lay.D_H]
+        return self.qdot.copy(), kin, solve_info(task, 0.0, float(h), tuple(values))
+
+    def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
+        """``controller.step(t, q, ref)``, or None (then the Python path takes the step)."""
+        elapsed = self._take(q, ref)
+        if elapsed is None:
+            return None
+        qdot, kin, info = self._results(ref)
+        c = self.controller
+        values = info.values  # type: ignore[attr-defined]  # a TaskSolveInfo
+        residuals = dict(zip(c._names, [value.residual for value in values], strict=True))
+        return control_output(t, qdot, kin, info, c.law.h_measure, elapsed, residuals=residuals,
+                              nullspace=True)  # fmt: skip
+
+    def velocity(self, q: Any, ref: Any) -> tuple[FloatArray, PackedKinematics, SolveInfo] | None:
+        """``controller.velocity(q, ref)``, or None (then the Python path takes it)."""
+        if self._take(q, ref) is None:
+            return None
+        return self._results(ref)
+
+    # ------------------------------------------------------------------ a closed loop
+    def run(
+        self, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str
+    ) -> LoopRun | None:
+        """The zero-order-hold loop of :func:`cgactl.control.simulate` for n samples, or None
+        (RK4, or a reference without a compiled form: the Python loop runs). A step the
+        compiled calls cannot take is taken by the Python path (which raises its errors as
+        :class:`SimulationError` naming the step)."""
+        if integrator != "zoh":
+            return None
+        params = reference_params(reference)
+        if params is None:
+            return None
+        f, dof = self.form, self.n
+        Q, QD = np.empty((n, dof)), np.empty((n, dof))
+        POSE, PL, REF = np.empty((n, 4, 4)), np.empty((n, 9)), np.empty((n, lay.REF_SIZE))
+        E, DIAG = np.empty((n, 6)), np.empty((n, tl.DIAG_SIZE))
+        RES = np.empty((n, int(f.offsets[-1])))
+        Q[0] = q0
+        dt = float(dt)
+        mats, vecs = self.mats, self.vecs
+        start = time.perf_counter()
+        for k in range(n):
+            t = k * dt
+            if k:
+                np.add(Q[k - 1], dt * QD[k - 1], out=Q[k])
+            code = sample(params, t, REF[k])
+            if code == lay.OK:
+                try:
+                    code = self._solve(Q[k], t, REF[k])
+                except QPSolveError as exc:
+                    raise SimulationError(k, t, str(exc)) from exc
+            if code != lay.OK:
+                self._replay(reference, k, t, Q[k], QD[k], POSE[k], PL[k], REF[k], E[k], DIAG[k],
+                             RES[k])  # fmt: skip
+                continue
+            QD[k] = self.qdot
+            POSE[k] = mats[tl.M_POSE]
+            PL[k] = vecs[tl.V_PL]
+            E[k] = vecs[tl.V_E]
+            DIAG[k] = self.diag
+            res = mats[tl.M_RES]
+            for i in range(len(f.names)):
+                a, b = f.offsets[i], f.offsets[i + 1]
+                RES[k, a:b] = res[i, : b - a]
+        wall = time.perf_counter() - start
+        arrays = {
+            "q": Q, "qdot": QD, "pose": POSE,
+            "position": np.ascontiguousarray(PL[:, :3]),
+            "direction": np.ascontiguousarray(PL[:, 3:6]),
+            "ref_position": np.ascontiguousarray(REF[:, lay.R_POS : lay.R_POS + 3]),
+            "ref_velocity": np.ascontiguousarray(REF[:, lay.R_VEL : lay.R_VEL + 3]),
+            "ref_direction": np.ascontiguousarray(REF[:, lay.R_DIR : lay.R_DIR + 3]),
+            "e_p": np.ascontiguousarray(E[:, :3]), "e_o": np.ascontiguousarray(E[:, 3:]),
+            "compute_time": np.full(n, wall / max(n, 1)),
+            "nullspace_dim": np.ascontiguousarray(DIAG[:, tl.D_NULL]),
+        }  # fmt: skip
+        for i, name in enumerate(lay.DIAG_NAMES):
+            arrays[name] = np.ascontiguousarray(DIAG[:, i])
+        residuals = {
+            name: np.ascontiguousarray(RES[:, f.offsets[i] : f.offsets[i + 1]])
+            for i, name in enumerate(f.names)
+        }
+        return LoopRun(arrays, lay.OK, n, wall, residuals, path="compiled-step")
+
+    def _replay(self, reference: Any, k: int, t: float, q: FloatArray, *rows: FloatArray) -> None:
+        """Step k through the Python path: its errors as SimulationError, else its output
+        recorded into the rows ``(qdot, pose, point/line, ref, errors, diagnostics, residuals)``."""
+        try:
+            ref = reference.sample(t)
+            out = self.controller.python_step(t, q, ref)
+        except (CgaError, np.linalg.LinAlgError) as exc:
+            raise SimulationError(k, t, str(exc)) from exc
+        qd, pose, pl, rref, e, diag, res = rows
+        qd[:], pose[:], pl[:3], pl[3:6] = out.qdot, out.pose, out.position, out.direction
+        pl[6:] = np.nan  # the line's moment is not recorded
+        rref[lay.R_POS : lay.R_POS + 3] = ref.position
+        rref[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
+        rref[lay.R_DIR : lay.R_DIR + 3] = ref.direction
+        e[:3], e[3:] = out.e_p, out.e_o
+        diag[:] = [out.V_p, out.V_o, out.alpha, out.h, out.manipulability, out.sigma_min,
+                   out.condition, out.nullspace_dim]  # fmt: skip
+        res[:] = np.concatenate([np.ravel(r) for r in out.residuals.values()])
+
+
+def fast_path(controller: TaskQPController) -> TaskQPFastPath | str:
+    """The fast path of a TaskQPController, or why it has none: its kinematics must be a
+    SerialChain, its stack have a compiled form and its backend be one of SOLVERS."""
+    solver = controller._qp_args["solver"]
+    if solver not in SOLVERS:
+        return f"the QP backend {solver!r} has no fast path (only {', '.join(SOLVERS)})"
+    form = task_list_form(controller.kinematics, controller.law, controller._offsets,
+                          pinv_solved=False)  # fmt: skip
+    if isinstance(form, str):
+        return form
+    return TaskQPFastPath(controller, form)

@@ -1,0 +1,425 @@
+"""The task QP's rows, level QPs, exact-step check and diagnostics in numba calls.
+
+What :class:`baselines.qp_tasks.TaskQPController` does in Python per step, over a
+:class:`~cgactl.SerialChain` whose :class:`~cgactl.control.tasks.TaskStack` has a compiled form
+(:func:`cgactl.control.compiled.task_form.task_list_form`):
+
+- :func:`begin`: the chain's kinematics, the carried tool entities, every task and monitor
+  (:func:`cgactl.control.compiled.task_eval.evaluate_task`), the levels' rows ``√w J`` and
+  velocities ``√w (f − K e)`` (``TaskStack.level_rows``), the velocity box
+  (``qp_solver.velocity_bounds``) and the inequality rows ``J q̇ ≥ f − γ h``;
+- :func:`assemble`: level k's QP (``ConstrainedQP.solve``): the held rows (an orthonormal basis
+  of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``), ``P = JᵀJ + εI``,
+  ``p = −Jᵀv``, the two-sided bounds, P's upper triangle and the values of ``A = [I; G]`` in
+  OSQP's CSC order;
+- :func:`solved`: the exact re-solve on OSQP's active set
+  (``qp_constrained.refine_on_active_set``) and the clip into the box;
+- :func:`predict`: the exact step's check at the predicted ``(q + dt q̇, t + dt)`` and its
+  re-linearised rows;
+- :func:`finish`: e_p, e_o and the diagnostics of ``control_output`` (V_p, V_o, α = 0, h, the
+  manipulability of J_x, σ_min, the condition and dof − rank of the independent rows).
+
+The QP solves themselves stay in OSQP (:mod:`baselines.qp_task_fast`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from baselines.qp_common import SOLVER_INFINITY
+from baselines.qp_rows import FAIL_LIMIT
+from cgactl.chain.kernels import kinematics_one
+from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled import task_layout as tl
+from cgactl.control.compiled.linalg import manipulability, singular_values
+from cgactl.control.compiled.stack_step import _carry
+from cgactl.control.compiled.step import _finite
+from cgactl.control.compiled.task_eval import evaluate_task
+from cgactl.control.controller import RANK_RTOL
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+#: return codes beyond layout's: a level's J, v or G has NaN/inf; a lower bound above its upper
+FAIL_DATA, FAIL_BOUNDS = 17, 18
+#: :func:`predict`: the discrete damper does not hold yet (re-linearised rows written)
+AGAIN = -1
+#: [length] margin the exact step aims above the discrete damper bound (it accepts c ≥ 0).
+EXACT_TOLERANCE = 1e-13
+#: Singular values of the held rows below this share of the largest count as zero.
+HELD_RTOL = 1e-10
+#: Newton corrections of the exact step before it gives up (QPSolveError).
+MAX_CORRECTIONS = 8
+#: machine epsilon of float64 (numpy.linalg.lstsq's default cut is EPS × the larger size)
+EPS = float(np.finfo(np.float64).eps)
+
+
+@njit(cache=True)
+def _evaluate(
+    chain: FloatArray, stack: FloatArray, rows: FloatArray, which: IntArray, homes: FloatArray,
+    q: FloatArray, t: float, ref: FloatArray, mats: tuple[FloatArray, ...],
+    cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Kinematics, the carried entities and the tasks ``which`` at (q, t, ref)."""
+    pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
+    pl = vecs[tl.V_PL]
+    kinematics_one(chain, q, pose, pl, JL, Jxw)
+    for k in range(9):
+        if not math.isfinite(pl[k]):
+            return lay.FAIL_KIN
+    if not (_finite(Jxw, 3) and _finite(JL, 6)):
+        return lay.FAIL_KIN
+    if stack[tl.S_POINT] == 1.0:
+        _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
+    if stack[tl.S_LINE] == 1.0:
+        _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
+    RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
+                              cubes[tl.C_BAS])  # fmt: skip
+    for i in which:
+        code = evaluate_task(
+            rows[i], q, t, ref, pl, JL, Jxw, pose, mats[tl.M_XS], mats[tl.M_LS], vecs[tl.V_E1],
+            vecs[tl.V_R1], vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i],
+            IND[i], BAS[i],
+        )  # fmt: skip
+        if code != lay.OK:
+            return code
+    return lay.OK
+
+
+@njit(cache=True)
+def begin(
+    chain: FloatArray, stack: FloatArray, rows: FloatArray, every: IntArray, order: IntArray,
+    homes: FloatArray, ineq: IntArray, rates: FloatArray, box: FloatArray, q: FloatArray,
+    t: float, ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+    vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
+    gi: FloatArray, floor: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Evaluate every task (``every``) at (q, t, ref); the levels' rows (tasks in ``order``)
+    into ``mats[M_JA]``, ``vecs[V_VA]``; the box into lb, ub (``box`` = ``[lower, upper,
+    velocity_limit, dt, tolerance, ε]``); the inequality rows into Gi, gi and the exact step's
+    floor ``(1 − γ dt) h``. Returns OK or a FAIL_* code."""
+    n = q.shape[0]
+    for j in range(n):
+        if not math.isfinite(q[j]):
+            return lay.FAIL_Q
+    code = _evaluate(chain, stack, rows, every, homes, q, t, ref, mats, cubes, vecs)
+    if code != lay.OK:
+        return code
+    RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
+                              cubes[tl.C_BAS])  # fmt: skip
+    JA, VA, tmp = mats[tl.M_JA], vecs[tl.V_VA], vecs[tl.V_TMP]
+    m = 0
+    for i in order:  # TaskStack.level_rows
+        row = rows[i]
+        dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
+        scale = row[tl.T_SCALE] == 1.0
+        root = row[tl.T_ROOT] if scale else 1.0
+        for k in range(dim):
+            tmp[k] = FF[i, k] - row[tl.T_GAIN + k] * RES[i, k]
+        if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT:  # solved on its independent rows
+            for a in range(nind):
+                acc = 0.0
+                for k in range(dim):
+                    acc += BAS[i, a, k] * tmp[k]
+                VA[m + a] = root * acc if scale else acc
+                for j in range(n):
+                    JA[m + a, j] = root * IND[i, a, j] if scale else IND[i, a, j]
+            m += nind
+        else:
+            for k in range(dim):
+                VA[m + k] = root * tmp[k] if scale else tmp[k]
+                for j in range(n):
+                    JA[m + k, j] = root * JAC[i, k, j] if scale else JAC[i, k, j]
+            m += dim
+    dt, tol = box[3 * n], box[3 * n + 1]
+    for i in range(n):  # qp_solver.velocity_bounds
+        if q[i] < box[i] - tol or q[i] > box[n + i] + tol:
+            return FAIL_LIMIT
+    for i in range(n):
+        inside = min(max(q[i], box[i]), box[n + i])
+        lb[i] = max(-box[2 * n + i], (box[i] - inside) / dt)
+        ub[i] = min(box[2 * n + i], (box[n + i] - inside) / dt)
+    for a in range(ineq.shape[0]):
+        i = ineq[a]
+        h = RES[i, 0]
+        gi[a] = FF[i, 0] - rates[a] * h
+        floor[a] = (1.0 - rates[a] * dt) * h
+        for j in range(n):
+            Gi[a, j] = JAC[i, 0, j]
+    return lay.OK
+
+
+@njit(cache=True)
+def assemble(
+    k: int, lev: IntArray, held: IntArray, JA: FloatArray, VA: FloatArray, Gi: FloatArray,
+    gi: FloatArray, lb: FloatArray, ub: FloatArray, qdot: FloatArray, eps: float, P: FloatArray,
+    p: FloatArray, Px: FloatArray, lo: FloatArray, hi: FloatArray, Ax: FloatArray,
+    Gk: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Level k's QP (rows ``lev[k]:lev[k+1]`` of JA, VA; ``held[k]`` rows of the higher levels'
+    basis; qdot the previous level's answer) into P, p, Px, lo, hi, Ax and Gk (the rows of G).
+    Returns OK, FAIL_DATA or FAIL_BOUNDS."""
+    n = qdot.shape[0]
+    a, b = lev[k], lev[k + 1]
+    ni, mh = Gi.shape[0], held[k]
+    m = ni + mh
+    for r in range(a, b):
+        for j in range(n):
+            if not math.isfinite(JA[r, j]):
+                return FAIL_DATA
+    for r in range(a, b):
+        if not math.isfinite(VA[r]):
+            return FAIL_DATA
+    for r in range(ni):
+        for j in range(n):
+            Gk[r, j] = Gi[r, j]
+    for r in range(mh):
+        for j in range(n):
+            Gk[ni + r, j] = 0.0
+    if a > 0:  # an orthonormal basis of the higher levels' rows (qp_tasks._cascade)
+        _, s, Vt = np.linalg.svd(np.ascontiguousarray(JA[:a, :n]), full_matrices=False)
+        rank = 0
+        for i in range(s.shape[0]):
+            if s[i] > HELD_RTOL * s[0]:
+                rank += 1
+        for r in range(rank):
+            for j in range(n):
+                Gk[ni + r, j] = Vt[r, j]
+    for r in range(m):
+        for j in range(n):
+            if not math.isfinite(Gk[r, j]):
+                return FAIL_DATA
+    idx = 0
+    for c in range(n):
+        acc = 0.0
+        for r in range(a, b):
+            acc += JA[r, c] * VA[r]
+        p[c] = -acc
+        for r in range(c + 1):
+            acc = 0.0
+            for i in range(a, b):
+                acc += JA[i, r] * JA[i, c]
+            if r == c:
+                acc += eps
+            P[r, c] = acc
+            P[c, r] = acc
+            Px[idx] = acc
+            idx += 1
+    for i in range(n):
+        lo[i] = max(lb[i], -SOLVER_INFINITY)
+        hi[i] = min(ub[i], SOLVER_INFINITY)
+    for r in range(ni):
+        lo[n + r] = max(gi[r], -SOLVER_INFINITY)
+        hi[n + r] = SOLVER_INFINITY
+    for r in range(mh):
+        acc = 0.0
+        for j in range(n):
+            acc += Gk[ni + r, j] * qdot[j]
+        lo[n + ni + r] = max(acc, -SOLVER_INFINITY)
+        hi[n + ni + r] = min(acc, SOLVER_INFINITY)
+    for i in range(n + m):
+        if lo[i] > hi[i]:
+            return FAIL_BOUNDS
+    for j in range(n):  # CSC values of A = [I; G]: column j holds 1 then G[:, j]
+        Ax[j * (m + 1)] = 1.0
+        for r in range(m):
+            Ax[j * (m + 1) + 1 + r] = Gk[r, j]
+    return lay.OK
+
+
+@njit(cache=True)
+def _row_dot(Gk: FloatArray, n: int, i: int, x: FloatArray) -> float:  # pragma: no cover
+    """Row i of A = [I; G] times x."""
+    if i < n:
+        return float(x[i])
+    acc = 0.0
+    for j in range(n):
+        acc += Gk[i - n, j] * x[j]
+    return acc
+
+
+@njit(cache=True)
+def _refine(
+    P: FloatArray, p: FloatArray, Gk: FloatArray, m: int, lo: FloatArray, hi: FloatArray,
+    x: FloatArray, y: FloatArray, out: FloatArray,
+) -> bool:  # fmt: skip  # pragma: no cover - compiled
+    """``qp_constrained.refine_on_active_set`` for ``A = [I; Gk[:m]]`` into out, or False."""
+    n = x.shape[0]
+    rows = n + m
+    zero = np.zeros(rows, dtype=np.bool_)
+    for i in range(n, rows):
+        zero[i] = True
+        for j in range(n):
+            if Gk[i - n, j] != 0.0:
+                zero[i] = False
+                break
+    at_lower = np.zeros(rows, dtype=np.bool_)
+    at_upper = np.zeros(rows, dtype=np.bool_)
+    equal = np.zeros(rows, dtype=np.bool_)
+    count = 0
+    for i in range(rows):
+        ax = _row_dot(Gk, n, i, x)
+        equal[i] = lo[i] == hi[i] and not zero[i]
+        at_lower[i] = ((ax - lo[i]) < -y[i] and not zero[i]) or equal[i]
+        at_upper[i] = (hi[i] - ax) < y[i] and not at_lower[i] and not zero[i]
+        if at_lower[i] or at_upper[i]:
+            count += 1
+    size = n + count
+    K = np.zeros((size, size))
+    rhs = np.zeros(size)
+    for i in range(n):
+        for j in range(n):
+            K[i, j] = P[i, j]
+        rhs[i] = -p[i]
+    a = n
+    for i in range(rows):
+        if at_lower[i] or at_upper[i]:
+            for j in range(n):
+                value = (1.0 if i == j else 0.0) if i < n else Gk[i - n, j]
+                K[a, j] = value
+                K[j, a] = value
+            rhs[a] = lo[i] if at_lower[i] else hi[i]
+            a += 1
+    solution = np.zeros(size)
+    solved = True
+    try:
+        solution = np.linalg.solve(K, rhs)
+    except Exception:  # numba catches LinAlgError only as Exception
+        solved = False
+    if not solved:  # dependent active rows: the least-squares KKT point
+        solution = np.linalg.lstsq(K, rhs, rcond=EPS * size)[0]
+        worst = 0.0
+        top = 0.0
+        for i in range(size):
+            acc = 0.0
+            for j in range(size):
+                acc += K[i, j] * solution[j]
+            worst = max(worst, abs(acc - rhs[i]))
+            top = max(top, abs(rhs[i]))
+        if worst > 1e-11 * (1.0 + top):
+            return False
+    for i in range(size):
+        if not math.isfinite(solution[i]):
+            return False
+    scale = 0.0
+    for i in range(n):
+        out[i] = solution[i]
+        scale = max(scale, abs(solution[i]))
+    scale = 1.0 + scale
+    for i in range(rows):
+        r = _row_dot(Gk, n, i, out)
+        if r < lo[i] - 1e-12 * scale or r > hi[i] + 1e-12 * scale:
+            return False
+    top = 0.0
+    for i in range(n):
+        top = max(top, abs(p[i]))
+    sign_tol = 1e-9 * (1.0 + top)
+    a = n
+    for i in range(rows):
+        if at_lower[i] or at_upper[i]:
+            mult = solution[a]
+            if at_lower[i] and not equal[i] and mult > sign_tol:
+                return False
+            if at_upper[i] and mult < -sign_tol:
+                return False
+            a += 1
+    return True
+
+
+@njit(cache=True)
+def solved(
+    refine: bool, P: FloatArray, p: FloatArray, Gk: FloatArray, m: int, lo: FloatArray,
+    hi: FloatArray, x: FloatArray, y: FloatArray, lb: FloatArray, ub: FloatArray,
+    refined: FloatArray, qdot: FloatArray,
+) -> bool:  # fmt: skip  # pragma: no cover - compiled
+    """The level's q̇ (the refined minimiser when ``refine`` and it is a KKT point, else OSQP's
+    x) clipped into the box ``[lb, ub]``; returns whether the refinement was kept."""
+    kept = refine and _refine(P, p, Gk, m, lo, hi, x, y, refined)
+    src = refined if kept else x
+    for i in range(qdot.shape[0]):
+        qdot[i] = min(max(src[i], lb[i]), ub[i])
+    return kept
+
+
+@njit(cache=True)
+def predict(
+    chain: FloatArray, stack: FloatArray, rows: FloatArray, ineq: IntArray, homes: FloatArray,
+    q: FloatArray, qdot: FloatArray, dt: float, t_next: float, ref: FloatArray,
+    floor: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+    vecs: tuple[FloatArray, ...], Gi: FloatArray, gi: FloatArray, c: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The inequalities at ``q + dt q̇`` and ``t_next`` (in the separate work arrays): c =
+    h − floor; OK when every c ≥ 0, else AGAIN with the re-linearised rows in Gi, gi
+    (``G q̇ − (c − tolerance)/dt``), or a FAIL_* code."""
+    n = q.shape[0]
+    q_next = np.empty(n)
+    for j in range(n):
+        q_next[j] = q[j] + dt * qdot[j]
+    code = _evaluate(chain, stack, rows, ineq, homes, q_next, t_next, ref, mats, cubes, vecs)
+    if code != lay.OK:
+        return code
+    RES, JAC = mats[tl.M_RES], cubes[tl.C_JAC]
+    holds = True
+    for a in range(ineq.shape[0]):
+        c[a] = RES[ineq[a], 0] - floor[a]
+        if not c[a] >= 0.0:
+            holds = False
+    if holds:
+        return lay.OK
+    for a in range(ineq.shape[0]):
+        acc = 0.0
+        for j in range(n):
+            Gi[a, j] = JAC[ineq[a], 0, j]
+            acc += Gi[a, j] * qdot[j]
+        gi[a] = acc - (c[a] - EXACT_TOLERANCE) / dt
+    return AGAIN
+
+
+@njit(cache=True)
+def finish(
+    stack: FloatArray, rows: FloatArray, measured: IntArray, ref: FloatArray,
+    mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
+    dof: int, diag: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """e_p, e_o into ``vecs[V_E]``, the measured independent rows into ``mats[M_JI]`` and the
+    diagnostics (task_layout D_*) into ``diag``; returns their row count (or -1: the SVD
+    failed)."""
+    RES, IND, JI, Jxw = mats[tl.M_RES], cubes[tl.C_IND], mats[tl.M_JI], mats[tl.M_JXW]
+    pl, E = vecs[tl.V_PL], vecs[tl.V_E]
+    ip, io = int(stack[tl.S_EP]), int(stack[tl.S_EO])
+    for k in range(3):
+        E[k] = RES[ip, k] if ip >= 0 else pl[k] - ref[lay.R_POS + k]
+        E[3 + k] = RES[io, k] if io >= 0 else pl[3 + k] - ref[lay.R_DIR + k]
+    ni = 0
+    for i in measured:
+        for a in range(int(rows[i, tl.T_NIND])):
+            for j in range(dof):
+                JI[ni, j] = IND[i, a, j]
+            ni += 1
+    G, W, V, sig = mats[tl.M_G], mats[tl.M_W], mats[tl.M_V], vecs[tl.V_SIG]
+    manip = manipulability(Jxw, 3, dof, G)
+    h = manip if stack[tl.S_HMEAS] == 0.0 else manipulability(JI, ni, dof, G)
+    r = singular_values(JI, ni, dof, W, V, sig) if ni > 0 else 0
+    if r < 0:
+        return -1
+    lo, top = math.inf, 0.0
+    for a in range(r):
+        lo = min(lo, sig[a])
+        top = max(top, sig[a])
+    lo = lo if r > 0 else 0.0
+    rank = 0
+    for a in range(r):
+        if sig[a] > RANK_RTOL * top:
+            rank += 1
+    diag[lay.D_VP] = 0.5 * (E[0] * E[0] + E[1] * E[1] + E[2] * E[2])
+    diag[lay.D_VO] = 0.5 * (E[3] * E[3] + E[4] * E[4] + E[5] * E[5])
+    diag[lay.D_ALPHA] = 0.0
+    diag[lay.D_H] = h
+    diag[lay.D_MANIP] = manip
+    diag[lay.D_SMIN] = lo
+    diag[lay.D_COND] = top / lo if lo > 0.0 else math.inf
+    diag[tl.D_NULL] = float(dof - rank)
+    return ni

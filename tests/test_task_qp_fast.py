@@ -1,0 +1,205 @@
+"""The task QP's fast path (compiled tasks, rows and level QPs around the same warm-started OSQP
+problems) against its Python path: the same study trajectories and metrics, the same steps, the
+same errors.
+
+Tolerances. Both paths hand OSQP the same QPs up to the summation order of their data (numba
+loops vs BLAS; the tasks themselves are evaluated operation for operation alike) and OSQP's
+answer is re-solved exactly on its active set, so the paths differ by rounding carried through
+the KKT system of each level: at most cond(P)·machine epsilon relatively, with ``P = JᵀJ + εI``
+(ε = 1e-6). The study trajectories agree to TOL = 1e-12 rad at every step; should a case not,
+the bound is the Python path's own sensitivity (as in ``test_qp_fast.py``): the fast path stays
+within max(TOL, SENSITIVITY × the departure of the Python run started 1e-15 rad away). Metrics
+are compared as in ``test_compiled_task_studies.py`` (``max_condition`` only where σ_min is above
+rounding).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import pytest
+from task_fixtures import robot
+from test_compiled_studies import CAP, TOL, _departure, _same_metric
+from test_compiled_task_studies import _rank_deficient
+
+import cgactl.control
+from baselines.errors import QPSolveError
+from baselines.qp_tasks import TaskQPController
+from cgactl.control import CircleReference, simulate, use_path
+from cgactl.control.tasks import DirectionTask, OutsideSphere, PositionTask, PostureTask, TaskStack
+from cgactl.errors import NonFiniteError, ShapeError, SimulationError
+from studies import STUDIES_DIR
+from studies.cases import run_case
+from studies.spec import CaseSpec, expand_cases, load_study
+
+PERTURBATION = 1e-15  # [rad]
+SENSITIVITY = 1e3
+UR5 = robot("ur5")
+
+
+def _cases() -> list[Any]:
+    params = []
+    for file in sorted(STUDIES_DIR.glob("*.toml")):
+        study = load_study(file)
+        if not study.uses_tasks:
+            continue
+        short = replace(study, duration=min(study.duration, CAP),
+                        transient=min(study.transient, 0.5 * CAP), store_every=1)  # fmt: skip
+        for case in expand_cases(short):
+            if case.method.kind == "qp":
+                params.append(pytest.param(case, id=f"{study.name}/{case.method.name}"))
+    return params
+
+
+@pytest.mark.parametrize("case", _cases())
+def test_fast_and_python_paths_agree(case: CaseSpec, monkeypatch: pytest.MonkeyPatch) -> None:
+    fast = run_case(case, lambda fraction: None)
+    with use_path("python"):
+        python = run_case(case, lambda fraction: None)
+    expected = "compiled-step" if case.method.option("kinematics") == "cga" else "python"
+    assert fast.info["path"] == [expected] and python.info["path"] == ["python"]
+    noisy = {"max_condition"} if _rank_deficient(python) else set()
+    bad = {k: (v, fast.metrics[k]) for k, v in python.metrics.items()
+           if k not in noisy and not _same_metric(k, v, fast.metrics[k], python)}  # fmt: skip
+    assert not bad, bad
+    departure = _departure(fast, python)
+    if departure.max() <= TOL:
+        residuals = [k for k in python.arrays if ".residual" in k or k.endswith("nullspace_dim")]
+        for key in residuals:
+            np.testing.assert_allclose(fast.arrays[key], python.arrays[key], rtol=0, atol=TOL,
+                                       err_msg=key)  # fmt: skip
+        return
+    original = cgactl.control.simulate
+
+    def nudged(controller: Any, reference: Any, q0: Any, **kwargs: Any) -> Any:
+        return original(controller, reference, np.asarray(q0) + PERTURBATION, **kwargs)
+
+    monkeypatch.setattr(cgactl.control, "simulate", nudged)
+    with use_path("python"):
+        perturbed = run_case(case, lambda fraction: None)
+    own = _departure(perturbed, python)
+    bound = np.maximum(TOL, SENSITIVITY * own)
+    worst = int(np.argmax(departure / bound))
+    assert departure[worst] <= bound[worst], (
+        f"step {worst}: fast departs by {departure[worst]:.3g} rad, the Python path from "
+        f"itself by {own[worst]:.3g} rad"
+    )
+
+
+# ---------------------------------------------------------------------- single steps
+
+
+def _keep_out(**options: Any) -> tuple[TaskQPController, CircleReference, np.ndarray]:
+    """ur5 on a circle past a sphere (the exact step re-linearises), posture at priority 1."""
+    chain, q0 = UR5.chain, np.array(UR5.q[0])
+    kin = chain.kinematics(q0)
+    circle = CircleReference(centre=kin.position, radius=0.15, omega=2.0, plane="yz",
+                             direction=kin.direction)  # fmt: skip
+    stack = TaskStack([
+        PositionTask(name="position", gain=1.0), DirectionTask(name="orientation", gain=2.0),
+        OutsideSphere(centre=kin.position + np.array([0.0, 0.0, 0.15]), radius=0.04, rate=5.0,
+                      name="keep_out"),
+        PostureTask(q0, gain=0.5, priority=1, name="posture"),
+    ])  # fmt: skip
+    limits = {"lower": -2 * np.pi, "upper": 2 * np.pi, "velocity_limit": 3.0, **options}
+    return TaskQPController(chain, stack, dt=1e-3, **limits), circle, q0
+
+
+OUTPUT_FIELDS = ("pose", "position", "direction", "e_p", "e_o", "V_p", "V_o", "alpha", "h",
+                 "manipulability", "sigma_min", "nullspace_dim")  # fmt: skip
+TASK_FIELDS = ("J", "v", "J_x", "v_p", "J_o", "v_o", "e_p", "e_o", "J_independent")
+
+
+def test_fast_step_equals_python_step() -> None:
+    """Every output of a step, every task's value and the corrections of the exact step alike;
+    q̇ within cond(P) · machine epsilon · (1 + |q̇|) of the Python step's."""
+    fast, reference, q = _keep_out()
+    slow, _, _ = _keep_out()
+    assert fast._fast is not None and fast.fast_path_reason == ""
+    worst = 0.0
+    for k in range(400):
+        t = 0.001 * k
+        sample = reference.sample(t)
+        a = fast.step(t, q, sample)
+        with use_path("python"):
+            b = slow.step(t, q, sample)
+        J = b.info.task.J
+        P = J.T @ J + 1e-6 * np.eye(J.shape[1])
+        scale = np.linalg.cond(P) * np.finfo(float).eps * (1.0 + np.abs(b.qdot).max())
+        worst = max(worst, float(np.abs(a.qdot - b.qdot).max()) / max(1e-12, scale))
+        for name in OUTPUT_FIELDS:
+            assert np.allclose(getattr(a, name), getattr(b, name), rtol=1e-12, atol=1e-12), name
+        assert math.isclose(a.condition, b.condition, rel_tol=1e-9)
+        for name in TASK_FIELDS:
+            x, y = getattr(a.info.task, name), getattr(b.info.task, name)
+            assert x.shape == y.shape and np.allclose(x, y, rtol=0, atol=1e-12), name
+        for va, vb in zip(a.info.values, b.info.values, strict=True):
+            for x, y in zip(va, vb, strict=True):
+                assert (x is None) == (y is None)
+                if x is not None:
+                    assert x.shape == y.shape and np.allclose(x, y, rtol=0, atol=1e-12)
+        assert a.residuals.keys() == b.residuals.keys()
+        q = q + 0.001 * b.qdot
+    assert worst <= 1.0, worst
+    assert fast.corrections == slow.corrections > 0  # the exact step re-linearised
+    assert [qp.warm_start_count for qp in fast.qps] == [qp.warm_start_count for qp in slow.qps]
+
+
+def test_rk4_and_other_solvers_run_the_python_loop() -> None:
+    controller, reference, q0 = _keep_out()
+    run = simulate(controller, reference, q0, dt=1e-3, duration=0.01, integrator="rk4")
+    assert run.path == "python" and "rk4" in run.path_reason
+    controller, reference, q0 = _keep_out(solver="daqp")
+    assert controller._fast is None and "daqp" in controller.fast_path_reason
+    run = simulate(controller, reference, q0, dt=1e-3, duration=0.01)
+    assert run.path == "python" and "daqp" in run.path_reason
+
+
+# ---------------------------------------------------------------------- errors, both paths
+
+
+@pytest.mark.parametrize("path", ["auto", "python"])
+def test_bad_input_gives_the_same_errors(path: str) -> None:
+    controller, reference, q0 = _keep_out()
+    sample = reference.sample(0.0)
+    bad = np.array([np.nan, *q0[1:]])
+    with use_path(path):
+        with pytest.raises(NonFiniteError, match="q"):
+            controller.step(0.0, bad, sample)
+        with pytest.raises(ShapeError, match="q"):
+            controller.step(0.0, q0[:5], sample)
+        with pytest.raises(SimulationError, match="step 0") as info:
+            simulate(controller, reference, bad, dt=1e-3, duration=0.01)
+        assert isinstance(info.value.__cause__, NonFiniteError)
+
+
+def _infeasible(path: str) -> tuple[QPSolveError, SimulationError]:
+    """No joint may move while the tool starts inside the obstacle: J q̇ ≥ −γ h > 0 with q̇ = 0."""
+    controller, reference, q0 = _keep_out(velocity_limit=0.0)
+    centre = controller.kinematics.kinematics(q0).position + np.array([0.0, 0.0, 0.01])
+    obstacle = OutsideSphere(centre=centre, radius=0.04, rate=5.0, name="keep_out")
+    stack = TaskStack([PositionTask(name="position", gain=1.0), obstacle])
+    limits = {"lower": -2 * np.pi, "upper": 2 * np.pi, "velocity_limit": 0.0}
+    with use_path(path):
+        controller = TaskQPController(UR5.chain, stack, dt=1e-3, **limits)
+        with pytest.raises(QPSolveError) as step:
+            controller.step(0.0, q0, reference.sample(0.0))
+        controller = TaskQPController(UR5.chain, stack, dt=1e-3, **limits)
+        with pytest.raises(SimulationError, match="step 0") as run:
+            simulate(controller, reference, q0, dt=1e-3, duration=0.01)
+    return step.value, run.value
+
+
+def test_a_qp_failure_raises_the_same_error_with_the_solver_status() -> None:
+    fast_step, fast_run = _infeasible("auto")
+    python_step, python_run = _infeasible("python")
+    assert fast_step.solver == python_step.solver == "osqp"
+    assert fast_step.status == python_step.status and "infeasible" in fast_step.status
+    assert str(fast_step) == str(python_step)
+    assert str(fast_run) == str(python_run)
+    assert isinstance(fast_run.__cause__, QPSolveError)
+    for key in ("P", "q", "G", "l", "u"):
+        assert np.allclose(fast_step.problem[key], python_step.problem[key], atol=1e-12), key
