@@ -235,6 +235,31 @@ class PinocchioKinematics:
 
         return fill
 
+    def task_feed(
+        self, tasks: Any, max_dim: int, kinematics: FloatArray, values: FloatArray,
+        ref: FloatArray,
+    ) -> Callable[[FloatArray, float], None] | str:  # fmt: skip
+        """The compiled task-list step's hook (:mod:`cgactl.control.compiled.task_feed`):
+        ``fill(q, t)`` writes :meth:`kinematics` into ``kinematics`` as :meth:`kinematics_feed`
+        does, then the compiled Euclidean twins (:mod:`baselines.compiled_twins`) of ``tasks``
+        at time t [s] and the reference sample in ``ref`` into ``values``; or why it cannot."""
+        if type(self).evaluate_task is not PinocchioKinematics.evaluate_task:
+            return f"{type(self).__name__} overrides evaluate_task"
+        from baselines.compiled_twins import evaluate_twins, twin_rows
+
+        rows = twin_rows(tasks, self.dof)
+        if isinstance(rows, str):
+            return rows
+        fill = self.kinematics_feed(kinematics)
+        if fill is None:
+            return "its chain has a velocity basis or a mimic joint (no kinematics feed)"
+
+        def fill_tasks(q: FloatArray, t: float) -> None:
+            fill(q)
+            evaluate_twins(rows, q, t, ref, kinematics, values, max_dim)
+
+        return fill_tasks
+
     def evaluate_task(self, task: Any, state: Any) -> Any:
         """The controllers' hook for tasks on this provider: the Euclidean twin of ``task``
         (:mod:`baselines.euclidean_tasks`, no cgactl algebra) at a

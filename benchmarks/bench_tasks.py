@@ -1,6 +1,6 @@
 """Step-time ratios of task lists, all measured in this one run.
 
-    python benchmarks/bench_tasks.py [--steps 2000] [--sections 1234]
+    python benchmarks/bench_tasks.py [--steps 2000] [--sections 12345]
 
 1. The paper's pair on the ur5: today's ``TrackingController(chain, TaskLaw(error_path="cga"))``
    step vs a ``TaskController`` over the same two tasks as objects (``TaskLaw.tasks()``, which
@@ -12,6 +12,10 @@
 4. The compiled steps (``cgactl.control.compiled``): the paper's pair as a compiled task list
    (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (``CompiledStep``), and the shipped
    task-list studies' cga lists compiled vs their Python ``TaskController.step``.
+5. The shipped task-list studies' ``pinocchio`` lists (a ``TaskController`` over
+   ``PinocchioKinematics``, the Euclidean twins): whole closed-loop runs on the compiled-step
+   path (a Python loop around Pinocchio's fill with the compiled twins and one compiled solve
+   call) vs the Python loop, wall time per step, the runs alternated.
 
 Ratios are measured with the methods interleaved step by step (the machine is shared, so the
 same load hits each); times are medians in µs.
@@ -194,10 +198,43 @@ def section_compiled(steps: int) -> None:
               f"{slow:7.1f} µs ({slow / t['compiled']:.0f}x the compiled one)")  # fmt: skip
 
 
+TASK_STUDIES = ("panda_look_at.toml", "panda_peg_approach.toml", "paper_arm_on_circle.toml",
+                "ur5_keep_out.toml", "ur5_pen_on_plane.toml")  # fmt: skip
+
+
+def section_pinocchio_tasks(steps: int) -> None:
+    from cgactl.control import simulate, use_path
+
+    print(f"\n[5] the task studies' pinocchio lists, {steps}-step closed-loop runs (wall time "
+          "per step, median of 3 alternated runs per path)")  # fmt: skip
+    for file in TASK_STUDIES:
+        controller, reference, q0 = _study_parts(file, "pinocchio")
+
+        def run(
+            path: str, c: Any = controller, r: Any = reference, q: Any = q0, name: str = file
+        ) -> float:
+            with use_path(path):
+                tic = time.perf_counter()
+                result = simulate(c, r, q, dt=DT, duration=(steps - 1) * DT)
+                wall = time.perf_counter() - tic
+            if result.path != ("compiled-step" if path == "auto" else "python"):
+                raise RuntimeError(f"{name}: ran {result.path} ({result.path_reason})")
+            return wall / steps * 1e6
+
+        run("auto")  # numba's cache loaded, Pinocchio warm
+        times: dict[str, list[float]] = {"auto": [], "python": []}
+        for _ in range(3):
+            for path, values in times.items():
+                values.append(run(path))
+        fast, slow = float(np.median(times["auto"])), float(np.median(times["python"]))
+        print(f"  {file:26} compiled-step {fast:6.1f} µs/step   Python {slow:7.1f} µs/step   "
+              f"ratio compiled/Python = {fast / slow:.3f}x")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="closed-loop steps per method")
-    parser.add_argument("--sections", default="1234", help="which sections to run, e.g. 4")
+    parser.add_argument("--sections", default="12345", help="which sections to run, e.g. 4")
     args = parser.parse_args()
     if "1" in args.sections:
         section_pair(args.steps)
@@ -207,6 +244,8 @@ def main() -> None:
         section_entity_jacobian(args.steps)
     if "4" in args.sections:
         section_compiled(args.steps)
+    if "5" in args.sections:
+        section_pinocchio_tasks(args.steps)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import feed, loop, task_loop
+from cgactl.control.compiled import feed, loop, task_feed, task_loop
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.reference import reference_params
@@ -24,8 +24,9 @@ def compiled_run(
     is ``"python"``, or the controller or the reference has no compiled form.
 
     The whole loop compiles over a ``SerialChain`` (``LoopRun.path`` ``"compiled"``); over a
-    provider with a ``kinematics_feed`` hook the loop stays in Python around one compiled call
-    per step (:mod:`.feed`, path ``"compiled-step"``).
+    provider with a ``kinematics_feed`` hook (a task list: a ``task_feed`` hook) the loop stays
+    in Python around one compiled call per step (:mod:`.feed`, :mod:`.task_feed`, path
+    ``"compiled-step"``).
 
     Hook: a controller of a higher layer offers its own loop as a method
     ``compiled_run(reference, q0, dt, n, integrator) -> LoopRun | None``; it runs instead."""
@@ -51,6 +52,17 @@ def compiled_run(
         if fed_run is None:
             return f"{type(fed.provider).__name__} declined to feed the compiled step"
         return fed_run
+    listed = task_feed.task_feed_form(controller)
+    if listed is not None:
+        if isinstance(listed, str):
+            return f"{type(controller).__name__} has no compiled form: {listed}"
+        if params is None:
+            return f"the reference {type(reference).__name__} has no compiled form"
+        listed_run = task_feed.run(listed, params, q0, dt, n, integrator)
+        if isinstance(listed_run, str):
+            provider = type(listed.provider).__name__
+            return f"{provider} declined to feed the compiled task step: {listed_run}"
+        return listed_run
     if not isinstance(controller, TaskController):
         return f"{type(controller).__name__} has no compiled form"
     tasks = stack_form(controller)

@@ -3,13 +3,8 @@
 
 The chain's kinematics kernel, the carried tool point and line with their entity Jacobians
 (:mod:`cgactl.chain.entity_jacobian`) when a task reads them, every task and monitor
-(:mod:`.task_eval`), each level's rows ``√w J`` and velocities ``√w (f − K e)`` (a task with a
-basis on its independent rows), h on J_x or on the measured independent rows, the damping α of
-:class:`~cgactl.control.DampedPinv` (eq. 43; 0 for :class:`~cgactl.control.PlainPinv`), and
-:func:`cgactl.control.hierarchy.solve_levels` (the exact Moore–Penrose projectors when damped
-and ``exact_null``; the Jacobi SVDs of the first level and of the measured rows start from
-their previous rotations), then the diagnostics of ``control_output``: V_p, V_o, α, h, the
-manipulability of J_x, σ_min and the condition of the independent rows and dof − their rank.
+(:mod:`.task_eval`), then the levels' solve and the diagnostics of
+:func:`.stack_solve.solve_stack` (the same routine as the step over a kinematics feed).
 """
 
 from __future__ import annotations
@@ -30,12 +25,11 @@ from cgactl.chain import kernels as ck
 from cgactl.chain.entity_jacobian import entity_jacobian_one
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import linalg, step, task_eval
+from cgactl.control.compiled import linalg, stack_solve, step, task_eval
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm
+from cgactl.control.compiled.stack_solve import solve_stack
 from cgactl.control.compiled.step import _finite
 from cgactl.control.compiled.task_eval import evaluate_task
-from cgactl.control.controller import RANK_RTOL
 from cgactl.control.tasks import products
 
 FloatArray = NDArray[np.float64]
@@ -53,18 +47,6 @@ def _carry(
         out[i, 0] = x[i]
         for j in range(q.shape[0]):
             out[i, 1 + j] = dx[i, j]
-
-
-@njit(cache=True)
-def _matvec_add(
-    P: FloatArray, n: int, m: int, v: FloatArray, out: FloatArray
-) -> None:  # pragma: no cover - compiled
-    """``out[:n] += P[:n, :m] v[:m]``."""
-    for a in range(n):
-        acc = 0.0
-        for k in range(m):
-            acc += P[a, k] * v[k]
-        out[a] = out[a] + acc
 
 
 def _entry_point(stamp: str) -> Any:
@@ -92,18 +74,8 @@ def _entry_point(stamp: str) -> Any:
                 return lay.FAIL_Q
         pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
         XS, LS, RES, FF = mats[tl.M_XS], mats[tl.M_LS], mats[tl.M_RES], mats[tl.M_FF]
-        JA, JI, P, P2, N, JS = (mats[tl.M_JA], mats[tl.M_JI], mats[tl.M_P], mats[tl.M_P2],
-                                mats[tl.M_N], mats[tl.M_JS])  # fmt: skip
-        W, V, G = mats[tl.M_W], mats[tl.M_V], mats[tl.M_G]
         JAC, IND, BAS = cubes[tl.C_JAC], cubes[tl.C_IND], cubes[tl.C_BAS]
-        pl, VA, tmp, s, sig = (
-            vecs[tl.V_PL],
-            vecs[tl.V_VA],
-            vecs[tl.V_TMP],
-            vecs[tl.V_S],
-            vecs[tl.V_SIG],
-        )
-        E, B = vecs[tl.V_E], vecs[tl.V_B]
+        pl, B = vecs[tl.V_PL], vecs[tl.V_B]
         kinematics_one(chain, q, pose, pl, JL, Jxw)
         for k in range(9):
             if not math.isfinite(pl[k]):
@@ -122,156 +94,9 @@ def _entry_point(stamp: str) -> Any:
             )  # fmt: skip
             if code != lay.OK:
                 return code
-        # ---- the levels' rows (TaskStack.level_rows)
-        m = 0
-        for i in order:
-            row = rows[i]
-            dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
-            root = row[tl.T_ROOT] if row[tl.T_SCALE] == 1.0 else 1.0
-            scale = row[tl.T_SCALE] == 1.0
-            for k in range(dim):
-                tmp[k] = FF[i, k] - row[tl.T_GAIN + k] * RES[i, k]
-            if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT:  # solved on its independent rows
-                for a in range(nind):
-                    acc = 0.0
-                    for k in range(dim):
-                        acc += BAS[i, a, k] * tmp[k]
-                    VA[m + a] = root * acc if scale else acc
-                    for j in range(dof):
-                        JA[m + a, j] = root * IND[i, a, j] if scale else IND[i, a, j]
-                m += nind
-            else:
-                for k in range(dim):
-                    VA[m + k] = root * tmp[k] if scale else tmp[k]
-                    for j in range(dof):
-                        JA[m + k, j] = root * JAC[i, k, j] if scale else JAC[i, k, j]
-                m += dim
-        ni = 0
-        for i in measured:
-            for a in range(int(rows[i, tl.T_NIND])):
-                for j in range(dof):
-                    JI[ni, j] = IND[i, a, j]
-                ni += 1
-        # ---- h, α and the levels (hierarchy.solve_levels)
-        h = (
-            manipulability(Jxw, 3, dof, G)
-            if stack[tl.S_HMEAS] == 0.0
-            else manipulability(JI, ni, dof, G)
-        )
-        alpha = 0.0
-        if stack[tl.S_PINV] == 1.0 and h < stack[tl.S_HS]:
-            ratio = 1.0 - h / stack[tl.S_HS]
-            alpha = stack[tl.S_ALPHA0] * (ratio if stack[tl.S_SCHED] == 0.0 else ratio * ratio)
-        rtol = stack[tl.S_RTOL]
-        levels = starts.shape[0] - 1
-        first = 0
-        for p in range(starts[0], starts[1]):
-            i = order[p]
-            first += int(
-                rows[i, tl.T_NIND]
-                if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
-                else rows[i, tl.T_DIM]
-            )
-        known = pinv_warm(JA, first, dof, alpha, rtol, P, W, V, s, sig, mats[tl.M_WARM])
-        if known < 0:
-            return lay.FAIL_LINALG
-        reuse = stack[tl.S_REUSE] == 1.0
-        if reuse:
-            keep = vecs[tl.V_KEEP]
-            for a in range(known):
-                keep[a] = sig[a]
-        for a in range(dof):
-            qdot[a] = 0.0
-        _matvec_add(P, dof, first, VA, qdot)
-        if levels > 1:
-            exact = stack[tl.S_EXACT] == 1.0 and alpha > 0.0
-            proj = P
-            if exact:
-                if pinv(JA, first, dof, 0.0, rtol, P2, W, V, s, sig) < 0:
-                    return lay.FAIL_LINALG
-                proj = P2
-            for a in range(dof):  # N = I − proj J_1
-                for b in range(dof):
-                    acc = 0.0
-                    for k in range(first):
-                        acc += proj[a, k] * JA[k, b]
-                    N[a, b] = (1.0 if a == b else 0.0) - acc
-            off = first
-            for lev in range(1, levels):
-                mk = 0
-                for p in range(starts[lev], starts[lev + 1]):
-                    i = order[p]
-                    mk += int(
-                        rows[i, tl.T_NIND]
-                        if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
-                        else rows[i, tl.T_DIM]
-                    )
-                for k in range(mk):  # J_sec = J_k N and the residual v_k − J_k q̇
-                    acc = 0.0
-                    for b in range(dof):
-                        acc += JA[off + k, b] * qdot[b]
-                    tmp[k] = VA[off + k] - acc
-                    for b in range(dof):
-                        acc = 0.0
-                        for c in range(dof):
-                            acc += JA[off + k, c] * N[c, b]
-                        JS[k, b] = acc
-                if pinv(JS, mk, dof, alpha, rtol, P, W, V, s, sig) < 0:
-                    return lay.FAIL_LINALG
-                _matvec_add(P, dof, mk, tmp, qdot)
-                if lev < levels - 1:
-                    Q = P
-                    if exact:
-                        if pinv(JS, mk, dof, 0.0, rtol, P2, W, V, s, sig) < 0:
-                            return lay.FAIL_LINALG
-                        Q = P2
-                    for a in range(dof):
-                        for b in range(dof):
-                            acc = 0.0
-                            for k in range(mk):
-                                acc += Q[a, k] * JS[k, b]
-                            N[a, b] = N[a, b] - acc
-                off += mk
-        for a in range(dof):
-            if not math.isfinite(qdot[a]):
-                return lay.FAIL_QDOT
-        # ---- e_p, e_o (tasks.controller.diagnostic_task) and the diagnostics (control_output)
-        ip, io = int(stack[tl.S_EP]), int(stack[tl.S_EO])
-        for k in range(3):
-            E[k] = RES[ip, k] if ip >= 0 else pl[k] - ref[lay.R_POS + k]
-            E[3 + k] = RES[io, k] if io >= 0 else pl[3 + k] - ref[lay.R_DIR + k]
-        if not want_diag:
-            return lay.OK
-        V_p = E[0] * E[0] + E[1] * E[1] + E[2] * E[2]
-        V_o = E[3] * E[3] + E[4] * E[4] + E[5] * E[5]
-        diag[lay.D_VP] = 0.5 * V_p
-        diag[lay.D_VO] = 0.5 * V_o
-        diag[lay.D_ALPHA] = alpha
-        diag[lay.D_H] = h
-        diag[lay.D_MANIP] = h if stack[tl.S_HMEAS] == 0.0 else manipulability(Jxw, 3, dof, G)
-        r = 0
-        if reuse:
-            r = known
-            for a in range(r):
-                sig[a] = vecs[tl.V_KEEP][a]
-        elif ni > 0:  # warm-started like the first level (P2 is free here)
-            r = pinv_warm(JI, ni, dof, 0.0, rtol, P2, W, V, s, sig, mats[tl.M_WARM_IND])
-            if r < 0:
-                return lay.FAIL_LINALG
-        lo = math.inf
-        hi = 0.0
-        for a in range(r):
-            lo = min(lo, sig[a])
-            hi = max(hi, sig[a])
-        lo = lo if r > 0 else 0.0
-        rank = 0
-        for a in range(r):
-            if sig[a] > RANK_RTOL * hi:
-                rank += 1
-        diag[lay.D_SMIN] = lo
-        diag[lay.D_COND] = hi / lo if lo > 0.0 else math.inf
-        diag[tl.D_NULL] = float(dof - rank)
-        return lay.OK
+        # ---- the levels' solve and the diagnostics (stack_solve.solve_stack)
+        return solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs, qdot,
+                           diag, want_diag)  # fmt: skip
 
     return stack_step
 
@@ -284,6 +109,6 @@ def source_stamp(*modules: ModuleType) -> str:
 
 
 #: SHA-256 of the modules the step calls into.
-SOURCE_STAMP = source_stamp(task_eval, linalg, step, products, kernels, ck, motor_algebra,
-                            entity_jacobian, basis, conformal, lay, tl)  # fmt: skip
+SOURCE_STAMP = source_stamp(task_eval, stack_solve, linalg, step, products, kernels, ck,
+                            motor_algebra, entity_jacobian, basis, conformal, lay, tl)  # fmt: skip
 stack_step = _entry_point(SOURCE_STAMP)

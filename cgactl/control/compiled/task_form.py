@@ -1,7 +1,9 @@
 """Compiled forms of task-list controllers: a :class:`~cgactl.control.tasks.TaskController` over
 a :class:`~cgactl.SerialChain` whose :class:`~cgactl.control.tasks.TaskStack` holds only the
 shipped task classes packs into rows of numbers (:mod:`.task_layout`); anything else (a plugin's
-task, a subclass, another kinematics provider) has none, and :func:`stack_form` says why."""
+task, a subclass, another kinematics provider) has none, and :func:`stack_form` says why. Over
+a provider that evaluates the tasks itself (a kinematics feed, :mod:`.task_feed`) the rows give
+the solve its numbers (:func:`list_form`)."""
 
 from __future__ import annotations
 
@@ -145,19 +147,31 @@ def _solve_rows(row: FloatArray) -> int:
 
 
 def stack_form(controller: Any) -> StackForm | str:
-    """The compiled form of a task-list ``controller``, or why it has none."""
+    """The compiled form of a task-list ``controller`` over a SerialChain, or why it has none."""
     if type(controller) is not TaskController:
         return f"{type(controller).__name__} is not a TaskController"
     chain = controller.kinematics
     if type(chain) is not SerialChain:
         return f"its kinematics {type(chain).__name__} is not a SerialChain"
+    homes = np.stack([
+        up_coefficients(np.asarray(chain.ee_point, dtype=np.float64)),
+        np.asarray(plucker_to_blades(chain.ee_line), dtype=np.float64),
+    ])  # fmt: skip
+    return list_form(controller, int(chain.dof), np.ascontiguousarray(chain._data), homes)
+
+
+def list_form(
+    controller: Any, dof: int, chain: FloatArray | None = None, homes: FloatArray | None = None
+) -> StackForm | str:
+    """The compiled form of a TaskController's list and solve on a chain of ``dof`` joints, or
+    why it has none; without ``chain`` (a kinematics feed: the provider evaluates the tasks)
+    the form has no chain and carries no tool entities."""
     stack = controller.law
     if type(stack) is not TaskStack:
         return f"its law {type(stack).__name__} is not a TaskStack"
     pinv = stack.pinv
     if type(pinv) not in (DampedPinv, PlainPinv):
         return f"its pseudo-inverse {type(pinv).__name__} has no compiled form"
-    dof = int(chain.dof)
     every = (*stack.tasks, *stack.monitors)
     max_dim = max(max(int(t.dim) for t in every), dof)
     rows = []
@@ -176,23 +190,20 @@ def stack_form(controller: Any) -> StackForm | str:
     numbers[tl.S_EXACT] = 1.0 if stack.exact_null else 0.0
     numbers[tl.S_EP], numbers[tl.S_EO] = controller._offsets
     codes = set(table[:, tl.T_CODE].tolist())
-    numbers[tl.S_POINT] = 1.0 if codes & set(tl.USES_POINT) else 0.0
-    numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
+    if chain is not None:
+        numbers[tl.S_POINT] = 1.0 if codes & set(tl.USES_POINT) else 0.0
+        numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
     first = list(stack.levels[0])
     same = [i for i in first if table[i, tl.T_CODE] in SAME_ROWS and table[i, tl.T_SCALE] == 0.0]
     numbers[tl.S_REUSE] = 1.0 if first == list(stack._measured) == same else 0.0
     order = np.array([i for level in stack.levels for i in level], dtype=np.int64)
     starts = np.cumsum([0, *(len(level) for level in stack.levels)]).astype(np.int64)
     measured = np.array(stack._measured, dtype=np.int64)
-    homes = np.stack([
-        up_coefficients(np.asarray(chain.ee_point, dtype=np.float64)),
-        np.asarray(plucker_to_blades(chain.ee_line), dtype=np.float64),
-    ])  # fmt: skip
     offsets = np.cumsum([0, *(int(t.dim) for t in every)]).astype(np.int64)
     return StackForm(
-        chain=np.ascontiguousarray(chain._data), stack=numbers, rows=table, order=order,
-        starts=starts, measured=measured, homes=homes, offsets=offsets,
-        names=tuple(t.name for t in every), dof=dof, max_dim=max_dim,
+        chain=np.zeros(0) if chain is None else chain, stack=numbers, rows=table, order=order,
+        starts=starts, measured=measured, homes=np.zeros((2, 32)) if homes is None else homes,
+        offsets=offsets, names=tuple(t.name for t in every), dof=dof, max_dim=max_dim,
         solve_rows=sum(_solve_rows(table[i]) for i in order),
         independent=sum(int(table[i, tl.T_NIND]) for i in measured),
     )  # fmt: skip
