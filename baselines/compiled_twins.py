@@ -36,7 +36,7 @@ W_S = 11  # offset or radius [m]
 W_Q = 12  # (dof,) a posture's q_ref
 
 #: type → (the shipped task class, its Python twin, the twin code)
-TWINS: dict[str, tuple[type, Any, int]] = {
+TWINS: dict[str, tuple[Any, Any, int]] = {
     "position": (ct.PositionTask, et.position, 0),
     "direction": (ct.DirectionTask, et.direction, 1),
     "line": (ct.LineTask, et.line, 2),
@@ -265,19 +265,19 @@ def evaluate_twin(
         jac[:3, :dof] = J_x
         ind[:3, :dof] = J_x
         if code == 3:  # pose: 2 sgn(w) v of q' q_ref⁻¹ = (w, v), sgn(w)(w I − [v]×) J_w
-            a = _quaternion(kin[:16].reshape(4, 4)[:3, :3].copy())
-            b = np.array([Bv[0], Bv[1], Bv[2], s])
-            w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]
-            v = np.array([
-                a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
-                a[3] * b[1] + a[1] * b[3] + a[2] * b[0] - a[0] * b[2],
-                a[3] * b[2] + a[2] * b[3] + a[0] * b[1] - a[1] * b[0],
+            qa = _quaternion(kin[:16].reshape(4, 4)[:3, :3].copy())
+            qb = np.array([Bv[0], Bv[1], Bv[2], s])
+            qw = qa[3] * qb[3] - qa[0] * qb[0] - qa[1] * qb[1] - qa[2] * qb[2]
+            qv = np.array([
+                qa[3] * qb[0] + qa[0] * qb[3] + qa[1] * qb[2] - qa[2] * qb[1],
+                qa[3] * qb[1] + qa[1] * qb[3] + qa[2] * qb[0] - qa[0] * qb[2],
+                qa[3] * qb[2] + qa[2] * qb[3] + qa[0] * qb[1] - qa[1] * qb[0],
             ])  # fmt: skip
-            sign = 1.0 if w >= 0.0 else -1.0
+            flip = 1.0 if qw >= 0.0 else -1.0
             vw = np.empty((3, dof))
-            _cross_cols(v, J_w, vw)
-            J_o = sign * (w * J_w - vw)
-            res[3:6] = 2.0 * sign * v
+            _cross_cols(qv, J_w, vw)
+            J_o = flip * (qw * J_w - vw)
+            res[3:6] = 2.0 * flip * qv
             ff[3:6] = 0.0
             jac[3:6, :dof] = J_o
             ind[3:6, :dof] = J_o
@@ -298,12 +298,12 @@ def evaluate_twin(
         n, c, J_n, J_c = _tool_line(x, line, J_x, J_w)
         m_tool = _cross(c, n)
         if code == 2:  # ReferenceSample.line and line_rate
-            p, v = ref[lay.R_POS : lay.R_POS + 3].copy(), ref[lay.R_VEL : lay.R_VEL + 3].copy()
-            r, w = ref[lay.R_DIR : lay.R_DIR + 3].copy(), ref[lay.R_RATE : lay.R_RATE + 3].copy()
-            res[:3] = n - r
-            res[3:6] = m_tool - _cross(p, r)
-            ff[:3] = w
-            ff[3:6] = _cross(v, r) + _cross(p, w)
+            x_r, v_r = ref[lay.R_POS : lay.R_POS + 3], ref[lay.R_VEL : lay.R_VEL + 3]
+            n_r, w_r = ref[lay.R_DIR : lay.R_DIR + 3], ref[lay.R_RATE : lay.R_RATE + 3]
+            res[:3] = n - n_r
+            res[3:6] = m_tool - _cross(x_r, n_r)
+            ff[:3] = w_r
+            ff[3:6] = _cross(v_r, n_r) + _cross(x_r, w_r)
         else:
             m_L = Bv + t * _cross(vel, A)
             res[:3] = n - A
@@ -320,9 +320,9 @@ def evaluate_twin(
                 ind[k, j] = jac[k, j]
     elif code == 5 or code == 14 or code == 11:  # plane: n·x − d(t), nᵀ J_x, n·v
         d = s + t * _dot(A, vel)
-        J = np.empty(dof)
+        J: FloatArray = np.empty(dof)
         _row_times(A, J_x, J)
-        height, rate = _dot(A, x) - d, _dot(A, vel)
+        height, speed = _dot(A, x) - d, _dot(A, vel)
         if code == 11:  # axis_in_plane: (n·n_π, height)
             n = line[:3].copy()
             J_n = np.empty((3, dof))
@@ -330,11 +330,11 @@ def evaluate_twin(
             angle = np.empty(dof)
             _row_times(A, -J_n, angle)
             res[0], res[1] = _dot(A, n), height
-            ff[0], ff[1] = 0.0, rate
+            ff[0], ff[1] = 0.0, speed
             jac[0, :dof], jac[1, :dof] = angle, J
             ind[0, :dof], ind[1, :dof] = angle, J
         else:
-            res[0], ff[0] = height, rate
+            res[0], ff[0] = height, speed
             jac[0, :dof] = J
             ind[0, :dof] = J
     elif code == 6 or code == 12 or code == 13:  # sphere: |x − c(t)| − ρ
