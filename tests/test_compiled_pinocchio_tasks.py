@@ -51,6 +51,7 @@ from studies.cases import run_case
 from studies.spec import CaseSpec, expand_cases, load_study
 
 TWIN_TOL = 1e-12  # [task units] compiled twin vs Python twin (the same operations)
+RANK_CUT_TOL = 1e-10  # [rad/s, m, rad] commands of a list with a rank cut (see its test)
 RNG = np.random.default_rng(12)
 
 
@@ -182,7 +183,7 @@ def test_a_task_without_a_compiled_twin_falls_back_and_says_why() -> None:
     controller = TaskController(kin, TaskStack([Mine(kin.kinematics(q0).position)]))
     run = simulate(controller, SetPoint(np.zeros(3)), q0, dt=0.01, duration=0.05)
     assert run.path == "python"
-    assert "'position' (Mine) has no compiled twin" in run.path_reason
+    assert "task 'position' (Mine) has no compiled form" in run.path_reason
     controller = TaskController(kin, TaskStack([PositionTask()]))
     assert simulate(controller, SetPoint(np.zeros(3)), q0, dt=0.01, duration=0.05).path == (
         "compiled-step"
@@ -207,10 +208,14 @@ def test_a_three_level_list_agrees_with_rk4_and_zoh(integrator: str) -> None:
     with use_path("python"):
         slow = simulate(controller, ref, q0, **args)  # type: ignore[arg-type]
     assert (fast.path, slow.path) == ("compiled-step", "python")
-    for name in ("q", "qdot", "pose", "e_p", "e_o", "V_p", "alpha", "h", "sigma_min",
+    np.testing.assert_allclose(fast.q, slow.q, rtol=0, atol=TOL)
+    # the pen's row n·J_x lies in the span of the trace task's J_x (σ ~1e-17 in the second
+    # level, cut by rtol): the commands differ by up to ~4e-12 rad/s at dt = 10 ms, rounding
+    # amplified by that cut, while the trajectories agree to TOL
+    for name in ("qdot", "pose", "e_p", "e_o", "V_p", "alpha", "h", "sigma_min",
                  "nullspace_dim"):  # fmt: skip
-        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=0, atol=TOL,
-                                   err_msg=name)  # fmt: skip
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=0,
+                                   atol=RANK_CUT_TOL, err_msg=name)  # fmt: skip
     for name, value in slow.residuals.items():
         np.testing.assert_allclose(fast.residuals[name], value, rtol=0, atol=TOL, err_msg=name)
 
