@@ -2,14 +2,16 @@
 [--executor local|dask] [--scheduler ADDRESS] [--workers K] [--no-ik]``.
 
 ``paper`` runs every shipped study (``studies/*.toml``) and the paper add-ons
-(:mod:`studies.paper_addons`: the IK benchmark's short run, ``--no-ik`` skips it). Cases run on
-the executor ``--executor`` (:mod:`studies.executors`). Finished cases are reused on a rerun
-(``--force`` recomputes them); the report (tables, figures, replays, ``index.html``) is
-rebuilt at the end of every run by the report writer registered under the entry-point group
-``cgactl.report_writers`` (``html``: ``reports.index.write_report``; the study side never
-imports the report side). A study file that does not validate (or does not exist) is listed
-in the report with its error and the other studies still run. A second run into the same
-``--out`` waits for the first (:mod:`studies.run_lock`).
+(:mod:`studies.paper_addons`: the IK benchmark's short run, ``--no-ik`` skips it): with
+the local executor (and no ``--scheduler``) their tasks go to the cases' pool after the cases
+(the printed split then counts them in ``cases``), with ``--executor dask`` to its cluster.
+Cases run on the executor ``--executor`` (:mod:`studies.executors`). Finished cases are
+reused on a rerun (``--force`` recomputes them); the report (tables, figures, replays,
+``index.html``) is rebuilt at the end of every run by the report writer registered under the
+entry-point group ``cgactl.report_writers`` (``html``: ``reports.index.write_report``; the
+study side never imports the report side). A study file that does not validate (or does not
+exist) is listed in the report with its error and the other studies still run. A second run
+into the same ``--out`` waits for the first (:mod:`studies.run_lock`).
 
 Exit status: 0 every case finished ok; 1 a case failed or is missing, or a study file did not
 validate (each is listed); 2 unusable input (``--jobs``, ``--out``, ``--case-fn``, two studies
@@ -20,6 +22,7 @@ with one name); 130 interrupted (finished cases are kept; rerun to resume). Also
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import os
 import sys
@@ -42,9 +45,9 @@ from studies.executors import (  # noqa: E402
     make_executor,
     unused_options,
 )
-from studies.paper_addons import PAPER_ADDONS, AddonContext, AddonResult  # noqa: E402
+from studies.paper_addons import PAPER_ADDONS, AddonContext, AddonResult, AddonWork  # noqa: E402
 from studies.run_lock import output_lock, prepare_output_dir  # noqa: E402
-from studies.runner import CaseFn, StudyOutcome, run_studies  # noqa: E402
+from studies.runner import CaseFn, SideTask, StudyOutcome, run_studies  # noqa: E402
 from studies.spec import StudySpec, load_study, study_name_key  # noqa: E402
 
 DEFAULT_OUT = Path("reports") / "out"
@@ -141,13 +144,44 @@ def _shared_names(studies: list[StudySpec]) -> list[str]:
     return sorted({s.name for s in studies if keys.count(study_name_key(s.name)) > 1})
 
 
-def _run_addons(args: argparse.Namespace, options: ExecutorOptions) -> list[AddonResult]:
-    """The paper add-ons not skipped by their flags, on a local cluster of the same size."""
-    context = AddonContext(
+def _addon_context(args: argparse.Namespace, options: ExecutorOptions) -> AddonContext:
+    return AddonContext(
         out=args.out, scheduler=options.scheduler, workers=options.workers or options.jobs,
         progress=not args.quiet, report=not args.no_report,
     )  # fmt: skip
-    return [a.run(context) for n, a in PAPER_ADDONS.items() if n not in args.skip]
+
+
+def _pooled_addons(
+    args: argparse.Namespace, options: ExecutorOptions
+) -> tuple[list[SideTask], list[AddonWork], list[str]]:
+    """With the local executor and no scheduler, the paper add-ons that can (``plan``) hand
+    their tasks to the cases' pool: the side tasks, their works and the add-ons' names."""
+    if "paper" not in args.targets or args.executor != "local" or options.scheduler is not None:
+        return [], [], []
+    context = _addon_context(args, options)
+    tasks, works, names = [], [], []
+    for name, addon in PAPER_ADDONS.items():
+        if name in args.skip or addon.plan is None:
+            continue
+        work = addon.plan(context)
+        tasks += [
+            SideTask(fn, fn_args, functools.partial(work.on_result, i))
+            for i, (fn, fn_args) in enumerate(work.tasks)
+        ]
+        works.append(work)
+        names.append(name)
+    return tasks, works, names
+
+
+def _run_addons(
+    args: argparse.Namespace, options: ExecutorOptions, pooled: list[str]
+) -> list[AddonResult]:
+    """The paper add-ons not skipped by their flags and not ``pooled``, on the command's Dask
+    cluster (or a local one of the same size)."""
+    context = _addon_context(args, options)
+    return [
+        a.run(context) for n, a in PAPER_ADDONS.items() if n not in args.skip and n not in pooled
+    ]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -197,13 +231,18 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
         return EXIT_USAGE
     options = ExecutorOptions(args.jobs, args.scheduler, args.workers)
     with executor_session(args.executor, options) as session:
+        side_tasks, works, pooled = _pooled_addons(args, session)
         outcomes = run_studies(
             studies, args.out, case_fn=case_fn, jobs=args.jobs, force=args.force,
             retry_failed=args.retry_failed, progress=not args.quiet,
-            executor=make_executor(args.executor, session),
+            # the pooled add-ons need the runner's own local pool (executor None)
+            executor=None if pooled else make_executor(args.executor, session),
+            side_tasks=side_tasks,
         )  # fmt: skip
+        addons = [work.finish() for work in works]
         cases_time = time.perf_counter() - start
-        addons = _run_addons(args, session) if "paper" in args.targets else []
+        if "paper" in args.targets:
+            addons += _run_addons(args, session, pooled)
     report_start = time.perf_counter()
     if not args.no_report:
         write_report = REPORT_WRITERS.get("html")
@@ -211,9 +250,12 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
             args.out, outcomes, invalid, jobs=args.jobs, cases_time=cases_time, addons=addons
         )
         print(f"report: {index.resolve()}")
+    alone = [a for a in addons if a.name not in pooled]
     times = (
-        f"cases {cases_time:.1f} s, "
-        + "".join(f"{a.name} {a.seconds:.1f} s, " for a in addons)
+        f"cases {cases_time:.1f} s"
+        + "".join(f" with {name} in the same pool" for name in pooled)
+        + ", "
+        + "".join(f"{a.name} {a.seconds:.1f} s, " for a in alone)
         + f"report {time.perf_counter() - report_start:.1f} s"
     )
     return _summary(outcomes, invalid, len(studies), time.perf_counter() - start, times)

@@ -5,6 +5,10 @@ An add-on is study-side work with its own output directory under the run's ``--o
 :class:`AddonResult`, which the report writer (``cgactl.report_writers``: ``html``) renders as a
 section of the paper's ``index.html``. Plugins add entries through the entry-point group
 ``cgactl.paper_addons``; ``--no-ik`` skips the IK one.
+
+An add-on with a ``plan`` can instead hand its work to the study cases' local pool
+(:class:`AddonWork`: picklable tasks run after the cases on the same workers, then
+``finish()``), so the command starts no second pool and no worker idles between the two.
 """
 
 from __future__ import annotations
@@ -49,13 +53,26 @@ class AddonResult:
     reused: int = 0
 
 
+@dataclass
+class AddonWork:
+    """An add-on's work for a pool the caller owns: each task ``(fn, args)`` runs on a worker
+    (both picklable), its result goes to ``on_result(task_index, result)`` in the calling
+    process (in any order); then ``finish()`` gives the :class:`AddonResult`."""
+
+    tasks: list[tuple[Callable[..., Any], tuple[Any, ...]]]
+    on_result: Callable[[int, Any], None]
+    finish: Callable[[], AddonResult]
+
+
 @dataclass(frozen=True)
 class PaperAddon:
-    """``run(context) -> AddonResult``; ``flag``: the command-line switch that skips it."""
+    """``run(context) -> AddonResult``; ``flag``: the command-line switch that skips it;
+    ``plan(context) -> AddonWork`` (None: the add-on only runs on its own)."""
 
     doc: str
     run: Callable[[AddonContext], AddonResult]
     flag: str
+    plan: Callable[[AddonContext], AddonWork] | None = None
 
 
 PAPER_ADDONS: Registry[PaperAddon] = Registry("paper add-on", "cgactl.paper_addons")
@@ -67,7 +84,18 @@ def _ik_short_run(context: AddonContext) -> AddonResult:
     return paper_short_run(context)
 
 
+def _ik_short_work(context: AddonContext) -> AddonWork:
+    from studies.ik_benchmark.paper import paper_short_work
+
+    return paper_short_work(context)
+
+
 PAPER_ADDONS.register(
     "ik-benchmark",
-    PaperAddon("the IK benchmark's short run (TRAC-IK protocol)", _ik_short_run, "--no-ik"),
+    PaperAddon(
+        "the IK benchmark's short run (TRAC-IK protocol)",
+        _ik_short_run,
+        "--no-ik",
+        plan=_ik_short_work,
+    ),
 )

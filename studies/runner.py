@@ -15,6 +15,10 @@ reason is printed. A case whose result could not be written stays missing, with 
 
 ``case_fn(case, progress) -> CaseResult`` must be a picklable top-level function;
 ``progress(fraction)`` reports 0..1. Runs are deterministic: no randomness is used.
+
+``side_tasks`` (:class:`SideTask`) is other work of the same command (the paper's IK short run)
+put on the same pool after the cases, so that no worker idles between the two and no second
+pool starts; each task's ``done(result)`` runs in this process as it finishes.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from __future__ import annotations
 import sys
 import time
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -52,6 +56,16 @@ PendingCase = tuple[CaseSpec, Path, "StudyOutcome"]
 #: calls ``bars.close("<study>/<case>", status)`` and appends its name to ``outcome.computed``
 #: (implementations in :mod:`studies.executors`; None: :func:`run_local`).
 CaseExecutor = Callable[[list[PendingCase], CaseFn, Any], None]
+
+
+@dataclass(frozen=True)
+class SideTask:
+    """``fn(*args)`` run on a worker (both picklable; in this process for ``jobs <= 1``), then
+    ``done(result)`` here. An exception of either is raised after every case has finished."""
+
+    fn: Callable[..., Any]
+    args: tuple[Any, ...]
+    done: Callable[[Any], None]
 
 
 @dataclass
@@ -162,11 +176,13 @@ def run_study(
     retry_failed: bool = False,
     progress: bool = True,
     executor: CaseExecutor | None = None,
+    side_tasks: Sequence[SideTask] = (),
 ) -> StudyOutcome:
-    """Run (or resume) every case of ``study`` into ``out_dir/<study.name>/``."""
+    """Run (or resume) every case of ``study`` into ``out_dir/<study.name>/`` (then the
+    ``side_tasks``, see :func:`run_studies`)."""
     outcomes = run_studies(
         [study], out_dir, case_fn=case_fn, jobs=jobs, force=force, retry_failed=retry_failed,
-        progress=progress, executor=executor,
+        progress=progress, executor=executor, side_tasks=side_tasks,
     )  # fmt: skip
     return outcomes[0]
 
@@ -181,11 +197,15 @@ def run_studies(
     retry_failed: bool = False,
     progress: bool = True,
     executor: CaseExecutor | None = None,
+    side_tasks: Sequence[SideTask] = (),
 ) -> list[StudyOutcome]:
     """Run (or resume) the cases of several studies on one pool of ``jobs`` processes
-    (or on ``executor``), holding the lock on ``out_dir``."""
+    (or on ``executor``), then ``side_tasks`` on the same pool (in this process with an
+    ``executor``), holding the lock on ``out_dir``."""
     with output_lock(out_dir) as out:
-        return _run_locked(studies, out, case_fn, jobs, force, retry_failed, progress, executor)
+        return _run_locked(
+            studies, out, case_fn, jobs, force, retry_failed, progress, executor, list(side_tasks)
+        )
 
 
 def _run_locked(
@@ -197,6 +217,7 @@ def _run_locked(
     retry_failed: bool,
     progress: bool,
     executor: CaseExecutor | None,
+    side_tasks: list[SideTask],
 ) -> list[StudyOutcome]:
     outcomes, todo = [], []
     for study in studies:
@@ -210,10 +231,13 @@ def _run_locked(
         todo += [(case, cases_dir, outcome) for case in pending]
         outcomes.append(outcome)
     bars = ProgressDisplay(len(todo), enabled=progress)
-    if todo and executor is not None:
-        executor(todo, case_fn, bars)
-    elif todo:
-        run_local(todo, case_fn, jobs, bars)
+    errors: list[BaseException] = []
+    if executor is not None:
+        if todo:
+            executor(todo, case_fn, bars)
+        _run_side_serially(side_tasks, errors)
+    elif todo or side_tasks:
+        run_local(todo, case_fn, jobs, bars, side_tasks, errors)
     bars.close()
     for outcome in outcomes:
         for case in expand_cases(outcome.study):
@@ -226,14 +250,40 @@ def _run_locked(
                     outcome.unwritten[case.name] = problem
             else:
                 outcome.records[case.name] = record
+    if errors:
+        raise errors[0]
     return outcomes
 
 
-def run_local(todo: list[PendingCase], case_fn: CaseFn, jobs: int, bars: ProgressDisplay) -> None:
-    """The local executor: in this process for ``jobs <= 1``, else a pool of ``jobs``."""
+def _run_side_serially(tasks: Sequence[SideTask], errors: list[BaseException]) -> None:
+    for task in tasks:
+        try:
+            task.done(task.fn(*task.args))
+        except Exception as exc:  # raised once the cases are safe on disk
+            errors.append(exc)
+
+
+def run_local(
+    todo: list[PendingCase],
+    case_fn: CaseFn,
+    jobs: int,
+    bars: ProgressDisplay,
+    side_tasks: Sequence[SideTask] = (),
+    errors: list[BaseException] | None = None,
+) -> None:
+    """The local executor: in this process for ``jobs <= 1``, else a pool of ``jobs``; the
+    ``side_tasks`` after the cases, their exceptions appended to ``errors`` (raised if None)."""
+    caught: list[BaseException] = [] if errors is None else errors
     if jobs > 1:
-        _run_parallel(todo, case_fn, jobs, bars)
-        return
+        _run_parallel(todo, case_fn, jobs, bars, side_tasks, caught)
+    else:
+        _run_serial(todo, case_fn, bars)
+        _run_side_serially(side_tasks, caught)
+    if errors is None and caught:
+        raise caught[0]
+
+
+def _run_serial(todo: list[PendingCase], case_fn: CaseFn, bars: ProgressDisplay) -> None:
     for case, cases_dir, outcome in todo:
         key = f"{case.study.name}/{case.name}"
         seconds: float | None = None
@@ -251,15 +301,24 @@ def _run_parallel(
     case_fn: CaseFn,
     jobs: int,
     bars: ProgressDisplay,
+    side_tasks: Sequence[SideTask],
+    errors: list[BaseException],
 ) -> None:
     with LocalPool(jobs) as pool:
         futures: dict[Future[tuple[str, str, float]], tuple[CaseSpec, Path, StudyOutcome]] = {
             pool.submit(_worker, case, case_fn, cases_dir): (case, cases_dir, outcome)
             for case, cases_dir, outcome in todo
         }
-        while futures:
+        side: dict[Future[Any], SideTask] = {pool.submit(t.fn, *t.args): t for t in side_tasks}
+        while futures or side:
             for key, fraction in pool.messages(timeout=0.05):
                 bars.update(key, fraction)
+            for done in [f for f in side if f.done()]:
+                task = side.pop(done)
+                try:
+                    task.done(done.result())
+                except Exception as exc:  # raised once the cases are safe on disk
+                    errors.append(exc)
             for future in [f for f in futures if f.done()]:
                 case, cases_dir, outcome = futures.pop(future)
                 seconds = None

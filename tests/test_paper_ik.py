@@ -84,3 +84,24 @@ def test_no_ik_skips_the_short_run(tmp_path, paper_run):  # type: ignore[no-unty
     assert paper_run(out, "--no-ik") == 0
     assert not (out / "ik_short").exists()
     assert 'id="ik-benchmark"' not in (out / "index.html").read_text()
+
+
+#: Columns that are wall times (the rest depend only on the chunk, not on where it ran).
+WALL_COLUMNS = ["time_s", "within_timeout"]
+
+
+def test_on_the_cases_pool_the_short_run_gives_the_rows_of_the_dask_run(tmp_path, paper_run):  # type: ignore[no-untyped-def]
+    pooled, dask = tmp_path / "pooled", tmp_path / "dask"
+    assert paper_run(pooled, "--jobs", "2") == 0  # local executor: one pool for both
+    assert paper_run(dask, "--executor", "dask") == 0
+    keys = ["chain", "method", "seed_kind", "sample"]
+    a, b = (
+        _rows(o).drop(columns=WALL_COLUMNS).sort_values(keys).reset_index(drop=True)
+        for o in (pooled, dask)
+    )
+    pd.testing.assert_frame_equal(a, b)
+    assert len(a) == 54
+    page = (pooled / "index.html").read_text()
+    assert "3 chunks computed in this run, 0 reused" in page
+    assert "of worker time, on the study cases' pool" in page
+    assert "the study cases' local process pool" in (pooled / "ik_short" / "index.html").read_text()

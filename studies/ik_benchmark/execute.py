@@ -35,7 +35,8 @@ def run_serial(chunks: list[Chunk], on_done: OnDone) -> None:
         on_done(chunk, columns, time.perf_counter() - start)
 
 
-def _timed_chunk(chunk: Chunk) -> tuple[Columns, float]:
+def timed_chunk(chunk: Chunk) -> tuple[Columns, float]:
+    """``(columns, seconds)`` of one chunk, run here (a worker's task)."""
     start = time.perf_counter()
     columns = run_chunk(chunk)
     return columns, time.perf_counter() - start
@@ -54,7 +55,7 @@ def run_dask(client: Any, chunks: list[Chunk], on_done: OnDone) -> None:
         chunk = next(pending, None)
         if chunk is None:
             return None
-        future = client.submit(_timed_chunk, chunk, key=f"ik-{chunk.name}", pure=False)
+        future = client.submit(timed_chunk, chunk, key=f"ik-{chunk.name}", pure=False)
         by_key[future.key] = chunk
         return future
 

@@ -2,6 +2,8 @@
 add-on): every chain for ``cga``, a subset of chains for the slower methods, N per method chosen
 so the whole paper command stays within its time budget on 2 cores (see :data:`PAPER_PLAN`).
 
+The chunks run on the study cases' local pool after the cases (:func:`paper_short_work`) or,
+with ``--executor dask``, on the command's Dask cluster (:func:`paper_short_run`).
 Results go to ``<out>/ik_short/`` (its own page and ``ik_summary.csv``) and are reused on a
 rerun (the partitions resume); the full benchmark, ``<out>/ik/index.html``, is linked when it
 exists under the same output root.
@@ -15,8 +17,17 @@ from pathlib import Path
 from typing import Any
 
 from studies.ik_benchmark.chains import arm_names
-from studies.ik_benchmark.run import run_short_benchmark
-from studies.paper_addons import AddonContext, AddonResult
+from studies.ik_benchmark.execute import Columns, timed_chunk
+from studies.ik_benchmark.run import (
+    POOL,
+    BenchmarkConfig,
+    BenchmarkOutcome,
+    config_facts,
+    plan_benchmark,
+    run_benchmark,
+    short_config,
+)
+from studies.paper_addons import AddonContext, AddonResult, AddonWork
 
 SHORT_DIR = "ik_short"
 FULL_DIR = "ik"
@@ -72,13 +83,10 @@ PAPER_PLAN: dict[str, MethodPlan] = {
 }
 
 
-def paper_short_run(context: AddonContext) -> AddonResult:
-    """Run (or resume) the short benchmark into ``<out>/ik_short``; the section's facts."""
-    start = time.perf_counter()
-    out = Path(context.out) / SHORT_DIR
+def _config(context: AddonContext, executor: str) -> BenchmarkConfig:
     robots = tuple(dict.fromkeys(c for p in PAPER_PLAN.values() for c in p.chain_names()))
-    outcome = run_short_benchmark(
-        out,
+    return short_config(
+        Path(context.out) / SHORT_DIR,
         samples=max(p.samples for p in PAPER_PLAN.values()),
         samples_by_method={m: p.samples for m, p in PAPER_PLAN.items()},
         robots_by_method={m: p.chain_names() for m, p in PAPER_PLAN.items()},
@@ -87,9 +95,39 @@ def paper_short_run(context: AddonContext) -> AddonResult:
         options_by_method={m: dict(p.options) for m, p in PAPER_PLAN.items() if p.options},
         workers=context.workers,
         scheduler=context.scheduler,
-        progress=context.progress,
-        report=context.report,
+        executor=executor,
     )
+
+
+def paper_short_run(context: AddonContext) -> AddonResult:
+    """Run (or resume) the short benchmark into ``<out>/ik_short`` on Dask (the context's
+    scheduler, or a local cluster of its size); the section's facts."""
+    start = time.perf_counter()
+    outcome = run_benchmark(_config(context, "dask"), progress=context.progress,
+                            report=context.report)  # fmt: skip
+    return _result(context, outcome, time.perf_counter() - start)
+
+
+def paper_short_work(context: AddonContext) -> AddonWork:
+    """The short run's chunks as tasks for the study cases' pool (same rows as
+    :func:`paper_short_run`: a chunk's rows do not depend on where it runs); ``finish()``
+    writes the summary and the page and gives the section's facts."""
+    run = plan_benchmark(_config(context, POOL), progress=False)
+    worker_s = [0.0]
+
+    def on_result(index: int, result: tuple[Columns, float]) -> None:
+        run.done(run.todo[index], *result)
+        worker_s[0] += result[1]
+
+    def finish() -> AddonResult:
+        return _result(context, run.finish(context.report), worker_s[0])
+
+    return AddonWork([(timed_chunk, (c,)) for c in run.todo], on_result, finish)
+
+
+def _result(context: AddonContext, outcome: BenchmarkOutcome, seconds: float) -> AddonResult:
+    """The section's facts; ``seconds``: wall time of its own run, or on the cases' pool the
+    workers' time in its chunks."""
     links = {"full benchmark": Path(context.out) / FULL_DIR / "index.html"}
     return AddonResult(
         name="ik-benchmark",
@@ -102,9 +140,11 @@ def paper_short_run(context: AddonContext) -> AddonResult:
             "why": {m: PAPER_PLAN[m].why(m) for m in outcome.config.methods if m in PAPER_PLAN},
             "timeout_s": outcome.config.timeout_s,
             "budget_s": BUDGET_S,
+            "executor": config_facts(outcome.config)["executor"],
+            "shared_pool": outcome.config.executor == POOL,
         },
         links={k: p for k, p in links.items() if p.exists()},
-        seconds=time.perf_counter() - start,
+        seconds=seconds,
         computed=len(outcome.computed),
         reused=len(outcome.chunks) - len(outcome.computed),
     )

@@ -37,6 +37,11 @@ DEFAULT_OUT = Path("reports") / "out" / "ik"
 REPORT_WRITER = "ik-benchmark"
 REPORT_WRITERS: Registry[Callable[..., Path]] = Registry("report writer", "cgactl.report_writers")
 EXECUTORS = ("dask", "serial")
+#: The executor of a run whose chunks go to a pool the caller owns (the study cases' local
+#: pool): :func:`plan_benchmark`, then :meth:`PlannedRun.done` per chunk, never run_benchmark.
+POOL = "pool"
+#: How the report names an executor that is not a Dask cluster.
+EXECUTOR_TEXT = {"serial": "serial", POOL: "the study cases' local process pool"}
 #: Seconds to wait for a remote scheduler (the command answers well within 10 s).
 SCHEDULER_TIMEOUT = 5.0
 
@@ -53,7 +58,7 @@ class BenchmarkConfig:
         options_by_method: per method, option overrides (``(key, value)`` pairs) applied to
             the registry's defaults.
         seed: protocol seed. timeout_s: wall-time limit of ``within_timeout`` [s].
-        executor: ``"dask"`` or ``"serial"``; ``scheduler``: address of a running Dask
+        executor: ``"dask"``, ``"serial"`` or :data:`POOL`; ``scheduler``: address of a running Dask
             scheduler (None: a local cluster of ``workers`` processes).
         out: output directory.
     """
@@ -88,7 +93,7 @@ class BenchmarkConfig:
             )
         if not (self.timeout_s > 0.0 and self.timeout_s < float("inf")):
             raise InvalidInputError(f"the timeout must be > 0, got {self.timeout_s * 1e3:g} ms")
-        if self.executor not in EXECUTORS:
+        if self.executor not in (*EXECUTORS, POOL):
             raise InvalidInputError(f"executor must be one of {EXECUTORS}, got {self.executor!r}")
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise InvalidInputError(f"workers must be a whole number >= 1, got {self.workers!r}")
@@ -138,6 +143,60 @@ class BenchmarkOutcome:
     wall_s: float
 
 
+@dataclass
+class PlannedRun:
+    """A run planned on disk: ``chunks`` of the config, ``todo`` (those without a partition),
+    ``done(chunk, columns, elapsed)`` writes one computed chunk, :meth:`finish` the outputs."""
+
+    config: BenchmarkConfig
+    chunks: list[Chunk]
+    todo: list[Chunk]
+    start: float
+    bar: Progress
+    on_chunk: Callable[[Chunk], None] | None = None
+
+    def done(self, chunk: Chunk, columns: Columns, elapsed: float) -> None:
+        write_partition(Path(self.config.out), chunk, columns, elapsed)
+        self.bar.update(chunk.solves)
+        if self.on_chunk is not None:
+            self.on_chunk(chunk)
+
+    def finish(self, report: bool = True) -> BenchmarkOutcome:
+        """Summary CSV and (``report``) the page, from the partitions of :attr:`chunks`."""
+        self.bar.close()
+        out = Path(self.config.out)
+        _drop_stale_partitions(out, self.chunks)
+        aggregates = aggregate(out, self.chunks)
+        summary_csv = out / "ik_summary.csv"
+        write_summary_csv(summary_csv, aggregates.rows)
+        wall = time.perf_counter() - self.start
+        index = out / "index.html"
+        if report:
+            writer = REPORT_WRITERS.get(REPORT_WRITER)
+            index = writer(out, config_facts(self.config), aggregates, wall)
+        return BenchmarkOutcome(
+            self.config, self.chunks, self.todo, aggregates, index, summary_csv, wall
+        )
+
+
+def plan_benchmark(
+    config: BenchmarkConfig,
+    *,
+    progress: bool = True,
+    on_chunk: Callable[[Chunk], None] | None = None,
+) -> PlannedRun:
+    """Validate ``config``, prepare ``config.out`` and find the chunks still to compute."""
+    config.validate()
+    start = time.perf_counter()
+    out = Path(config.out)
+    results_dir(out).mkdir(parents=True, exist_ok=True)
+    remove_temporaries(out)
+    chunks = config.chunks()
+    todo = missing_chunks(out, chunks)
+    bar = Progress(len(chunks), done=len(chunks) - len(todo), enabled=progress)
+    return PlannedRun(config, chunks, todo, start, bar, on_chunk)
+
+
 def run_benchmark(
     config: BenchmarkConfig,
     *,
@@ -150,41 +209,20 @@ def run_benchmark(
     ``on_chunk(chunk)`` is called after each computed chunk's partition is written (a hook for
     tests and embedding programs). Raises InvalidInputError/UnknownNameError on bad input and
     :class:`studies.errors.SchedulerUnreachableError` for a dead scheduler address."""
-    config.validate()
-    start = time.perf_counter()
-    out = Path(config.out)
-    results_dir(out).mkdir(parents=True, exist_ok=True)
-    remove_temporaries(out)
-    chunks = config.chunks()
-    todo = missing_chunks(out, chunks)
-    bar = Progress(len(chunks), done=len(chunks) - len(todo), enabled=progress)
-
-    def done(chunk: Chunk, columns: Columns, elapsed: float) -> None:
-        write_partition(out, chunk, columns, elapsed)
-        bar.update(chunk.solves)
-        if on_chunk is not None:
-            on_chunk(chunk)
-
+    if config.executor == POOL:
+        raise InvalidInputError("a run on the caller's pool goes through plan_benchmark")
+    run = plan_benchmark(config, progress=progress, on_chunk=on_chunk)
     try:
-        if todo and config.executor == "serial":
-            run_serial(todo, done)
-        elif todo:
+        if run.todo and config.executor == "serial":
+            run_serial(run.todo, run.done)
+        elif run.todo:
             from studies.dask_cluster import dask_client
 
             with dask_client(config.scheduler, config.workers, SCHEDULER_TIMEOUT) as client:
-                run_dask(client, todo, done)
+                run_dask(client, run.todo, run.done)
     finally:
-        bar.close()
-    _drop_stale_partitions(out, chunks)
-    aggregates = aggregate(out, chunks)
-    summary_csv = out / "ik_summary.csv"
-    write_summary_csv(summary_csv, aggregates.rows)
-    wall = time.perf_counter() - start
-    index = out / "index.html"
-    if report:
-        writer = REPORT_WRITERS.get(REPORT_WRITER)
-        index = writer(out, config_facts(config), aggregates, wall)
-    return BenchmarkOutcome(config, chunks, todo, aggregates, index, summary_csv, wall)
+        run.bar.close()
+    return run.finish(report)
 
 
 def _drop_stale_partitions(out: Path, chunks: list[Chunk]) -> None:
@@ -204,13 +242,12 @@ def config_facts(config: BenchmarkConfig) -> dict[str, Any]:
         "chains": {m: list(config.robots_for(m)) for m in config.methods},
         "robots": [(r, arm_spec(r).description) for r in config.robots],
         "methods": [(m, METHODS.get(m).doc, config.options_for(m)) for m in config.methods],
-        "executor": config.executor
-        if config.executor == "serial"
-        else (config.scheduler or f"dask LocalCluster, {config.workers} workers"),
+        "executor": EXECUTOR_TEXT.get(config.executor)
+        or (config.scheduler or f"dask LocalCluster, {config.workers} workers"),
     }
 
 
-def run_short_benchmark(
+def short_config(
     out: Path,
     *,
     samples: int = 200,
@@ -219,27 +256,19 @@ def run_short_benchmark(
     executor: str = "dask",
     robots: tuple[str, ...] | None = None,
     samples_by_method: dict[str, int] | None = None,
-    progress: bool = False,
     robots_by_method: dict[str, tuple[str, ...]] | None = None,
     scheduler: str | None = None,
-    report: bool = True,
     methods: tuple[str, ...] | None = None,
     options_by_method: dict[str, dict[str, Any]] | None = None,
-) -> BenchmarkOutcome:
-    """The paper report's short run: every method on ``robots`` (default every chain; a method
-    of ``robots_by_method`` on its own subset), ``samples`` per chain (``nlp_samples`` for
-    ``nlp``; ``samples_by_method`` overrides any method), into ``out``, on a local cluster of
-    ``workers`` or the running ``scheduler``; ``methods`` default every method.
-    ``outcome.index`` is its index.html and ``outcome.aggregates.rows`` the summary table (also
-    ik_summary.csv)."""
+) -> BenchmarkConfig:
+    """The config of a short run (see :func:`run_short_benchmark` for the arguments)."""
     counts = {"nlp": nlp_samples} if "nlp" in (methods or METHODS.names()) else {}
     counts.update(samples_by_method or {})
-    by_method = tuple(sorted(counts.items()))
-    config = BenchmarkConfig(
+    return BenchmarkConfig(
         robots=tuple(arm_names()) if robots is None else robots,
         methods=tuple(METHODS.names()) if methods is None else methods,
         samples=samples,
-        samples_by_method=by_method,
+        samples_by_method=tuple(sorted(counts.items())),
         robots_by_method=tuple(sorted((robots_by_method or {}).items())),
         options_by_method=tuple(
             (m, tuple(sorted(o.items()))) for m, o in sorted((options_by_method or {}).items())
@@ -249,4 +278,20 @@ def run_short_benchmark(
         workers=workers,
         out=Path(out),
     )
-    return run_benchmark(config, progress=progress, report=report)
+
+
+def run_short_benchmark(
+    out: Path,
+    *,
+    progress: bool = False,
+    report: bool = True,
+    **settings: Any,
+) -> BenchmarkOutcome:
+    """The paper report's short run: every method on ``robots`` (default every chain; a method
+    of ``robots_by_method`` on its own subset), ``samples`` per chain (``nlp_samples`` for
+    ``nlp``; ``samples_by_method`` overrides any method), into ``out``, on a local cluster of
+    ``workers`` or the running ``scheduler``; ``methods`` default every method
+    (``settings``: the keywords of :func:`short_config`).
+    ``outcome.index`` is its index.html and ``outcome.aggregates.rows`` the summary table (also
+    ik_summary.csv)."""
+    return run_benchmark(short_config(out, **settings), progress=progress, report=report)
