@@ -3,7 +3,8 @@
 - :func:`case_styles`: one colour and label per case. A swept case takes a shade of the
   sequential colour map of its swept parameter (light = smallest value), one map per
   parameter; the other cases take distinct qualitative colours.
-- :func:`legend_outside`: the legend right of the axes, never over the curves.
+- :func:`legend_outside`: the legend right of the axes, never over the curves (the axes are
+  placed by :func:`reports.figure_layout.fit_layout`).
 - :func:`round_off_axis`: a component whose whole range is below :data:`ROUND_OFF` (a
   constant drawn to rounding, e.g. a spread of 1e-13) gets a fixed range symmetric about its
   value and a note with the spread, instead of matplotlib's offset label (``1e−13−1``).
@@ -60,14 +61,17 @@ def case_styles(variants: Mapping[str, Mapping[str, float]]) -> dict[str, CaseSt
 
 
 def legend_outside(ax: Any, fontsize: float = 7) -> Any:
-    """The legend of ``ax`` as a figure legend in one column right of every axes (None
-    without labels); the figure needs the constrained layout (``layout="constrained"``)."""
+    """The legend of ``ax`` as a figure legend in one column at the right edge of the canvas,
+    centred vertically (None without labels); :func:`reports.figure_layout.fit_layout` keeps
+    every axes left of it."""
     handles, labels = ax.get_legend_handles_labels()
     if not handles:
         return None
-    return ax.figure.legend(
-        handles, labels, fontsize=fontsize, loc="outside right center", frameon=False
-    )
+    figure = ax.figure
+    return figure.legend(
+        handles, labels, fontsize=fontsize, loc="center right", bbox_to_anchor=(1.0, 0.5),
+        bbox_transform=figure.transFigure, frameon=False,
+    )  # fmt: skip
 
 
 def round_off_axis(ax: Any, values: list[np.ndarray]) -> bool:

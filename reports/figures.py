@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from reports.figure_layout import save_figure
 from reports.figure_style import CaseStyle, case_styles, legend_outside, round_off_axis
 from reports.task_figures import write_task_figures
 from studies.runner import StudyOutcome
@@ -53,9 +54,7 @@ def _new(rows: int, cols: int = 1, height: float = 2.2) -> tuple[Any, Any]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(
-        rows, cols, figsize=(9, height * rows), sharex=True, squeeze=False, layout="constrained"
-    )
+    fig, axes = plt.subplots(rows, cols, figsize=(9, height * rows), sharex=True, squeeze=False)
     return fig, axes
 
 
@@ -63,7 +62,7 @@ def _save(fig: Any, path: Path, title: str) -> Path:
     import matplotlib.pyplot as plt
 
     fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from reports.figure_layout import save_figure
 from studies.ik_benchmark.protocol import SEED_KINDS, TOLERANCE, protocol_text
 from studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
 from studies.paper_addons import AddonResult
@@ -94,8 +95,7 @@ def _figure(
     ax.set_title(title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path)
     plt.close(fig)
     return path.name
 
@@ -213,15 +213,16 @@ def paper_section(result: AddonResult, out_dir: Path) -> str:
         links.append(f"<a href='{_e(os.path.relpath(result.index, out_dir))}'>short run's page</a>")
     for label, path in result.links.items():
         links.append(f"<a href='{_e(os.path.relpath(path, out_dir))}'>{_e(label)}</a>")
+    where = " of worker time, on the study cases' pool" if facts.get("shared_pool") else ""
     if "full benchmark" not in result.links:
         links.append("full benchmark: not run under this output root (cgactl ik-benchmark)")
     return "\n".join(
         [
             '<h2 id="ik-benchmark">' + _e(result.title) + "</h2>",
             f"<p>{result.computed} chunks computed in this run, {result.reused} reused; "
-            f"{result.seconds:.1f} s. N per method is chosen from its cost per solve (estimates"
-            " below, for this 2-core machine unloaded; measured times grow with the load) so "
-            "that the short run stays a small part of the paper command's "
+            f"{result.seconds:.1f} s{where}. N per method is chosen from its cost per solve"
+            " (estimates below, for this 2-core machine unloaded; measured times grow with the"
+            " load) so that the short run stays a small part of the paper command's "
             f"{float(facts['budget_s']):g} s budget; timeout "
             f"{float(facts['timeout_s']) * 1e3:g} ms.</p>",
             f"<ul>{plan}</ul>",

@@ -10,10 +10,11 @@ it does not stop the others.
 from __future__ import annotations
 
 import html
+import multiprocessing
 import os
 import time
 import traceback
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,11 @@ dl.legend dd { margin: 0 0 0.2em 0; }
 dl.legend dd::before { content: "— "; }
 """
 
+
+#: Rough cost of one study's figure task per case, and of one replay [s of one core]: only
+#: their order matters (the costliest tasks go first).
+FIGURE_COST = 0.25
+REPLAY_COST = 1.0
 
 #: The section renderer of each paper add-on, by the add-on's name.
 ADDON_SECTIONS = {"ik-benchmark": paper_section}
@@ -84,8 +90,15 @@ def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
     )  # fmt: skip
 
 
-def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
-    """Tables, figures and replays of one study (replays for every ok, un-swept case)."""
+def _replay_cases(outcome: StudyOutcome) -> list[str]:
+    """The cases that get a replay: every ok, un-swept case of a study with replays."""
+    if not outcome.study.replay:
+        return []
+    return [c for c, r in outcome.records.items() if r.status == "ok" and not r.info.get("variant")]
+
+
+def figures_task(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
+    """The tables and figures of one study (a pool task; no replays)."""
     start = time.perf_counter()
     report = StudyReport(outcome.study.name)
     directory = outcome.study_dir
@@ -99,19 +112,78 @@ def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
         report.figures = [rel(p) for p in write_figures(outcome, directory / "figures", unit)]
     except Exception as exc:  # one study's report problem must not stop the others
         report.problems.append(f"tables/figures: {type(exc).__name__}: {exc}")
-    if outcome.study.replay:
-        for case, record in outcome.records.items():
-            if record.status != "ok" or record.info.get("variant"):
-                continue
-            path = directory / f"replay_{case}.html"
-            try:
-                _replay(outcome, case, path)
-                report.replays[case] = rel(path)
-            except Exception as exc:
-                trace = traceback.format_exc(limit=3)
-                report.problems.append(f"replay {case}: {type(exc).__name__}: {exc}\n{trace}")
     report.seconds = time.perf_counter() - start
     return report
+
+
+def replay_task(outcome: StudyOutcome, case: str, out_dir: Path) -> tuple[str | None, str, float]:
+    """The replay of one case (a pool task): ``(relative path or None, problem, seconds)``."""
+    start = time.perf_counter()
+    path = outcome.study_dir / f"replay_{case}.html"
+    try:
+        _replay(outcome, case, path)
+    except Exception as exc:
+        trace = traceback.format_exc(limit=3)
+        problem = f"replay {case}: {type(exc).__name__}: {exc}\n{trace}"
+        return None, problem, time.perf_counter() - start
+    return os.path.relpath(path, out_dir), "", time.perf_counter() - start
+
+
+def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
+    """Tables, figures and replays of one study (replays for every ok, un-swept case)."""
+    report = figures_task(outcome, out_dir)
+    for case in _replay_cases(outcome):
+        _add_replay(report, case, replay_task(outcome, case, out_dir))
+    return report
+
+
+def _add_replay(report: StudyReport, case: str, result: tuple[str | None, str, float]) -> None:
+    path, problem, seconds = result
+    if path is not None:
+        report.replays[case] = path
+    if problem:
+        report.problems.append(problem)
+    report.seconds += seconds
+
+
+def _warm_imports() -> None:
+    """Import what every report task needs before the pool forks its workers, so that each
+    worker starts with matplotlib, MeshCat and Pinocchio loaded instead of importing them."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot
+    import meshcat.geometry  # noqa: F401
+    import pinocchio  # noqa: F401
+
+    import reports.replay  # noqa: F401
+
+
+def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> list[StudyReport]:
+    """Every study's :class:`StudyReport`: with ``jobs > 1`` on a pool of ``jobs`` processes,
+    one task per study's figures and one per replay, the costliest first (a task's rough cost:
+    its figures' curves, or a replay), so the pool ends together."""
+    replays = [(i, c) for i, o in enumerate(outcomes) for c in _replay_cases(o)]
+    if jobs <= 1 or len(outcomes) + len(replays) <= 1:
+        return [build_study_report(o, out_dir) for o in outcomes]
+    _warm_imports()
+    figure_cost = {i: FIGURE_COST * (1 + len(o.records)) for i, o in enumerate(outcomes)}
+    tasks: list[tuple[float, int, str | None]] = [(c, i, None) for i, c in figure_cost.items()]
+    tasks += [(REPLAY_COST, i, case) for i, case in replays]
+    tasks.sort(key=lambda t: -t[0])
+    context = multiprocessing.get_context("fork") if os.name == "posix" else None
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        figures: dict[int, Future[StudyReport]] = {}
+        replayed: dict[tuple[int, str], Future[tuple[str | None, str, float]]] = {}
+        for _, i, case in tasks:
+            if case is None:
+                figures[i] = pool.submit(figures_task, outcomes[i], out_dir)
+            else:
+                replayed[i, case] = pool.submit(replay_task, outcomes[i], case, out_dir)
+        reports = [figures[i].result() for i in range(len(outcomes))]
+        for i, case in replays:  # in the records' order, as in one process
+            _add_replay(reports[i], case, replayed[i, case].result())
+    return reports
 
 
 def _e(text: Any) -> str:
@@ -175,11 +247,7 @@ def write_report(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    if jobs > 1 and len(outcomes) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            reports = list(pool.map(build_study_report, outcomes, [out_dir] * len(outcomes)))
-    else:
-        reports = [build_study_report(o, out_dir) for o in outcomes]
+    reports = build_reports(outcomes, out_dir, jobs)
     claims = paper_claims({o.study.name: o for o in outcomes})
     report_time = time.perf_counter() - start
     computed = sum(len(o.computed) for o in outcomes)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from reports.figure_layout import save_figure
 from reports.figure_style import legend_outside
 from studies.runner import StudyOutcome
 
@@ -48,7 +49,7 @@ def write_task_figures(
              *(t.name for t in outcome.study.tasks)]  # fmt: skip
     names = sorted(kinds, key=lambda n: order.index(n) if n in order else len(order))
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.0 * len(names)), sharex=True,
-                             squeeze=False, layout="constrained")  # fmt: skip
+                             squeeze=False)  # fmt: skip
     for ax, task in zip(axes[:, 0], names, strict=True):
         for case, arrays, info in cases:
             chain = info["chains"][0]
@@ -73,6 +74,6 @@ def write_task_figures(
     fig.suptitle(f"{outcome.study.title}: residual per task (dashed: recorded only)", fontsize=10)
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / "residuals.png"
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path)
     plt.close(fig)
     return [path]

@@ -88,7 +88,7 @@ def test_swept_study_figures_show_every_case_with_the_legend_outside(
     real_save = figures._save
 
     def keep(fig: Any, path: Path, title: str) -> Path:
-        fig.canvas.draw()
+        written = real_save(fig, path, title)  # lays the figure out, then writes it
         saved[path.name] = {
             "lines": [[line.get_label() for line in ax.get_lines()] for ax in fig.axes],
             "legends": [leg for leg in fig.legends],
@@ -99,7 +99,7 @@ def test_swept_study_figures_show_every_case_with_the_legend_outside(
             else None,
             "texts": [t.get_text() for ax in fig.axes for t in ax.texts],
         }
-        return real_save(fig, path, title)
+        return written
 
     monkeypatch.setattr(figures, "_save", keep)
     figures.write_figures(swept, tmp_path)
