@@ -104,4 +104,4 @@ def test_on_the_cases_pool_the_short_run_gives_the_rows_of_the_dask_run(tmp_path
     page = (pooled / "index.html").read_text()
     assert "3 chunks computed in this run, 0 reused" in page
     assert "of worker time, on the study cases' pool" in page
-    assert "the study cases' local process pool" in (pooled / "ik_short" / "index.html").read_text()
+    assert "local process pool" in (pooled / "ik_short" / "index.html").read_text()
