@@ -43,8 +43,8 @@ PATH_DOC = (
     "which loop ran the case: compiled (the whole closed loop in one compiled call), "
     "compiled-step (a Python loop around the provider's or solver's calls and one compiled "
     "call per step) or python (the readable reference objects, with the reason when the "
-    "compiled loop was not possible); every path gives the same trajectories to 1e-12 rad "
-    "(tested)"
+    "compiled loop was not possible); the tests hold the paths' trajectories equal to 1e-12 "
+    "rad, or for qp to the QP's conditioning times rounding"
 )
 _NOT_LAW: dict[str, Any] = {"name": "", "kind": "", "description": "", "options": ()}
 
