@@ -36,6 +36,7 @@ from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.linalg import manipulability, singular_values
+from cgactl.control.compiled.stack_solve import level_rows
 from cgactl.control.compiled.stack_step import _carry
 from cgactl.control.compiled.step import _finite
 from cgactl.control.compiled.task_eval import evaluate_task
@@ -111,29 +112,7 @@ def begin(
     RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
                               cubes[tl.C_BAS])  # fmt: skip
     JA, VA, tmp = mats[tl.M_JA], vecs[tl.V_VA], vecs[tl.V_TMP]
-    m = 0
-    for i in order:  # TaskStack.level_rows
-        row = rows[i]
-        dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
-        scale = row[tl.T_SCALE] == 1.0
-        root = row[tl.T_ROOT] if scale else 1.0
-        for k in range(dim):
-            tmp[k] = FF[i, k] - row[tl.T_GAIN + k] * RES[i, k]
-        if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT:  # solved on its independent rows
-            for a in range(nind):
-                acc = 0.0
-                for k in range(dim):
-                    acc += BAS[i, a, k] * tmp[k]
-                VA[m + a] = root * acc if scale else acc
-                for j in range(n):
-                    JA[m + a, j] = root * IND[i, a, j] if scale else IND[i, a, j]
-            m += nind
-        else:
-            for k in range(dim):
-                VA[m + k] = root * tmp[k] if scale else tmp[k]
-                for j in range(n):
-                    JA[m + k, j] = root * JAC[i, k, j] if scale else JAC[i, k, j]
-            m += dim
+    level_rows(rows, order, RES, FF, JAC, IND, BAS, tmp, VA, JA, n)
     dt, tol = box[3 * n], box[3 * n + 1]
     for i in range(n):  # qp_solver.velocity_bounds
         if q[i] < box[i] - tol or q[i] > box[n + i] + tol:

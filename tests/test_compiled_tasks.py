@@ -168,7 +168,7 @@ def test_a_task_without_a_compiled_form_runs_in_python_and_says_why() -> None:
     assert run.path == "python" and "'mine' (_PluginTask) has no compiled form" in run.path_reason
     pin = TaskController(bot.pinocchio, TaskStack([PositionTask()]))
     run = simulate(pin, _circle(chain, q0), q0, dt=1e-2, duration=0.1)
-    assert run.path == "python" and "is not a SerialChain" in run.path_reason
+    assert run.path == "compiled-step" and run.path_reason == ""  # the provider's task feed
     short = TaskStack([PositionTask(), PostureTask(q0[:3], priority=1)])  # q_ref of 3 joints
     assert "q_ref has 3 joints" in str(stack_form(TaskController(chain, short)))
 

@@ -40,6 +40,40 @@ def _matvec_add(
 
 
 @njit(cache=True)
+def level_rows(
+    rows: FloatArray, order: IntArray, RES: FloatArray, FF: FloatArray, JAC: FloatArray,
+    IND: FloatArray, BAS: FloatArray, tmp: FloatArray, VA: FloatArray, JA: FloatArray, dof: int,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """``TaskStack.level_rows`` of the tasks ``order``: the rows ``√w J`` into ``JA`` and the
+    velocities ``√w (f − K e)`` into ``VA`` (a task with a basis on its independent rows, √w
+    only for a weighted task); ``tmp`` is scratch. Returns the number of rows written."""
+    m = 0
+    for i in order:
+        row = rows[i]
+        dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
+        scale = row[tl.T_SCALE] == 1.0
+        root = row[tl.T_ROOT] if scale else 1.0
+        for k in range(dim):
+            tmp[k] = FF[i, k] - row[tl.T_GAIN + k] * RES[i, k]
+        if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT:  # solved on its independent rows
+            for a in range(nind):
+                acc = 0.0
+                for k in range(dim):
+                    acc += BAS[i, a, k] * tmp[k]
+                VA[m + a] = root * acc if scale else acc
+                for j in range(dof):
+                    JA[m + a, j] = root * IND[i, a, j] if scale else IND[i, a, j]
+            m += nind
+        else:
+            for k in range(dim):
+                VA[m + k] = root * tmp[k] if scale else tmp[k]
+                for j in range(dof):
+                    JA[m + k, j] = root * JAC[i, k, j] if scale else JAC[i, k, j]
+            m += dim
+    return m
+
+
+@njit(cache=True)
 def solve_stack(
     stack: FloatArray, rows: FloatArray, order: IntArray, starts: IntArray, measured: IntArray,
     ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
@@ -60,29 +94,7 @@ def solve_stack(
     pl, VA, tmp, s, sig = vecs[tl.V_PL], vecs[tl.V_VA], vecs[tl.V_TMP], vecs[tl.V_S], vecs[tl.V_SIG]
     E = vecs[tl.V_E]
     # ---- the levels' rows (TaskStack.level_rows)
-    m = 0
-    for i in order:
-        row = rows[i]
-        dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
-        root = row[tl.T_ROOT] if row[tl.T_SCALE] == 1.0 else 1.0
-        scale = row[tl.T_SCALE] == 1.0
-        for k in range(dim):
-            tmp[k] = FF[i, k] - row[tl.T_GAIN + k] * RES[i, k]
-        if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT:  # solved on its independent rows
-            for a in range(nind):
-                acc = 0.0
-                for k in range(dim):
-                    acc += BAS[i, a, k] * tmp[k]
-                VA[m + a] = root * acc if scale else acc
-                for j in range(dof):
-                    JA[m + a, j] = root * IND[i, a, j] if scale else IND[i, a, j]
-            m += nind
-        else:
-            for k in range(dim):
-                VA[m + k] = root * tmp[k] if scale else tmp[k]
-                for j in range(dof):
-                    JA[m + k, j] = root * JAC[i, k, j] if scale else JAC[i, k, j]
-            m += dim
+    level_rows(rows, order, RES, FF, JAC, IND, BAS, tmp, VA, JA, dof)
     ni = 0
     for i in measured:
         for a in range(int(rows[i, tl.T_NIND])):
