@@ -13,7 +13,8 @@ Sections:
    either provider) vs pink's ``solve_ik`` step (its ``Configuration.update`` + pose task).
    Skipped, with the reason, while ``cgactl.SerialChain`` or ``PinocchioKinematics`` is missing.
 4-6. The compiled control path (``benchmarks/compiled_control.py``): one ur5 step with
-   diagnostics compiled vs Python vs Pinocchio vs pink (daqp) with its flop count and rate, the
+   diagnostics compiled vs Python vs Pinocchio vs pink (daqp), interleaved step by step and in
+   blocks of 50 steps (warm caches, as in a control loop), with its flop count and rate, the
    compiled ``simulate`` of the paper arm (10,001 steps), and the first call of a fresh
    process with a cold and a warm numba cache. ``--only 4,5,6`` runs just those sections.
 Ratios are ours / peer (< 1 means we are faster). Times are medians over the steps.

@@ -45,6 +45,23 @@ def step_flops(dof: int, rows: int, sweeps: int) -> int:
     return kinematics + task + h + warm + jacobi + inverse
 
 
+#: steps a loop runs before the next loop's turn in :func:`blocked_median_us`
+BLOCK = 50
+
+
+def blocked_median_us(steppers: dict[str, Callable[[int], float]], steps: int) -> dict:
+    """Median [µs] of each closed loop's timed step, the loops advanced in turn BLOCK steps
+    at a time (the first step of each block, after another loop's, is not counted)."""
+    times: dict[str, list[float]] = {name: [] for name in steppers}
+    for start in range(0, steps, BLOCK):
+        for name, step in steppers.items():
+            for k in range(start, min(start + BLOCK, steps)):
+                elapsed = step(k)
+                if k > start:
+                    times[name].append(elapsed)
+    return {name: float(np.median(t) * 1e6) for name, t in times.items()}
+
+
 def section_compiled_step(
     steps: int,
     interleaved: Callable[[dict[str, Callable[[int], float]], int], dict[str, float]],
@@ -110,6 +127,13 @@ def section_compiled_step(
          "pinocchio": python_loop(pin), **peers},
         steps,
     )  # fmt: skip
+    # the same loops in blocks of BLOCK steps: each step follows its own loop's step, as in
+    # a control loop, so its code and data are in the caches (interleaved, every step runs
+    # after pink's and Pinocchio's, which evict them)
+    warm = blocked_median_us(
+        {"compiled": compiled_loop(), **({"pink": pink_stepper(solver)} if peers else {})},
+        steps,
+    )
     # the sweeps of one closed-loop step: Jacobi from the rotations of the step before
     q = q0.copy()
     compiled(q, compiled.load_reference(reference.sample(0.0)))
@@ -134,6 +158,13 @@ def section_compiled_step(
     if peers:
         ratios += f"   compiled/pink = {t['compiled'] / t['pink']:.3f}x (goal ≤ 0.15x)"
     print(ratios + "   (goal: compiled ≤ 10 µs)")
+    blocked = f"  in blocks of {BLOCK} steps (warm caches): compiled {warm['compiled']:6.2f} µs"
+    if peers:
+        blocked += (
+            f"   pink solve_ik ({solver}) {warm['pink']:7.2f} µs   compiled/pink = "
+            f"{warm['compiled'] / warm['pink']:.3f}x"
+        )
+    print(blocked + "   (goal: compiled ≤ 10 µs)")
     print(
         f"  simulate, pinocchio: compiled-step {fed:6.2f} µs/step (Pinocchio's calls + one "
         f"compiled call)   python {fed_python:7.2f} µs/step   ratio compiled-step/python = "

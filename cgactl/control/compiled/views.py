@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
+from numpy.lib.stride_tricks import as_strided
 from numpy.typing import NDArray
 
 from cgactl.control.compiled import layout as lay
@@ -54,10 +55,11 @@ def unpack(work: FloatArray, table: IntArray) -> list[FloatArray]:
 
 @njit(cache=True)
 def matrix(work: FloatArray, table: IntArray, i: int) -> FloatArray:  # pragma: no cover
-    """Row i of ``table`` as a C-contiguous ``(rows, cols)`` view of ``work``."""
-    return work[table[i, 0] : table[i, 0] + table[i, 1] * table[i, 2]].reshape(
-        (table[i, 1], table[i, 2])
-    )
+    """Row i of ``table`` as a ``(rows, cols)`` view of ``work`` (row-major: the memory of
+    :func:`unpack`'s view). Made with ``as_strided``, a few ns, where numba's ``reshape``
+    calls a C helper (~60 ns a view, ~1.3 µs of a step's 21)."""
+    cols = table[i, 2]
+    return as_strided(work[table[i, 0] :], shape=(table[i, 1], cols), strides=(cols * 8, 8))
 
 
 @njit(cache=True)
