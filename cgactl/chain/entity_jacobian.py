@@ -36,6 +36,7 @@ from cgactl.basis import NAME_TO_INDEX, TABLES
 from cgactl.chain import kernels as ck
 from cgactl.chain import motor_algebra
 from cgactl.errors import InvalidInputError
+from cgactl.kernel_entry import entry_point
 from cgactl.multivector import Multivector
 from cgactl.validation import real_array
 
@@ -153,7 +154,7 @@ _SIG = "int64(float64[::1], float64[::1], float64[::1], float64[::1], float64[:,
 @functools.cache
 def compiled() -> Any:
     """The kernel compiled for its one signature (or loaded from numba's cache)."""
-    return entity_jacobian_one.compile(_SIG)
+    return entry_point(entity_jacobian_one, _SIG)
 
 
 def entity_coefficients(entity: Any) -> FloatArray:

@@ -40,6 +40,7 @@ from cgactl.chain.validation import end_effector_line, end_effector_point, unit_
 from cgactl.conformal import up
 from cgactl.entities.line import blades_to_plucker, plucker_multivector
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
+from cgactl.kernel_entry import entry_point
 from cgactl.motors import motor_to_matrix
 from cgactl.multivector import Multivector
 from cgactl.validation import bounds, ordered_bounds, real_array, rigid_transform
@@ -58,11 +59,11 @@ def _compiled() -> dict[str, Any]:
     dispatch (~100 ns saved per call; the callers guarantee the argument types). Compiled (or
     loaded from numba's cache) when the first chain is built, not at import."""
     return {
-        "pose_one": ck.pose_one.compile(_SIG_POSE),
-        "pose_batch": ck.pose_batch.compile(_SIG_POSE_N),
-        "kin_batch": ck.kinematics_batch.compile(_SIG_KIN_N),
-        "kin_packed": ck.kinematics_packed.compile(_SIG_PACKED),
-        "lines_batch": ck.joint_lines_batch.compile(_SIG_LINES_N),
+        "pose_one": entry_point(ck.pose_one, _SIG_POSE),
+        "pose_batch": entry_point(ck.pose_batch, _SIG_POSE_N),
+        "kin_batch": entry_point(ck.kinematics_batch, _SIG_KIN_N),
+        "kin_packed": entry_point(ck.kinematics_packed, _SIG_PACKED),
+        "lines_batch": entry_point(ck.joint_lines_batch, _SIG_LINES_N),
     }
 
 

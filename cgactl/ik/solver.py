@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.errors import InvalidInputError, ShapeError
 from cgactl.ik import kernels as ik
+from cgactl.kernel_entry import entry_point
 from cgactl.validation import bounds, ordered_bounds, real_array
 
 FloatArray = NDArray[np.float64]
@@ -37,7 +38,10 @@ _SIG_ERROR = "void(float64[:, ::1], float64[:, ::1], float64[::1])"
 @functools.cache
 def _compiled() -> dict[str, Any]:
     """The kernels for the signatures used here, called without numba's type dispatch."""
-    return {"solve": ik.solve.compile(_SIG_SOLVE), "error": ik.pose_error.compile(_SIG_ERROR)}
+    return {
+        "solve": entry_point(ik.solve, _SIG_SOLVE),
+        "error": entry_point(ik.pose_error, _SIG_ERROR),
+    }
 
 
 @dataclass(frozen=True)
