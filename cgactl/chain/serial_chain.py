@@ -18,7 +18,6 @@ Two evaluations of the same algebra: the compiled fast path on motor coefficient
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +28,7 @@ from cgactl.chain import kernels as ck
 from cgactl.chain.coordinates import PinocchioMapped
 from cgactl.chain.entity_jacobian import compiled as entity_jacobian_kernel
 from cgactl.chain.entity_jacobian import entity_coefficients
+from cgactl.chain.entry_points import compiled_kernels
 from cgactl.chain.multivector_path import (
     joint_motor_multivector,
     motor_multivector,
@@ -40,7 +40,6 @@ from cgactl.chain.validation import end_effector_line, end_effector_point, unit_
 from cgactl.conformal import up
 from cgactl.entities.line import blades_to_plucker, plucker_multivector
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
-from cgactl.kernel_entry import entry_point
 from cgactl.motors import motor_to_matrix
 from cgactl.multivector import Multivector
 from cgactl.validation import bounds, ordered_bounds, real_array, rigid_transform
@@ -53,28 +52,6 @@ _F64 = np.dtype(np.float64)
 _TYPES = {"revolute": ck.REVOLUTE, "prismatic": ck.PRISMATIC, "helical": ck.HELICAL}
 
 
-@functools.cache
-def _compiled() -> dict[str, Any]:
-    """The compiled kernels for the signatures used below, called without numba's type
-    dispatch (~100 ns saved per call; the callers guarantee the argument types). Compiled (or
-    loaded from numba's cache) when the first chain is built, not at import."""
-    return {
-        "pose_one": entry_point(ck.pose_one, _SIG_POSE),
-        "pose_batch": entry_point(ck.pose_batch, _SIG_POSE_N),
-        "kin_batch": entry_point(ck.kinematics_batch, _SIG_KIN_N),
-        "kin_packed": entry_point(ck.kinematics_packed, _SIG_PACKED),
-        "lines_batch": entry_point(ck.joint_lines_batch, _SIG_LINES_N),
-    }
-
-
-_SIG_POSE = "int64(float64[::1], float64[:], float64[:, ::1])"
-_SIG_POSE_N = "int64(float64[::1], float64[:, :], float64[:, :, ::1])"
-_SIG_KIN_N = (
-    "int64(float64[::1], float64[:, :], float64[:, :, ::1], float64[:, ::1], float64[:, :, ::1],"
-    " float64[:, :, ::1])"
-)
-_SIG_PACKED = "int64(float64[::1], float64[:], float64[::1])"
-_SIG_LINES_N = "int64(float64[::1], float64[:, :], float64[:, :, ::1])"
 _new = object.__new__
 _empty = np.empty
 _ND = np.ndarray
@@ -156,7 +133,7 @@ class SerialChain(PinocchioMapped):
         self._home = home
         self._data = ck.pack_chain(generators, kinds, np.array(home), point, tip_line)
         self._shape = (dof,)
-        kernels = _compiled()
+        kernels = compiled_kernels()
         self._pose_one = kernels["pose_one"]
         self._pose_batch = kernels["pose_batch"]
         self._kin_batch = kernels["kin_batch"]
