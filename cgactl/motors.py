@@ -31,6 +31,7 @@ from cgactl.entities._common import STRUCTURE_RTOL, multivector, scale_of
 from cgactl.entities.line import line_from_plucker, line_plucker
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
 from cgactl.multivector import Multivector
+from cgactl.scalars import is_symbol
 from cgactl.validation import real_number, rigid_transform, unit_vector
 
 FloatArray = NDArray[np.float64]
@@ -44,12 +45,8 @@ _N = Multivector.from_blades({"e1234": 1.0, "e1235": 1.0})  # Ie e∞, N² = 0
 _SMALL_ANGLE = 1e-3
 
 
-def _is_symbol(value: Any) -> bool:
-    return type(value).__module__.startswith("casadi")
-
-
 def _cos_sin(angle: Any) -> tuple[Any, Any]:
-    if _is_symbol(angle):
+    if is_symbol(angle):
         import casadi
 
         return casadi.cos(angle), casadi.sin(angle)
@@ -61,7 +58,7 @@ def _cos_sin(angle: Any) -> tuple[Any, Any]:
 
 def _scaled_plus_scalar(scalar: Any, bivector: FloatArray, factor: Any) -> Multivector:
     """``scalar + factor * bivector`` with numeric or symbolic scalar/factor."""
-    if _is_symbol(scalar) or _is_symbol(factor):
+    if is_symbol(scalar) or is_symbol(factor):
         arr = np.zeros(N_BLADES, dtype=object)
         for i in np.flatnonzero(bivector):
             arr[i] = factor * float(bivector[i])
@@ -87,7 +84,7 @@ def rotor(axis: Any, angle: Any) -> Multivector:
     """Rotor ``cos(θ/2) - sin(θ/2) n Ie`` (eq. 20), right-handed by ``angle`` [rad] about
     the unit ``axis`` through the origin; ``angle`` may be a casadi symbol."""
     n, _ = unit_vector(axis, "axis", "a rotor")
-    if not _is_symbol(angle):
+    if not is_symbol(angle):
         angle = real_number(angle, "angle", finite=False)
     c, s = _cos_sin(angle * 0.5)
     biv = np.zeros(N_BLADES)
@@ -110,7 +107,7 @@ def motor_from_line(line: Any, angle: Any) -> Multivector:
     """Motor ``cos(q/2) - sin(q/2) L`` (eq. 22) rotating by ``angle`` [rad] right-handed
     about ``line`` (IPNS line or Plücker 6-vector, normalised here); angle may be symbolic."""
     unit, _ = _unit_line(line)
-    if not _is_symbol(angle):
+    if not is_symbol(angle):
         angle = real_number(angle, "angle", finite=False)
     c, s = _cos_sin(angle * 0.5)
     return _scaled_plus_scalar(c, unit.coefficients, -s)
@@ -125,11 +122,11 @@ def screw_motor(line: Any, angle: Any, pitch: float) -> Multivector:
     pitch = real_number(pitch, "pitch", finite=False)
     if not math.isfinite(pitch):
         raise NonFiniteError("pitch")
-    if not _is_symbol(angle):
+    if not is_symbol(angle):
         angle = real_number(angle, "angle", finite=False)
     c, s = _cos_sin(angle * 0.5)
     rotation = _scaled_plus_scalar(c, unit.coefficients, -s)
-    shift = np.empty(3, dtype=object) if _is_symbol(angle) else np.empty(3)
+    shift = np.empty(3, dtype=object) if is_symbol(angle) else np.empty(3)
     for i in range(3):
         shift[i] = float(pitch) * float(n[i]) * angle
     return rotation * translator(shift)

@@ -30,6 +30,7 @@ from cgactl.basis import (
     blade_index,
 )
 from cgactl.errors import InvalidInputError, NonFiniteError, NotInvertibleError, ShapeError
+from cgactl.scalars import check_finite_scalar, is_scalar_like, is_symbol, scale, times
 
 FloatArray = NDArray[np.float64]
 Operand = Union["Multivector", int, float, np.floating[Any]]
@@ -75,14 +76,14 @@ class Multivector:
 
     @classmethod
     def scalar(cls, value: Any) -> Multivector:
-        arr = np.zeros(N_BLADES, dtype=object if _is_symbol(value) else np.float64)
+        arr = np.zeros(N_BLADES, dtype=object if is_symbol(value) else np.float64)
         arr[0] = value
         return cls(arr)
 
     @classmethod
     def from_blades(cls, blades: Mapping[str, Any]) -> Multivector:
         """Build from ``{"e12": 1.0, "1": 0.5, ...}`` (names in the e1..e5 basis)."""
-        symbolic = any(_is_symbol(v) for v in blades.values())
+        symbolic = any(is_symbol(v) for v in blades.values())
         arr = np.zeros(N_BLADES, dtype=object if symbolic else np.float64)
         for name, value in blades.items():
             idx, sign = blade_index(name)
@@ -154,37 +155,37 @@ class Multivector:
     def __truediv__(self, other: Operand) -> Multivector:
         if isinstance(other, Multivector):
             return self * other.inverse()
-        if _is_scalar_like(other):
-            _check_finite_scalar(other)
-            if not _is_symbol(other) and float(other) == 0.0:
+        if is_scalar_like(other):
+            check_finite_scalar(other)
+            if not is_symbol(other) and float(other) == 0.0:
                 raise NotInvertibleError("division of a multivector by zero")
-            if _is_symbol(other):
-                return Multivector._wrap(_scale(self.coefficients, 1.0 / other))
+            if is_symbol(other):
+                return Multivector._wrap(scale(self.coefficients, 1.0 / other))
             return _checked_scaled(self.coefficients / other)
         return NotImplemented
 
     def __rtruediv__(self, other: Operand) -> Multivector:
-        if _is_scalar_like(other):
+        if is_scalar_like(other):
             return self.inverse() * other
         return NotImplemented
 
     # ----------------------------------------------------------------- products
     def _product(self, kind: str, other: Operand, reflected: bool = False) -> Multivector:
-        if _is_scalar_like(other) and not isinstance(other, Multivector):
-            _check_finite_scalar(other)
+        if is_scalar_like(other) and not isinstance(other, Multivector):
+            check_finite_scalar(other)
             if kind in ("gp", "outer"):
-                return _checked_scaled(_scale(self.coefficients, other))
+                return _checked_scaled(scale(self.coefficients, other))
             if kind == "left":  # s ⌋ A = s A ; A ⌋ s = <A>_0 s
                 if reflected:
-                    return Multivector._wrap(_scale(self.coefficients, other))
-                return Multivector.scalar(_times(_scalar_part(self), other))
+                    return Multivector._wrap(scale(self.coefficients, other))
+                return Multivector.scalar(times(_scalar_part(self), other))
             if kind == "right":  # A ⌊ s = s A ; s ⌊ A = <A>_0 s
                 if reflected:
-                    return Multivector.scalar(_times(_scalar_part(self), other))
-                return Multivector._wrap(_scale(self.coefficients, other))
+                    return Multivector.scalar(times(_scalar_part(self), other))
+                return Multivector._wrap(scale(self.coefficients, other))
             if kind == "inner":
                 return Multivector.zero()
-            return Multivector.scalar(_times(_scalar_part(self), other))
+            return Multivector.scalar(times(_scalar_part(self), other))
         o = _coerce(other)
         if o is None:
             return NotImplemented  # type: ignore[no-any-return]
@@ -321,12 +322,12 @@ class Multivector:
             rr = self * ~self
             if all(kernels._is_zero(c) for c in rr.coefficients[1:]):
                 inv_scale = 1.0 / rr.coefficients[0]
-                return Multivector._wrap(_scale((~self).coefficients, inv_scale))
+                return Multivector._wrap(scale((~self).coefficients, inv_scale))
             raise NotInvertibleError("symbolic inverse is only available for versors")
         c = self.coefficients
         rr = kernels.product("gp", c, c * REVERSE_SIGNS)
-        scale = max(1.0, float(np.max(np.abs(c))) ** 2)
-        if np.max(np.abs(rr[1:])) <= 1e-12 * scale and abs(rr[0]) > 1e-12 * scale:
+        size = max(1.0, float(np.max(np.abs(c))) ** 2)
+        if np.max(np.abs(rr[1:])) <= 1e-12 * size and abs(rr[0]) > 1e-12 * size:
             return Multivector._wrap(c * REVERSE_SIGNS / rr[0])
         left = _left_matrix(c)
         unit = np.zeros(N_BLADES)
@@ -376,38 +377,6 @@ class Multivector:
     __str__ = __repr__
 
 
-def _is_symbol(value: Any) -> bool:
-    return type(value).__module__.startswith("casadi")
-
-
-def _is_scalar_like(value: Any) -> bool:
-    return isinstance(value, (int, float, np.floating, np.integer)) or _is_symbol(value)
-
-
-def _times(value: Any, factor: Any) -> Any:
-    """``value * factor`` with a casadi factor on the left of the operator (a numpy scalar on
-    the left would try to turn the symbol into an array)."""
-    return factor * value if _is_symbol(factor) else value * factor
-
-
-def _scale(coefficients: NDArray[Any], factor: Any) -> NDArray[Any]:
-    """Coefficients times a scalar; element by element (exact zeros kept) for a symbol,
-    since ``ndarray * SX`` would make casadi swallow the whole array into one SX column."""
-    if not _is_symbol(factor):
-        scaled: NDArray[Any] = coefficients * factor
-        return scaled
-    out = np.empty(N_BLADES, dtype=object)
-    for i, c in enumerate(coefficients):
-        out[i] = 0.0 if kernels._is_zero(c) else factor * c
-    return out
-
-
-def _check_finite_scalar(value: Any) -> None:
-    """NonFiniteError for a NaN or infinite numeric scalar operand (symbols pass)."""
-    if not _is_symbol(value) and not math.isfinite(float(value)):
-        raise NonFiniteError("scalar operand", detail=f"{value!r}; use a finite number")
-
-
 def _checked_scaled(coefficients: NDArray[Any]) -> Multivector:
     """Wrap scaled coefficients, or NonFiniteError when the scaling overflowed."""
     if coefficients.dtype != object and not np.all(np.isfinite(coefficients)):
@@ -425,7 +394,7 @@ def _scalar_part(mv: Multivector) -> Any:
 def _coerce(value: Any) -> Multivector | None:
     if isinstance(value, Multivector):
         return value
-    if _is_scalar_like(value):
+    if is_scalar_like(value):
         if isinstance(value, (int, float, np.floating, np.integer)) and not math.isfinite(
             float(value)
         ):
