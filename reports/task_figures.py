@@ -43,8 +43,10 @@ def write_task_figures(
     import matplotlib.pyplot as plt
 
     kinds: dict[str, str] = {}
+    units: dict[str, str] = {}  # per group of rows, e.g. "m | rad" for a pose
     for _, _, info in cases:
         kinds.update(info["task_kinds"])
+        units.update(info.get("task_units", {}))
     order = [*(("position", "orientation") if outcome.study.reference_given else ()),
              *(t.name for t in outcome.study.tasks)]  # fmt: skip
     names = sorted(kinds, key=lambda n: order.index(n) if n in order else len(order))
@@ -63,11 +65,12 @@ def write_task_figures(
             else:
                 size = np.abs(series).max(axis=1)
                 ax.semilogy(arrays["t"], np.maximum(size, LOG_FLOOR), style, lw=1.0, label=case)
+        unit = units.get(task, "").replace("length", length_unit).replace(", ", " | ")
         if kinds[task] == "inequality":
             ax.axhline(0.0, color="k", lw=0.8)
-            ax.set_ylabel(f"{task}\nh [{length_unit}]", fontsize=8)
+            ax.set_ylabel(f"{task}\nh [{unit or length_unit}]", fontsize=8)
         else:
-            ax.set_ylabel(f"{task}\n|e|", fontsize=8)
+            ax.set_ylabel(f"{task}\nmax |e| [{unit}]" if unit else f"{task}\nmax |e|", fontsize=8)
         ax.grid(alpha=0.3, which="both")
     legend_outside(axes[0, 0])
     axes[-1, 0].set_xlabel("t [s]")

@@ -27,6 +27,7 @@ from studies.results import CaseResult
 from studies.robot_spec import chain_provenance, load_robot
 from studies.spec import CaseSpec, StudySpec
 from studies.task_world import task_stack
+from studies.tasks import TASKS
 from studies.world import (
     build_reference,
     chain_limits,
@@ -269,5 +270,7 @@ def run_case(case: CaseSpec, progress: ProgressFn) -> CaseResult:
         info["tasks"] = drawn
         first = stacks[chains[0]]
         info["task_kinds"] = {t.name: t.kind for t in (*first.tasks, *first.monitors)}
+        info["task_units"] = {t.name: TASKS.get(t.type).unit if t.type in TASKS else ""
+                              for t in (*first.tasks, *first.monitors)}  # fmt: skip
         info["controlled_tasks"] = [t.name for t in first.tasks]
     return CaseResult(arrays, dict(values), info)

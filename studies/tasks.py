@@ -37,6 +37,8 @@ FRAMES = ("world", "base")
 #: or "nominal"; ``rotation``: roll, pitch, yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)), or
 #: "tip" (the tool's orientation at the start).
 PARAM_TYPES = ("point", "direction", "offset", "number", "q", "rotation")
+#: The units a residual's rows may have (:attr:`TaskKind.unit`).
+UNITS = ("length", "rad", "1")
 #: How reports draw a task's entity and how its reach is checked.
 ENTITIES = ("plane", "sphere", "line", "circle", "point", "")
 
@@ -68,6 +70,9 @@ class TaskKind:
         inequality: a QP-only constraint.
         entity: what the reports draw and the reach check measures (:data:`ENTITIES`).
         reference: the task follows the study's [reference] when its target keys are absent.
+        unit: the residual's unit, per group of rows in order: ``"length"`` (the robot's
+            length unit), ``"rad"`` or ``"1"`` (a difference of unit vectors), e.g. ``"1,
+            length"`` for the six Plücker rows (direction, moment) of a line.
     """
 
     name: str
@@ -77,12 +82,16 @@ class TaskKind:
     inequality: bool = False
     entity: str = ""
     reference: bool = False
+    unit: str = "length"
 
 
 def _check(kind: TaskKind) -> None:
     if not isinstance(kind, TaskKind):
         raise InvalidInputError(f"a task entry must be a TaskKind, got {type(kind).__name__}")
     bad = [p.type for p in kind.params if p.type not in PARAM_TYPES]
+    units = [u.strip() for u in kind.unit.split(",")]
+    if not set(units) <= set(UNITS):
+        raise InvalidInputError(f"task type {kind.name!r}: units {units} not all in {UNITS}")
     if bad or kind.entity not in ENTITIES:
         raise InvalidInputError(f"task type {kind.name!r}: bad parameter types {bad} or entity")
 
@@ -200,17 +209,18 @@ for _name, _doc, _params, _build, _extra in (
     ("direction", "tool direction along a direction (or the reference's): n' − n_ref, 3 rows "
      "(2 independent)", (_param("direction", "direction", "absent", "target direction "
                                 "(absent: the reference)", tip=True),), _direction,
-     {"reference": True}),
+     {"reference": True, "unit": "1"}),
     ("line", "tool line on the reference line: L' − L_ref on six Plücker rows (4 independent)",
-     (), _line, {"reference": True}),
+     (), _line, {"reference": True, "unit": "1, length"}),
     ("pose", "tool frame at a pose: (x' − x_ref [length], 2 sgn(w) v of the error rotor w + v "
      "[rad]), 6 rows", (_param("point", "point", "absent", "target point [length] (absent: the "
                                "reference)", tip=True),
                         _param("rotation", "rotation", None, "target orientation: roll, pitch, "
                                "yaw [rad] or 'tip'", tip=True)), _pose,
-     {"entity": "point", "reference": True}),
+     {"entity": "point", "reference": True, "unit": "length, rad"}),
     ("posture", "joints toward q_ref: q − q_ref [rad], dof rows (for the lowest priority)",
-     (_param("q", "q", "nominal", "q_ref [rad]: a list or 'nominal'"),), _posture, {}),
+     (_param("q", "q", "nominal", "q_ref [rad]: a list or 'nominal'"),), _posture,
+     {"unit": "rad"}),
     ("point_on_plane", "tool point on a plane: X'·π = n·x' − d [length], 1 row",
      (_NORMAL, _OFFSET), _plane_task("PointOnPlane"), {"entity": "plane"}),
     ("point_on_sphere", "tool point on a sphere: |x' − c| − ρ [length], 1 row",
@@ -222,9 +232,11 @@ for _name, _doc, _params, _build, _extra in (
     ("axis_through_point", "tool axis through a point ('look at'): P·L' = n' × (p − c') "
      "[length], 3 rows (2 independent)", (_POINT,), _look_at, {"entity": "point"}),
     ("axis_on_line", "tool axis onto a line, same orientation: L' − L on six Plücker rows "
-     "(4 independent)", (_POINT, _DIRECTION), _line_task("AxisOnLine"), {"entity": "line"}),
+     "(4 independent)", (_POINT, _DIRECTION), _line_task("AxisOnLine"),
+     {"entity": "line", "unit": "1, length"}),
     ("axis_in_plane", "tool axis in a plane: (n'·n_π [1], n_π·x' − d [length]), 2 rows",
-     (_NORMAL, _OFFSET), _plane_task("AxisInPlane"), {"entity": "plane"}),
+     (_NORMAL, _OFFSET), _plane_task("AxisInPlane"),
+     {"entity": "plane", "unit": "1, length"}),
     ("inside_sphere", "tool point inside a sphere: ρ − |x' − c| ≥ 0 [length] (QP only)",
      (_CENTRE, _RADIUS), _sphere_task("InsideSphere", True),
      {"entity": "sphere", "inequality": True}),

@@ -9,6 +9,8 @@ import pytest
 from replay_fixtures import synthetic_run
 from test_study_tasks import OBSTACLE, TIP_PLANE, write
 
+from reports import task_figures
+from reports.figure_layout import save_figure
 from reports.replay import replay_scene
 from reports.replay_entities import OPACITY, TASKS_PATH, TUBE_RADIUS, entity_geometry
 from reports.task_figures import write_task_figures
@@ -76,7 +78,7 @@ def test_replay_scene_draws_them_translucent_and_moving():
     )  # fmt: skip (float32 keys)
 
 
-def test_residual_figure_of_a_task_study(tmp_path):
+def test_residual_figure_of_a_task_study(tmp_path, monkeypatch):
     qp = """
 [[methods]]
 name = "qp"
@@ -87,9 +89,15 @@ kind = "qp"
     outcome = run_study(load_study(path), tmp_path / "out", case_fn=run_case, jobs=1,
                         progress=False)  # fmt: skip
     assert all(r.status == "ok" for r in outcome.records.values())
+    info = next(iter(outcome.records.values())).info
+    assert info["task_units"] == {"table": "length", "ball": "length"}
+    drawn = []
+    monkeypatch.setattr(task_figures, "save_figure", lambda fig, path: (
+        drawn.append([ax.get_ylabel() for ax in fig.axes]), save_figure(fig, path)))  # fmt: skip
     (figure,) = write_task_figures(outcome, tmp_path / "figures")
     assert figure.name == "residuals.png" and figure.stat().st_size > 10_000
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert drawn == [["table\nmax |e| [m]", "ball\nh [m]"]]
 
 
 @pytest.mark.parametrize("study", ["paper_arm_circle"])
