@@ -1,10 +1,12 @@
 """The fast path of :class:`baselines.qp_tasks.TaskQPController`: compiled tasks and level QPs.
 
-For a :class:`~cgactl.control.tasks.TaskStack` with a compiled form over a
-:class:`~cgactl.SerialChain` and the ``osqp`` backend, one step is a handful of numba calls
-(:mod:`baselines.qp_task_rows`: every task and monitor, the levels' rows, the box and the
-inequality rows in one; each level's QP assembled in one; the exact re-solve on OSQP's active
-set and the exact step's check at the predicted state in one each) around the controller's own
+For a :class:`~cgactl.control.tasks.TaskStack` with a compiled form and the ``osqp`` backend,
+over a :class:`~cgactl.SerialChain` (cgactl's compiled tasks, :mod:`baselines.qp_task_chain`)
+or a provider with a ``task_feed`` hook (Pinocchio's fill and the compiled Euclidean twins,
+:mod:`baselines.qp_task_feed`), one step is a handful of calls: the tasks evaluated and the
+levels' rows, the box and the inequality rows built (:mod:`baselines.qp_task_rows`); each
+level's QP assembled in one numba call; the exact re-solve on OSQP's active set and the exact
+step's check at the predicted state in one each; all around the controller's own
 persistent, warm-started OSQP problems (one per priority level, ``controller.qps``). No task
 object is evaluated and no matrix is built in Python. :meth:`TaskQPFastPath.step` and
 :meth:`~TaskQPFastPath.velocity` build the ``ControlOutput`` and ``SolveInfo`` the Python path
@@ -25,13 +27,16 @@ from numpy.typing import NDArray
 
 from baselines import qp_task_rows as kern
 from baselines.errors import QPSolveError
+from baselines.qp_task_chain import ChainTasks
+from baselines.qp_task_feed import FedTasks, fed_tasks
 from cgactl.chain.result import PackedKinematics
+from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.loop import LoopRun
 from cgactl.control.compiled.reference import reference_params, sample
-from cgactl.control.compiled.task_form import StackForm, task_list_form
+from cgactl.control.compiled.task_form import StackForm, list_form, task_list_form
 from cgactl.control.controller import control_output
 from cgactl.control.references import ReferenceSample
 from cgactl.control.tasks import TaskValue
@@ -44,7 +49,8 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)
-_new = object.__new__
+#: who evaluates the tasks: cgactl's compiled tasks over a SerialChain or a provider's feed
+Tasks = ChainTasks | FedTasks
 #: backends the fast path calls directly
 SOLVERS = ("osqp",)
 #: ``qp_solver.velocity_bounds``' default tolerance [rad or m], the one the controller uses
@@ -54,14 +60,12 @@ LIMIT_TOLERANCE = 1e-9
 class TaskQPFastPath:
     """Buffers and calls of the fast path of one TaskQPController (:func:`fast_path`)."""
 
-    def __init__(self, controller: TaskQPController, form: StackForm) -> None:
+    def __init__(self, controller: TaskQPController, form: StackForm, tasks: Tasks) -> None:
         self.controller = controller
         self.form = form
-        self.owner = controller.kinematics._data  # type: ignore[attr-defined]  # a SerialChain
+        self.tasks = tasks
         n = self.n = controller.dof
-        self.mats, self.cubes, self.vecs = form.workspace()
-        self.ahead = form.workspace()  # the exact step's predicted-state evaluations
-        self.every = np.arange(len(form.names), dtype=np.int64)
+        self.mats, self.cubes, self.vecs, self.ref = tasks.mats, tasks.cubes, tasks.vecs, tasks.ref
         self.ineq = np.array(controller._inequalities, dtype=np.int64)
         self.rates = np.asarray(controller._rates, dtype=np.float64)
         sizes = [
@@ -94,7 +98,6 @@ class TaskQPFastPath:
         self.lo, self.hi = np.zeros(n + m), np.zeros(n + m)
         self.Ax, self.Gk = np.zeros((m + 1) * n), np.zeros((max(m, 1), n))
         self.diag = np.zeros(tl.DIAG_SIZE)
-        self.ref = np.zeros(lay.REF_SIZE)
 
     # ------------------------------------------------------------------ one step
     def _cascade(self) -> int:
@@ -121,14 +124,12 @@ class TaskQPFastPath:
                                           self.ub, self.refined, self.qdot)  # fmt: skip
         return lay.OK
 
-    def _solve(self, q: FloatArray, t: float, ref: FloatArray) -> int:
-        """The step at (q, t, ref): q̇ into ``qdot``, the tasks and diagnostics in the buffers.
-        Returns OK or a failure code (the Python path then takes the step); raises
-        QPSolveError as the Python path does."""
+    def _solve(self, q: FloatArray, t: float) -> int:
+        """The step at (q, t, the reference sample in ``ref``): q̇ into ``qdot``, the tasks and
+        diagnostics in the buffers. Returns OK or a failure code (the Python path then takes
+        the step); raises QPSolveError as the Python path does."""
         f, c = self.form, self.controller
-        code = kern.begin(f.chain, f.stack, f.rows, self.every, f.order, f.homes, self.ineq,
-                          self.rates, self.box, q, t, ref, self.mats, self.cubes, self.vecs,
-                          self.lb, self.ub, self.Gi, self.gi, self.floor)  # fmt: skip
+        code = self.tasks.begin(self, q, t)
         if code != lay.OK:
             return int(code)
         code = self._cascade()
@@ -136,9 +137,7 @@ class TaskQPFastPath:
             return code
         if c.exact and self.ineq.size:
             for _ in range(kern.MAX_CORRECTIONS + 1):
-                code = kern.predict(f.chain, f.stack, f.rows, self.ineq, f.homes, q, self.qdot,
-                                    c.dt, t + c.dt, ref, self.floor, *self.ahead, self.Gi,
-                                    self.gi, self.c)  # fmt: skip
+                code = self.tasks.predict(self, q, c.dt, t + c.dt)
                 if code == lay.OK:
                     break
                 if code != kern.AGAIN:
@@ -154,7 +153,7 @@ class TaskQPFastPath:
                     f"the inequalities stay {float(-self.c.min()):.3g} below the damper after "
                     f"{kern.MAX_CORRECTIONS} corrections",
                 )  # fmt: skip
-        if kern.finish(f.stack, f.rows, f.measured, ref, self.mats, self.cubes, self.vecs,
+        if kern.finish(f.stack, f.rows, f.measured, self.ref, self.mats, self.cubes, self.vecs,
                        self.n, self.diag) < 0:  # fmt: skip
             return lay.FAIL_LINALG
         return lay.OK
@@ -171,18 +170,14 @@ class TaskQPFastPath:
         buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
         buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
         start = time.perf_counter()
-        if self._solve(q, float(ref.t), buf) != lay.OK:
+        if self._solve(q, float(ref.t)) != lay.OK:
             return None
         return time.perf_counter() - start
 
     def _results(self, ref: ReferenceSample) -> tuple[FloatArray, PackedKinematics, SolveInfo]:
         """q̇, the kinematics and the SolveInfo of the step in the buffers (copies)."""
         mats, cubes, f = self.mats, self.cubes, self.form
-        kin = _new(PackedKinematics)
-        d = kin.__dict__
-        d["_packed"] = np.concatenate([mats[tl.M_POSE].ravel(), self.vecs[tl.V_PL],
-                                       mats[tl.M_JXW].ravel(), mats[tl.M_JL].ravel()])  # fmt: skip
-        d["_owner"] = self.owner
+        kin = self.tasks.kinematics()
         res, ff, jac, ind, bas = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC],
                                   cubes[tl.C_IND], cubes[tl.C_BAS])  # fmt: skip
         values = []
@@ -245,10 +240,11 @@ class TaskQPFastPath:
             t = k * dt
             if k:
                 np.add(Q[k - 1], dt * QD[k - 1], out=Q[k])
-            code = sample(params, t, REF[k])
+            code = sample(params, t, self.ref)
+            REF[k] = self.ref
             if code == lay.OK:
                 try:
-                    code = self._solve(Q[k], t, REF[k])
+                    code = self._solve(Q[k], t)
                 except QPSolveError as exc:
                     raise SimulationError(k, t, str(exc)) from exc
             if code != lay.OK:
@@ -305,13 +301,27 @@ class TaskQPFastPath:
 
 
 def fast_path(controller: TaskQPController) -> TaskQPFastPath | str:
-    """The fast path of a TaskQPController, or why it has none: its kinematics must be a
-    SerialChain, its stack have a compiled form and its backend be one of SOLVERS."""
+    """The fast path of a TaskQPController, or why it has none: its backend must be one of
+    SOLVERS, its stack have a compiled form and its kinematics be a SerialChain (the compiled
+    CGA tasks, :mod:`baselines.qp_task_chain`) or offer a ``task_feed`` hook (Pinocchio's
+    compiled twins, :mod:`baselines.qp_task_feed`)."""
     solver = controller._qp_args["solver"]
     if solver not in SOLVERS:
         return f"the QP backend {solver!r} has no fast path (only {', '.join(SOLVERS)})"
-    form = task_list_form(controller.kinematics, controller.law, controller._offsets,
-                          pinv_solved=False)  # fmt: skip
-    if isinstance(form, str):
-        return form
-    return TaskQPFastPath(controller, form)
+    kin, law, offsets = controller.kinematics, controller.law, controller._offsets
+    tasks: Tasks | str
+    if type(kin) is SerialChain:
+        form = task_list_form(kin, law, offsets, pinv_solved=False)
+        if isinstance(form, str):
+            return form
+        tasks = ChainTasks(form, kin._data)
+    elif callable(getattr(kin, "task_feed", None)):
+        form = list_form(law, offsets, controller.dof, pinv_solved=False)
+        if isinstance(form, str):
+            return form
+        tasks = fed_tasks(controller, form)
+    else:
+        return f"its kinematics {type(kin).__name__} is not a SerialChain and has no task_feed hook"
+    if isinstance(tasks, str):
+        return tasks
+    return TaskQPFastPath(controller, form, tasks)

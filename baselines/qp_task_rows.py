@@ -1,21 +1,22 @@
 """The task QP's rows, level QPs, exact-step check and diagnostics in numba calls.
 
-What :class:`baselines.qp_tasks.TaskQPController` does in Python per step, over a
-:class:`~cgactl.SerialChain` whose :class:`~cgactl.control.tasks.TaskStack` has a compiled form
-(:func:`cgactl.control.compiled.task_form.task_list_form`):
+What :class:`baselines.qp_tasks.TaskQPController` does in Python per step once its tasks are
+evaluated into the work arrays of :func:`cgactl.control.compiled.task_layout.workspace`
+(whoever evaluated them: the compiled CGA tasks over a :class:`~cgactl.SerialChain`,
+:mod:`baselines.qp_task_chain`, or a provider's ``task_feed`` hook such as Pinocchio's with
+the compiled Euclidean twins, :mod:`baselines.qp_task_feed`):
 
-- :func:`begin`: the chain's kinematics, the carried tool entities, every task and monitor
-  (:func:`cgactl.control.compiled.task_eval.evaluate_task`), the levels' rows ``√w J`` and
-  velocities ``√w (f − K e)`` (``TaskStack.level_rows``), the velocity box
-  (``qp_solver.velocity_bounds``) and the inequality rows ``J q̇ ≥ f − γ h``;
+- :func:`evaluated_rows`: the levels' rows ``√w J`` and velocities ``√w (f − K e)``
+  (``TaskStack.level_rows``), the velocity box (``qp_solver.velocity_bounds``) and the
+  inequality rows ``J q̇ ≥ f − γ h``;
 - :func:`assemble`: level k's QP (``ConstrainedQP.solve``): the held rows (an orthonormal basis
   of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``), ``P = JᵀJ + εI``,
   ``p = −Jᵀv``, the two-sided bounds, P's upper triangle and the values of ``A = [I; G]`` in
   OSQP's CSC order;
 - :func:`solved`: the exact re-solve on OSQP's active set
   (``qp_constrained.refine_on_active_set``) and the clip into the box;
-- :func:`predict`: the exact step's check at the predicted ``(q + dt q̇, t + dt)`` and its
-  re-linearised rows;
+- :func:`ahead_rows`: the exact step's check from the inequalities evaluated at the predicted
+  ``(q + dt q̇, t + dt)`` and its re-linearised rows;
 - :func:`finish`: e_p, e_o and the diagnostics of ``control_output`` (V_p, V_o, α = 0, h, the
   manipulability of J_x, σ_min, the condition and dof − rank of the independent rows).
 
@@ -32,14 +33,11 @@ from numpy.typing import NDArray
 
 from baselines.qp_common import SOLVER_INFINITY
 from baselines.qp_rows import FAIL_LIMIT
-from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.linalg import manipulability, singular_values
 from cgactl.control.compiled.stack_solve import level_rows
-from cgactl.control.compiled.stack_step import _carry
 from cgactl.control.compiled.step import _finite
-from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.controller import RANK_RTOL
 
 FloatArray = NDArray[np.float64]
@@ -59,56 +57,35 @@ EPS = float(np.finfo(np.float64).eps)
 
 
 @njit(cache=True)
-def _evaluate(
-    chain: FloatArray, stack: FloatArray, rows: FloatArray, which: IntArray, homes: FloatArray,
-    q: FloatArray, t: float, ref: FloatArray, mats: tuple[FloatArray, ...],
-    cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Kinematics, the carried entities and the tasks ``which`` at (q, t, ref)."""
-    pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
+def _kinematics_ok(
+    mats: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...]
+) -> bool:  # pragma: no cover - compiled
+    """Whether the evaluated kinematics (point and line, [J_x; J_w], J_L) are finite."""
     pl = vecs[tl.V_PL]
-    kinematics_one(chain, q, pose, pl, JL, Jxw)
     for k in range(9):
         if not math.isfinite(pl[k]):
-            return lay.FAIL_KIN
-    if not (_finite(Jxw, 3) and _finite(JL, 6)):
-        return lay.FAIL_KIN
-    if stack[tl.S_POINT] == 1.0:
-        _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
-    if stack[tl.S_LINE] == 1.0:
-        _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
-    RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
-                              cubes[tl.C_BAS])  # fmt: skip
-    for i in which:
-        code = evaluate_task(
-            rows[i], q, t, ref, pl, JL, Jxw, pose, mats[tl.M_XS], mats[tl.M_LS], vecs[tl.V_E1],
-            vecs[tl.V_R1], vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i],
-            IND[i], BAS[i],
-        )  # fmt: skip
-        if code != lay.OK:
-            return code
-    return lay.OK
+            return False
+    return _finite(mats[tl.M_JXW], 6) and _finite(mats[tl.M_JL], 6)
 
 
 @njit(cache=True)
-def begin(
-    chain: FloatArray, stack: FloatArray, rows: FloatArray, every: IntArray, order: IntArray,
-    homes: FloatArray, ineq: IntArray, rates: FloatArray, box: FloatArray, q: FloatArray,
-    t: float, ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+def evaluated_rows(
+    rows: FloatArray, order: IntArray, ineq: IntArray, rates: FloatArray, box: FloatArray,
+    q: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
     vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
     gi: FloatArray, floor: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Evaluate every task (``every``) at (q, t, ref); the levels' rows (tasks in ``order``)
-    into ``mats[M_JA]``, ``vecs[V_VA]``; the box into lb, ub (``box`` = ``[lower, upper,
-    velocity_limit, dt, tolerance, ε]``); the inequality rows into Gi, gi and the exact step's
-    floor ``(1 − γ dt) h``. Returns OK or a FAIL_* code."""
+    """From the tasks evaluated at q into the work arrays (whoever evaluated them): the levels'
+    rows (tasks in ``order``) into ``mats[M_JA]``, ``vecs[V_VA]``; the box into lb, ub (``box``
+    = ``[lower, upper, velocity_limit, dt, tolerance, ε]``); the inequality rows (tasks
+    ``ineq``) into Gi, gi and the exact step's floor ``(1 − γ dt) h``. Returns OK, FAIL_Q or
+    FAIL_KIN (q or the kinematics not finite) or FAIL_LIMIT."""
     n = q.shape[0]
     for j in range(n):
         if not math.isfinite(q[j]):
             return lay.FAIL_Q
-    code = _evaluate(chain, stack, rows, every, homes, q, t, ref, mats, cubes, vecs)
-    if code != lay.OK:
-        return code
+    if not _kinematics_ok(mats, vecs):
+        return lay.FAIL_KIN
     RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
                               cubes[tl.C_BAS])  # fmt: skip
     JA, VA, tmp = mats[tl.M_JA], vecs[tl.V_VA], vecs[tl.V_TMP]
@@ -324,22 +301,17 @@ def solved(
 
 
 @njit(cache=True)
-def predict(
-    chain: FloatArray, stack: FloatArray, rows: FloatArray, ineq: IntArray, homes: FloatArray,
-    q: FloatArray, qdot: FloatArray, dt: float, t_next: float, ref: FloatArray,
-    floor: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
-    vecs: tuple[FloatArray, ...], Gi: FloatArray, gi: FloatArray, c: FloatArray,
+def ahead_rows(
+    ineq: IntArray, qdot: FloatArray, dt: float, floor: FloatArray,
+    mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
+    Gi: FloatArray, gi: FloatArray, c: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """The inequalities at ``q + dt q̇`` and ``t_next`` (in the separate work arrays): c =
-    h − floor; OK when every c ≥ 0, else AGAIN with the re-linearised rows in Gi, gi
-    (``G q̇ − (c − tolerance)/dt``), or a FAIL_* code."""
-    n = q.shape[0]
-    q_next = np.empty(n)
-    for j in range(n):
-        q_next[j] = q[j] + dt * qdot[j]
-    code = _evaluate(chain, stack, rows, ineq, homes, q_next, t_next, ref, mats, cubes, vecs)
-    if code != lay.OK:
-        return code
+    """The exact step's check from the inequalities (tasks ``ineq``) evaluated at the predicted
+    ``q + dt q̇`` into the work arrays: c = h − floor; OK when every c ≥ 0, else AGAIN with the
+    re-linearised rows in Gi, gi (``G q̇ − (c − tolerance)/dt``), or FAIL_KIN."""
+    if not _kinematics_ok(mats, vecs):
+        return lay.FAIL_KIN
+    n = qdot.shape[0]
     RES, JAC = mats[tl.M_RES], cubes[tl.C_JAC]
     holds = True
     for a in range(ineq.shape[0]):

@@ -66,8 +66,7 @@ def test_fast_and_python_paths_agree(case: CaseSpec, monkeypatch: pytest.MonkeyP
     fast = run_case(case, lambda fraction: None)
     with use_path("python"):
         python = run_case(case, lambda fraction: None)
-    expected = "compiled-step" if case.method.option("kinematics") == "cga" else "python"
-    assert fast.info["path"] == [expected] and python.info["path"] == ["python"]
+    assert fast.info["path"] == ["compiled-step"] and python.info["path"] == ["python"]
     noisy = {"max_condition"} if _rank_deficient(python) else set()
     bad = {k: (v, fast.metrics[k]) for k, v in python.metrics.items()
            if k not in noisy and not _same_metric(k, v, fast.metrics[k], python)}  # fmt: skip

@@ -88,6 +88,13 @@ class StackForm:
         return tl.workspace(self.dof, self.rows.shape[0], self.max_dim, self.solve_rows,
                             self.independent)  # fmt: skip
 
+    def fed_workspace(self, n_tasks: int | None = None) -> tuple[Any, ...]:
+        """Fresh work arrays for this form whose kinematics and task values are the flat
+        buffers of a ``task_feed`` hook (:func:`.task_layout.fed_workspace`; ``n_tasks`` task
+        rows, default every task and monitor): (mats, cubes, vecs, kinematics, values)."""
+        n = self.rows.shape[0] if n_tasks is None else n_tasks
+        return tl.fed_workspace(self.dof, n, self.max_dim, self.solve_rows, self.independent)
+
 
 def _entity(row: FloatArray, slot: int, moving: Any) -> None:
     """A MovingEntity's coefficients, generator and velocity into the row."""

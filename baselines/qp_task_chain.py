@@ -1,0 +1,142 @@
+"""The task QP fast path's tasks over a :class:`~cgactl.SerialChain`: cgactl's compiled tasks.
+
+The chain's kinematics, the carried tool entities and every task and monitor
+(:func:`cgactl.control.compiled.task_eval.evaluate_task`) evaluated into the work arrays, then
+the rows of :mod:`baselines.qp_task_rows`, in one numba call per evaluation (:func:`begin` at
+the step's state, :func:`predict` at the exact step's predicted state). :class:`ChainTasks` is
+what :class:`baselines.qp_task_fast.TaskQPFastPath` calls.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from baselines import qp_task_rows as kern
+from cgactl.chain.kernels import kinematics_one
+from cgactl.chain.result import PackedKinematics
+from cgactl.control.compiled import layout as lay
+from cgactl.control.compiled import task_layout as tl
+from cgactl.control.compiled.stack_step import _carry
+from cgactl.control.compiled.step import _finite
+from cgactl.control.compiled.task_eval import evaluate_task
+from cgactl.control.compiled.task_form import StackForm
+
+if TYPE_CHECKING:
+    from baselines.qp_task_fast import TaskQPFastPath
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+_new = object.__new__
+
+
+@njit(cache=True)
+def _evaluate(
+    chain: FloatArray, stack: FloatArray, rows: FloatArray, which: IntArray, homes: FloatArray,
+    q: FloatArray, t: float, ref: FloatArray, mats: tuple[FloatArray, ...],
+    cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Kinematics, the carried entities and the tasks ``which`` at (q, t, ref)."""
+    pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
+    pl = vecs[tl.V_PL]
+    kinematics_one(chain, q, pose, pl, JL, Jxw)
+    for k in range(9):
+        if not math.isfinite(pl[k]):
+            return lay.FAIL_KIN
+    if not (_finite(Jxw, 3) and _finite(JL, 6)):
+        return lay.FAIL_KIN
+    if stack[tl.S_POINT] == 1.0:
+        _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
+    if stack[tl.S_LINE] == 1.0:
+        _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
+    RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
+                              cubes[tl.C_BAS])  # fmt: skip
+    for i in which:
+        code = evaluate_task(
+            rows[i], q, t, ref, pl, JL, Jxw, pose, mats[tl.M_XS], mats[tl.M_LS], vecs[tl.V_E1],
+            vecs[tl.V_R1], vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i],
+            IND[i], BAS[i],
+        )  # fmt: skip
+        if code != lay.OK:
+            return code
+    return lay.OK
+
+
+@njit(cache=True)
+def begin(
+    chain: FloatArray, stack: FloatArray, rows: FloatArray, every: IntArray, order: IntArray,
+    homes: FloatArray, ineq: IntArray, rates: FloatArray, box: FloatArray, q: FloatArray,
+    t: float, ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+    vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
+    gi: FloatArray, floor: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Every task (``every``) evaluated at (q, t, ref), then
+    :func:`~baselines.qp_task_rows.evaluated_rows`. Returns OK or a FAIL_* code."""
+    for j in range(q.shape[0]):
+        if not math.isfinite(q[j]):
+            return lay.FAIL_Q
+    code = _evaluate(chain, stack, rows, every, homes, q, t, ref, mats, cubes, vecs)
+    if code != lay.OK:
+        return code
+    return kern.evaluated_rows(rows, order, ineq, rates, box, q, mats, cubes, vecs, lb, ub, Gi,
+                               gi, floor)  # fmt: skip
+
+
+@njit(cache=True)
+def predict(
+    chain: FloatArray, stack: FloatArray, rows: FloatArray, ineq: IntArray, homes: FloatArray,
+    q: FloatArray, qdot: FloatArray, dt: float, t_next: float, ref: FloatArray,
+    floor: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+    vecs: tuple[FloatArray, ...], Gi: FloatArray, gi: FloatArray, c: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The inequalities evaluated at ``q + dt q̇`` and ``t_next`` (in the separate work arrays),
+    then :func:`~baselines.qp_task_rows.ahead_rows`."""
+    n = q.shape[0]
+    q_next = np.empty(n)
+    for j in range(n):
+        q_next[j] = q[j] + dt * qdot[j]
+    code = _evaluate(chain, stack, rows, ineq, homes, q_next, t_next, ref, mats, cubes, vecs)
+    if code != lay.OK:
+        return code
+    return kern.ahead_rows(ineq, qdot, dt, floor, mats, cubes, vecs, Gi, gi, c)
+
+
+class ChainTasks:
+    """The tasks of a TaskQPController over a SerialChain (``owner``: its packed data) for
+    :class:`~baselines.qp_task_fast.TaskQPFastPath`: the work arrays of the step and of the
+    predicted state, :meth:`begin`, :meth:`predict` and the step's :meth:`kinematics`."""
+
+    def __init__(self, form: StackForm, owner: Any) -> None:
+        self.form = form
+        self.owner = owner
+        self.ref = np.zeros(lay.REF_SIZE)
+        self.mats, self.cubes, self.vecs = form.workspace()
+        self.ahead = form.workspace()
+        self.every = np.arange(len(form.names), dtype=np.int64)
+
+    def begin(self, fp: TaskQPFastPath, q: FloatArray, t: float) -> int:
+        """The tasks and rows at (q, t, ``fp.ref``) into fp's buffers (:func:`begin`)."""
+        f = self.form
+        return int(begin(f.chain, f.stack, f.rows, self.every, f.order, f.homes, fp.ineq,
+                         fp.rates, fp.box, q, t, fp.ref, self.mats, self.cubes, self.vecs,
+                         fp.lb, fp.ub, fp.Gi, fp.gi, fp.floor))  # fmt: skip
+
+    def predict(self, fp: TaskQPFastPath, q: FloatArray, dt: float, t_next: float) -> int:
+        """The exact step's check at ``q + dt fp.qdot`` and ``t_next`` (:func:`predict`)."""
+        f = self.form
+        return int(predict(f.chain, f.stack, f.rows, fp.ineq, f.homes, q, fp.qdot, dt, t_next,
+                           fp.ref, fp.floor, *self.ahead, fp.Gi, fp.gi, fp.c))  # fmt: skip
+
+    def kinematics(self) -> PackedKinematics:
+        """The step's kinematics (a copy) as the chain's ``kinematics(q)`` returns them."""
+        mats = self.mats
+        kin = _new(PackedKinematics)
+        d = kin.__dict__
+        d["_packed"] = np.concatenate([mats[tl.M_POSE].ravel(), self.vecs[tl.V_PL],
+                                       mats[tl.M_JXW].ravel(), mats[tl.M_JL].ravel()])  # fmt: skip
+        d["_owner"] = self.owner
+        return kin
