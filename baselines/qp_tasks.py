@@ -22,10 +22,11 @@ and the cascade solved again, until every ``c ≥ −tolerance``. Since ``1 − 
 feasible start then stays feasible step after step (``constraint_violation_max`` ≤ the
 tolerance) under the zero-order hold.
 
-Over a :class:`~cgactl.SerialChain` whose stack has a compiled form, with the ``osqp``
-backend, :meth:`TaskQPController.step`, :meth:`~TaskQPController.velocity` and the closed loop
-of :func:`cgactl.control.simulate` run on the fast path (:mod:`baselines.qp_task_fast`:
-compiled tasks, rows and level QPs around the same OSQP problems) unless the path in force is
+Over a :class:`~cgactl.SerialChain` or a provider with a ``task_feed`` hook (Pinocchio's, with
+the compiled Euclidean twins) whose stack has a compiled form, with the ``osqp`` backend,
+:meth:`TaskQPController.step`, :meth:`~TaskQPController.velocity` and the closed loop of
+:func:`cgactl.control.simulate` run on the fast path (:mod:`baselines.qp_task_fast`: compiled
+tasks, rows and level QPs around the same OSQP problems) unless the path in force is
 ``"python"``; ``python_step``/``python_velocity`` are the readable reference path, and
 ``fast_path_reason`` says why a controller has no fast path.
 """

@@ -12,9 +12,11 @@
 4. The compiled steps (``cgactl.control.compiled``): the paper's pair as a compiled task list
    (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (``CompiledStep``), and the shipped
    task-list studies' cga lists compiled vs their Python ``TaskController.step``.
-5. The task-list QP (``TaskQPController``, OSQP cascade) of the shipped qp cases: its fast
-   step (compiled tasks and level QPs, :mod:`baselines.qp_task_fast`) vs its Python step vs
-   pink's ``solve_ik`` (OSQP) on the ur5 frame task of ``bench_control.py``.
+5. The task-list QP (``TaskQPController``, OSQP cascade) of the shipped qp cases, over
+   cgactl's chain and (``ur5_keep_out/qp_pinocchio``) over Pinocchio: its fast step (compiled
+   tasks, or Pinocchio's fill with the compiled twins, and level QPs,
+   :mod:`baselines.qp_task_fast`) vs its Python step vs pink's ``solve_ik`` (OSQP) on the ur5
+   frame task of ``bench_control.py``.
 6. The shipped task-list studies' ``pinocchio`` lists (a ``TaskController`` over
    ``PinocchioKinematics``, the Euclidean twins): whole closed-loop runs on the compiled-step
    path (a Python loop around Pinocchio's fill with the compiled twins and one compiled solve
@@ -214,21 +216,29 @@ def python_loop(controller: Any, reference: Any, q0: np.ndarray) -> Callable[[in
     return step
 
 
+#: the shipped task-list QP cases (study file, case)
+TASK_QP_CASES = (("ur5_pen_on_plane.toml", "qp"), ("ur5_keep_out.toml", "qp"),
+                 ("ur5_keep_out.toml", "qp_pinocchio"), ("panda_look_at.toml", "qp"),
+                 ("panda_peg_approach.toml", "qp"), ("paper_arm_on_circle.toml", "qp"))  # fmt: skip
+
+
 def section_task_qp(steps: int) -> None:
     from bench_control import pink_stepper
 
     print(f"\n[5] task-list QP steps (osqp), {steps} interleaved closed-loop steps; pink: "
           "solve_ik (osqp) on the ur5 tool0 frame task")  # fmt: skip
-    for file in ("ur5_pen_on_plane.toml", "ur5_keep_out.toml", "panda_look_at.toml",
-                 "panda_peg_approach.toml", "paper_arm_on_circle.toml"):  # fmt: skip
-        fast, ref, q_start = _study_parts(file, "qp")
-        slow, _, _ = _study_parts(file, "qp")
+    for file, case in TASK_QP_CASES:
+        fast, ref, q_start = _study_parts(file, case)
+        slow, _, _ = _study_parts(file, case)
+        if fast._fast is None:
+            raise RuntimeError(f"{file} {case}: no fast path ({fast.fast_path_reason})")
         pink = pink_stepper("osqp")
         t = interleaved(
             {"fast": closed_loop(fast, ref, q_start), "python": python_loop(slow, ref, q_start),
              "pink": pink}, steps,
         )  # fmt: skip
-        print(f"  {file:26} fast {t['fast']:6.1f} µs   Python {t['python']:7.1f} µs   pink "
+        label = f"{file.removesuffix('.toml')}/{case}"
+        print(f"  {label:31} fast {t['fast']:6.1f} µs   Python {t['python']:7.1f} µs   pink "
               f"{t['pink']:6.1f} µs   fast/Python = {t['fast'] / t['python']:.2f}x   "
               f"fast/pink = {t['fast'] / t['pink']:.2f}x")  # fmt: skip
 
