@@ -41,7 +41,8 @@ class FedTasks:
         self.form = form
         self.ref = np.zeros(lay.REF_SIZE)
         self.mats, self.cubes, self.vecs, self.packed, self.values = form.fed_workspace()
-        *self.ahead, self.packed_ahead, self.values_ahead = form.fed_workspace(inequalities)
+        mats, cubes, vecs, self.packed_ahead, self.values_ahead = form.fed_workspace(inequalities)
+        self.ahead = mats, cubes, vecs
         self.index = np.arange(inequalities, dtype=np.int64)  # the inequalities' value rows
         self.q_next, self.move = np.zeros(form.dof), np.zeros(form.dof)
         self.fill: Fill = _unset
@@ -61,8 +62,9 @@ class FedTasks:
         np.multiply(dt, fp.qdot, out=self.move)
         np.add(q, self.move, out=self.q_next)
         self.fill_ahead(self.q_next, t_next)
-        return int(kern.ahead_rows(self.index, fp.qdot, dt, fp.floor, *self.ahead, fp.Gi, fp.gi,
-                                   fp.c))  # fmt: skip
+        mats, cubes, vecs = self.ahead
+        return int(kern.ahead_rows(self.index, fp.qdot, dt, fp.floor, mats, cubes, vecs, fp.Gi,
+                                   fp.gi, fp.c))  # fmt: skip
 
     def kinematics(self) -> PackedKinematics:
         """The step's kinematics (a copy of the fed buffer)."""

@@ -22,15 +22,14 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 import pytest
 from task_fixtures import robot
+from test_compiled_pinocchio_tasks import _slider as pinocchio_slider
 from test_compiled_studies import CAP, TOL, _departure, _same_metric
 from test_compiled_task_studies import _rank_deficient
 
 import cgactl.control
 from baselines.errors import QPSolveError
-from baselines.pinocchio_kinematics import PinocchioKinematics
 from baselines.qp_tasks import TaskQPController
 from cgactl import SerialChain
 from cgactl.control import CircleReference, ControlOutput, SetPoint, simulate, use_path
@@ -303,15 +302,8 @@ def test_a_qp_failure_raises_the_same_error_with_the_solver_status(kinematics: s
 
 def _slider(kinematics: str) -> Any:
     """Three prismatic joints along x, y, z: Pinocchio's model, as a provider or a chain."""
-    model = pin.Model()
-    parent = 0
-    for name, joint in (("x", pin.JointModelPX()), ("y", pin.JointModelPY()),
-                        ("z", pin.JointModelPZ())):  # fmt: skip
-        parent = model.addJoint(parent, joint, pin.SE3.Identity(), name)
-    model.addFrame(pin.Frame("tip", parent, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
-    if kinematics == "cga":
-        return SerialChain.from_pinocchio(model, "tip")
-    return PinocchioKinematics(model, "tip")
+    provider = pinocchio_slider()
+    return SerialChain.from_pinocchio(provider.model, "tip") if kinematics == "cga" else provider
 
 
 @pytest.mark.parametrize("kinematics", PROVIDERS)
