@@ -18,9 +18,10 @@
    :mod:`baselines.qp_task_fast`) vs its Python step vs pink's ``solve_ik`` (OSQP) on the ur5
    frame task of ``bench_control.py``.
 6. The shipped task-list studies' ``pinocchio`` lists (a ``TaskController`` over
-   ``PinocchioKinematics``, the Euclidean twins): whole closed-loop runs on the compiled-step
-   path (a Python loop around Pinocchio's fill with the compiled twins and one compiled solve
-   call) vs the Python loop, wall time per step, the runs alternated.
+   ``PinocchioKinematics``, the Euclidean twins) and the task QP over Pinocchio
+   (``ur5_keep_out/qp_pinocchio``): whole closed-loop runs on the compiled-step path (a Python
+   loop around Pinocchio's fill with the compiled twins and the compiled solve calls, OSQP's
+   for the QP) vs the Python loop, wall time per step, the runs alternated.
 
 Ratios are measured with the methods interleaved step by step (the machine is shared, so the
 same load hits each); times are medians in µs.
@@ -252,12 +253,14 @@ def section_pinocchio_tasks(steps: int) -> None:
 
     print(f"\n[6] the task studies' pinocchio lists, {steps}-step closed-loop runs (wall time "
           "per step, median of 3 alternated runs per path)")  # fmt: skip
-    for file in TASK_STUDIES:
-        controller, reference, q0 = _study_parts(file, "pinocchio")
+    cases = [(file, "pinocchio") for file in TASK_STUDIES] + [("ur5_keep_out.toml", "qp_pinocchio")]
+    for file, case in cases:
+        controller, reference, q0 = _study_parts(file, case)
 
         def run(
-            path: str, c: Any = controller, r: Any = reference, q: Any = q0, name: str = file
-        ) -> float:
+            path: str, c: Any = controller, r: Any = reference, q: Any = q0,
+            name: str = f"{file.removesuffix('.toml')}/{case}",
+        ) -> float:  # fmt: skip
             with use_path(path):
                 tic = time.perf_counter()
                 result = simulate(c, r, q, dt=DT, duration=(steps - 1) * DT)
@@ -272,7 +275,8 @@ def section_pinocchio_tasks(steps: int) -> None:
             for path, values in times.items():
                 values.append(run(path))
         fast, slow = float(np.median(times["auto"])), float(np.median(times["python"]))
-        print(f"  {file:26} compiled-step {fast:6.1f} µs/step   Python {slow:7.1f} µs/step   "
+        label = f"{file.removesuffix('.toml')}/{case}"
+        print(f"  {label:31} compiled-step {fast:6.1f} µs/step   Python {slow:7.1f} µs/step   "
               f"ratio compiled/Python = {fast / slow:.3f}x")  # fmt: skip
 
 
