@@ -12,13 +12,16 @@
 4. The compiled steps (``cgactl.control.compiled``): the paper's pair as a compiled task list
    (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (``CompiledStep``), and the shipped
    task-list studies' cga lists compiled vs their Python ``TaskController.step``.
-5. The task-list QP (``TaskQPController``, OSQP cascade) of the shipped qp cases: its fast
-   step (compiled tasks and level QPs, :mod:`baselines.qp_task_fast`) vs its Python step vs
-   pink's ``solve_ik`` (OSQP) on the ur5 frame task of ``bench_control.py``.
+5. The task-list QP (``TaskQPController``, OSQP cascade) of the shipped qp cases, over
+   cgactl's chain and (``ur5_keep_out/qp_pinocchio``) over Pinocchio: its fast step (compiled
+   tasks, or Pinocchio's fill with the compiled twins, and level QPs,
+   :mod:`baselines.qp_task_fast`) vs its Python step vs pink's ``solve_ik`` (OSQP) on the ur5
+   frame task of ``bench_control.py``.
 6. The shipped task-list studies' ``pinocchio`` lists (a ``TaskController`` over
-   ``PinocchioKinematics``, the Euclidean twins): whole closed-loop runs on the compiled-step
-   path (a Python loop around Pinocchio's fill with the compiled twins and one compiled solve
-   call) vs the Python loop, wall time per step, the runs alternated.
+   ``PinocchioKinematics``, the Euclidean twins) and the task QP over Pinocchio
+   (``ur5_keep_out/qp_pinocchio``): whole closed-loop runs on the compiled-step path (a Python
+   loop around Pinocchio's fill with the compiled twins and the compiled solve calls, OSQP's
+   for the QP) vs the Python loop, wall time per step, the runs alternated.
 
 Ratios are measured with the methods interleaved step by step (the machine is shared, so the
 same load hits each); times are medians in µs.
@@ -214,21 +217,29 @@ def python_loop(controller: Any, reference: Any, q0: np.ndarray) -> Callable[[in
     return step
 
 
+#: the shipped task-list QP cases (study file, case)
+TASK_QP_CASES = (("ur5_pen_on_plane.toml", "qp"), ("ur5_keep_out.toml", "qp"),
+                 ("ur5_keep_out.toml", "qp_pinocchio"), ("panda_look_at.toml", "qp"),
+                 ("panda_peg_approach.toml", "qp"), ("paper_arm_on_circle.toml", "qp"))  # fmt: skip
+
+
 def section_task_qp(steps: int) -> None:
     from bench_control import pink_stepper
 
     print(f"\n[5] task-list QP steps (osqp), {steps} interleaved closed-loop steps; pink: "
           "solve_ik (osqp) on the ur5 tool0 frame task")  # fmt: skip
-    for file in ("ur5_pen_on_plane.toml", "ur5_keep_out.toml", "panda_look_at.toml",
-                 "panda_peg_approach.toml", "paper_arm_on_circle.toml"):  # fmt: skip
-        fast, ref, q_start = _study_parts(file, "qp")
-        slow, _, _ = _study_parts(file, "qp")
+    for file, case in TASK_QP_CASES:
+        fast, ref, q_start = _study_parts(file, case)
+        slow, _, _ = _study_parts(file, case)
+        if fast._fast is None:
+            raise RuntimeError(f"{file} {case}: no fast path ({fast.fast_path_reason})")
         pink = pink_stepper("osqp")
         t = interleaved(
             {"fast": closed_loop(fast, ref, q_start), "python": python_loop(slow, ref, q_start),
              "pink": pink}, steps,
         )  # fmt: skip
-        print(f"  {file:26} fast {t['fast']:6.1f} µs   Python {t['python']:7.1f} µs   pink "
+        label = f"{file.removesuffix('.toml')}/{case}"
+        print(f"  {label:31} fast {t['fast']:6.1f} µs   Python {t['python']:7.1f} µs   pink "
               f"{t['pink']:6.1f} µs   fast/Python = {t['fast'] / t['python']:.2f}x   "
               f"fast/pink = {t['fast'] / t['pink']:.2f}x")  # fmt: skip
 
@@ -242,12 +253,14 @@ def section_pinocchio_tasks(steps: int) -> None:
 
     print(f"\n[6] the task studies' pinocchio lists, {steps}-step closed-loop runs (wall time "
           "per step, median of 3 alternated runs per path)")  # fmt: skip
-    for file in TASK_STUDIES:
-        controller, reference, q0 = _study_parts(file, "pinocchio")
+    cases = [(file, "pinocchio") for file in TASK_STUDIES] + [("ur5_keep_out.toml", "qp_pinocchio")]
+    for file, case in cases:
+        controller, reference, q0 = _study_parts(file, case)
 
         def run(
-            path: str, c: Any = controller, r: Any = reference, q: Any = q0, name: str = file
-        ) -> float:
+            path: str, c: Any = controller, r: Any = reference, q: Any = q0,
+            name: str = f"{file.removesuffix('.toml')}/{case}",
+        ) -> float:  # fmt: skip
             with use_path(path):
                 tic = time.perf_counter()
                 result = simulate(c, r, q, dt=DT, duration=(steps - 1) * DT)
@@ -262,7 +275,8 @@ def section_pinocchio_tasks(steps: int) -> None:
             for path, values in times.items():
                 values.append(run(path))
         fast, slow = float(np.median(times["auto"])), float(np.median(times["python"]))
-        print(f"  {file:26} compiled-step {fast:6.1f} µs/step   Python {slow:7.1f} µs/step   "
+        label = f"{file.removesuffix('.toml')}/{case}"
+        print(f"  {label:31} compiled-step {fast:6.1f} µs/step   Python {slow:7.1f} µs/step   "
               f"ratio compiled/Python = {fast / slow:.3f}x")  # fmt: skip
 
 
