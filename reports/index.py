@@ -17,7 +17,7 @@ import traceback
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
 import numpy as np
@@ -30,6 +30,9 @@ from reports.tables import study_table, to_html, write_tables
 from studies.paper_addons import AddonResult
 from studies.results import temporary_path
 from studies.runner import StudyOutcome
+
+if TYPE_CHECKING:
+    from reports.report_plan import ReportPlan
 
 CSS = """
 body { font-family: sans-serif; max-width: 1200px; margin: 1em auto; padding: 0 1em; }
@@ -65,32 +68,37 @@ class StudyReport:
     replays: dict[str, str] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    table_html: str = ""  # the summary table's HTML fragment (the page's copy of summary.html)
 
 
 def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
-    from reports.replay import write_replay
+    from reports.replay import MAX_FPS, frame_indices, write_replay
     from studies.robot_spec import load_robot
 
     record = outcome.records[case]
     arrays = record.arrays()
     entry = load_robot(outcome.study)
     chains = list(record.info["chains"])
-    frames = [{c: arrays[f"{c}.q"][k] for c in chains} for k in range(arrays["t"].size)]
+    # only the samples the animation keeps (it keeps every one of them again): the robot's
+    # configuration and root are built for those alone
+    kept = frame_indices(np.asarray(arrays["t"], dtype=float), MAX_FPS)
+    frames = [{c: arrays[f"{c}.q"][k] for c in chains} for k in kept]
     q = np.array([entry.configuration(f) for f in frames])
     roots = np.array([entry.root_in_world(f) for f in frames])
     write_replay(
-        path, entry.model, entry.visual_model, arrays["t"], q,
+        path, entry.model, entry.visual_model, arrays["t"][kept], q,
         root_placements=roots,
         reference_path=arrays[f"{chains[0]}.ref_position"],
         ee_trace=arrays[f"{chains[0]}.position"],
-        target=arrays[f"{chains[0]}.ref_position"],
+        target=arrays[f"{chains[0]}.ref_position"][kept],
         entities=record.info.get("tasks"),
         up_axis=entry.up_axis,
         title=f"{outcome.study.title} — {case}",
+        fps=MAX_FPS,
     )  # fmt: skip
 
 
-def _replay_cases(outcome: StudyOutcome) -> list[str]:
+def replay_cases(outcome: StudyOutcome) -> list[str]:
     """The cases that get a replay: every ok, un-swept case of a study with replays."""
     if not outcome.study.replay:
         return []
@@ -107,7 +115,9 @@ def figures_task(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
         return os.path.relpath(path, out_dir)
 
     try:
-        report.tables = {k: rel(p) for k, p in write_tables(outcome, directory).items()}
+        tables = write_tables(outcome, directory)
+        report.tables = {k: rel(p) for k, p in tables.items()}
+        report.table_html = tables["html"].read_text(encoding="utf-8")
         unit = next(iter(r.info.get("length_unit", "m") for r in outcome.records.values()), "m")
         report.figures = [rel(p) for p in write_figures(outcome, directory / "figures", unit)]
     except Exception as exc:  # one study's report problem must not stop the others
@@ -132,12 +142,12 @@ def replay_task(outcome: StudyOutcome, case: str, out_dir: Path) -> tuple[str | 
 def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
     """Tables, figures and replays of one study (replays for every ok, un-swept case)."""
     report = figures_task(outcome, out_dir)
-    for case in _replay_cases(outcome):
-        _add_replay(report, case, replay_task(outcome, case, out_dir))
+    for case in replay_cases(outcome):
+        add_replay(report, case, replay_task(outcome, case, out_dir))
     return report
 
 
-def _add_replay(report: StudyReport, case: str, result: tuple[str | None, str, float]) -> None:
+def add_replay(report: StudyReport, case: str, result: tuple[str | None, str, float]) -> None:
     path, problem, seconds = result
     if path is not None:
         report.replays[case] = path
@@ -146,7 +156,7 @@ def _add_replay(report: StudyReport, case: str, result: tuple[str | None, str, f
     report.seconds += seconds
 
 
-def _warm_imports() -> None:
+def warm_imports() -> None:
     """Import what every report task needs before the pool forks its workers, so that each
     worker starts with matplotlib, MeshCat and Pinocchio loaded instead of importing them."""
     import matplotlib
@@ -163,10 +173,10 @@ def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> lis
     """Every study's :class:`StudyReport`: with ``jobs > 1`` on a pool of ``jobs`` processes,
     one task per study's figures and one per replay, the costliest first (a task's rough cost:
     its figures' curves, or a replay), so the pool ends together."""
-    replays = [(i, c) for i, o in enumerate(outcomes) for c in _replay_cases(o)]
+    replays = [(i, c) for i, o in enumerate(outcomes) for c in replay_cases(o)]
     if jobs <= 1 or len(outcomes) + len(replays) <= 1:
         return [build_study_report(o, out_dir) for o in outcomes]
-    _warm_imports()
+    warm_imports()
     figure_cost = {i: FIGURE_COST * (1 + len(o.records)) for i, o in enumerate(outcomes)}
     tasks: list[tuple[float, int, str | None]] = [(c, i, None) for i, c in figure_cost.items()]
     tasks += [(REPLAY_COST, i, case) for i, case in replays]
@@ -182,7 +192,7 @@ def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> lis
                 replayed[i, case] = pool.submit(replay_task, outcomes[i], case, out_dir)
         reports = [figures[i].result() for i in range(len(outcomes))]
         for i, case in replays:  # in the records' order, as in one process
-            _add_replay(reports[i], case, replayed[i, case].result())
+            add_replay(reports[i], case, replayed[i, case].result())
     return reports
 
 
@@ -210,7 +220,7 @@ def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
         f"{_e(study.integrator)}, stored every {study.store_every} steps; file "
         f"{_e(os.path.basename(study.file))}</p>"
     )
-    parts.append(to_html(*study_table(outcome)))
+    parts.append(report.table_html or to_html(*study_table(outcome)))
     parts.append(provenance_html(outcome.records))
     links = " · ".join(
         f'<a href="{_href(p)}">{fmt.upper()}</a>' for fmt, p in report.tables.items()
@@ -241,22 +251,30 @@ def write_report(
     jobs: int = 2,
     cases_time: float | None = None,
     addons: list[AddonResult] | None = None,
+    plan: ReportPlan | None = None,
 ) -> Path:
     """Build every study's report files and ``index.html`` (with a section per paper add-on
-    result in ``addons``); return the index path."""
+    result in ``addons``); return the index path. With a ``plan`` whose tasks ran on the
+    cases' pool (:mod:`reports.report_plan`), the studies' files are taken from it."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    reports = build_reports(outcomes, out_dir, jobs)
+    reports = build_reports(outcomes, out_dir, jobs) if plan is None else plan.reports(outcomes)
     claims = paper_claims({o.study.name: o for o in outcomes})
     report_time = time.perf_counter() - start
     computed = sum(len(o.computed) for o in outcomes)
     reused = sum(len(o.reused) for o in outcomes)
     timing = f"cases {cases_time:.1f} s, " if cases_time is not None else ""
+    report = f"report {report_time:.1f} s with {jobs} processes"
+    if plan is not None:
+        report = (
+            f"figures and replays {plan.task_seconds:.1f} s of the processes' time in the "
+            f"cases' pool, as each study's cases finished; page {report_time:.1f} s"
+        )
     body = [
         "<h1>cgactl: the paper's experiments, reproduced beside the baselines</h1>",
         f"<p>{len(outcomes)} studies; {computed} cases computed in this run, {reused} reused "
-        f"from earlier runs; {timing}report {report_time:.1f} s with {jobs} processes.</p>",
+        f"from earlier runs; {timing}{report}.</p>",
         "<ul>"
         + "".join(
             f'<li><a href="#{_anchor(o.study.name)}">{_e(o.study.title)}</a></li>' for o in outcomes

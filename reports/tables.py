@@ -195,9 +195,10 @@ def to_html(frame: Any, notes: list[tuple[str, str]] | None = None) -> str:
     return text
 
 
-def study_table(outcome: StudyOutcome) -> tuple[Any, list[tuple[str, str]]]:
-    """The labelled summary frame of a study and its legend, ready to print."""
-    frame = summary_frame(outcome)
+def study_table(outcome: StudyOutcome, frame: Any = None) -> tuple[Any, list[tuple[str, str]]]:
+    """The labelled summary frame of a study and its legend, ready to print (``frame``: its
+    :func:`summary_frame` if already built)."""
+    frame = summary_frame(outcome) if frame is None else frame
     unit = length_unit(outcome)
     notes = legend(list(frame.columns), unit, reference_cases(outcome))
     return labelled(frame, unit), notes
@@ -207,7 +208,7 @@ def write_tables(outcome: StudyOutcome, directory: Path) -> dict[str, Path]:
     """Write ``summary.csv``, ``summary.md``, ``summary.html``; return them by format."""
     directory.mkdir(parents=True, exist_ok=True)
     frame = summary_frame(outcome)
-    shown, notes = study_table(outcome)
+    shown, notes = study_table(outcome, frame)
     paths = {fmt: directory / f"summary.{fmt}" for fmt in ("csv", "md", "html")}
     frame.to_csv(paths["csv"])
     paths["md"].write_text(to_markdown(shown, notes), encoding="utf-8")

@@ -7,9 +7,12 @@ the local executor (and no ``--scheduler``) their tasks go to the cases' pool af
 (the printed split then counts them in ``cases``), with ``--executor dask`` to its cluster.
 Cases run on the executor ``--executor`` (:mod:`studies.executors`). Finished cases are
 reused on a rerun (``--force`` recomputes them); the report (tables, figures, replays,
-``index.html``) is rebuilt at the end of every run by the report writer registered under the
+``index.html``) is rebuilt on every run by the report writer registered under the
 entry-point group ``cgactl.report_writers`` (``html``: ``reports.index.write_report``; the
-study side never imports the report side). A study file that does not validate (or does not
+study side never imports the report side); with the local executor each study's figures and
+replays go to the cases' pool as soon as its cases are on disk (the plan registered under
+``cgactl.report_plans``, ``html``: ``reports.report_plan.ReportPlan``), so ``cases`` in the
+printed split counts them. A study file that does not validate (or does not
 exist) is listed in the report with its error and the other studies still run. A second run
 into the same ``--out`` waits for the first (:mod:`studies.run_lock`).
 
@@ -57,6 +60,10 @@ DEFAULT_EXECUTOR = "local"
 ReportWriter = Callable[..., Path]
 #: ``write(out_dir, outcomes, invalid, *, jobs, cases_time, addons) -> index path``, by name.
 REPORT_WRITERS: Registry[ReportWriter] = Registry("report writer", "cgactl.report_writers")
+#: ``plan(out_dir)``: the report's tasks put on the cases' pool as each study finishes (its
+#: ``prepare()`` before the pool starts, ``tasks(outcome)`` the runner's ``study_done`` hook),
+#: handed back to the writer of the same name as ``plan=``.
+REPORT_PLANS: Registry[Callable[[Path], Any]] = Registry("report plan", "cgactl.report_plans")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -230,14 +237,18 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
               file=sys.stderr)  # fmt: skip
         return EXIT_USAGE
     options = ExecutorOptions(args.jobs, args.scheduler, args.workers)
+    local = args.executor == "local"
+    plan = REPORT_PLANS.get("html")(args.out) if local and not args.no_report else None
+    if plan is not None:
+        plan.prepare()
     with executor_session(args.executor, options) as session:
         side_tasks, works, pooled = _pooled_addons(args, session)
         outcomes = run_studies(
             studies, args.out, case_fn=case_fn, jobs=args.jobs, force=args.force,
             retry_failed=args.retry_failed, progress=not args.quiet,
-            # the pooled add-ons need the runner's own local pool (executor None)
-            executor=None if pooled else make_executor(args.executor, session),
-            side_tasks=side_tasks,
+            # the pooled add-ons and the report plan need the runner's own pool (executor None)
+            executor=None if pooled or local else make_executor(args.executor, session),
+            side_tasks=side_tasks, study_done=None if plan is None else plan.tasks,
         )  # fmt: skip
         addons = [work.finish() for work in works]
         cases_time = time.perf_counter() - start
@@ -246,14 +257,17 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
     report_start = time.perf_counter()
     if not args.no_report:
         write_report = REPORT_WRITERS.get("html")
+        planned = {} if plan is None else {"plan": plan}
         index = write_report(
-            args.out, outcomes, invalid, jobs=args.jobs, cases_time=cases_time, addons=addons
-        )
+            args.out, outcomes, invalid, jobs=args.jobs, cases_time=cases_time, addons=addons,
+            **planned,
+        )  # fmt: skip
         print(f"report: {index.resolve()}")
     alone = [a for a in addons if a.name not in pooled]
     times = (
         f"cases {cases_time:.1f} s"
         + "".join(f" with {name} in the same pool" for name in pooled)
+        + (" with the report's figures and replays in the same pool" if plan else "")
         + ", "
         + "".join(f"{a.name} {a.seconds:.1f} s, " for a in alone)
         + f"report {time.perf_counter() - report_start:.1f} s"

@@ -18,7 +18,11 @@ reason is printed. A case whose result could not be written stays missing, with 
 
 ``side_tasks`` (:class:`SideTask`) is other work of the same command (the paper's IK short run)
 put on the same pool after the cases, so that no worker idles between the two and no second
-pool starts; each task's ``done(result)`` runs in this process as it finishes.
+pool starts; each task's ``done(result)`` runs in this process as it finishes. ``study_done``
+(:data:`StudyHook`) is called in this process as soon as every case of a study is on disk, its
+records read; the side tasks it returns go to the same pool at once (the report's figures and
+replays of that study, while the other studies' cases still run), or run in this process
+after the cases with ``jobs <= 1`` or an ``executor``.
 """
 
 from __future__ import annotations
@@ -56,6 +60,8 @@ PendingCase = tuple[CaseSpec, Path, "StudyOutcome"]
 #: calls ``bars.close("<study>/<case>", status)`` and appends its name to ``outcome.computed``
 #: (implementations in :mod:`studies.executors`; None: :func:`run_local`).
 CaseExecutor = Callable[[list[PendingCase], CaseFn, Any], None]
+#: ``study_done(outcome) -> side tasks``: called once per study, its records complete.
+StudyHook = Callable[["StudyOutcome"], Sequence["SideTask"]]
 
 
 @dataclass(frozen=True)
@@ -177,12 +183,13 @@ def run_study(
     progress: bool = True,
     executor: CaseExecutor | None = None,
     side_tasks: Sequence[SideTask] = (),
+    study_done: StudyHook | None = None,
 ) -> StudyOutcome:
     """Run (or resume) every case of ``study`` into ``out_dir/<study.name>/`` (then the
     ``side_tasks``, see :func:`run_studies`)."""
     outcomes = run_studies(
         [study], out_dir, case_fn=case_fn, jobs=jobs, force=force, retry_failed=retry_failed,
-        progress=progress, executor=executor, side_tasks=side_tasks,
+        progress=progress, executor=executor, side_tasks=side_tasks, study_done=study_done,
     )  # fmt: skip
     return outcomes[0]
 
@@ -198,14 +205,17 @@ def run_studies(
     progress: bool = True,
     executor: CaseExecutor | None = None,
     side_tasks: Sequence[SideTask] = (),
+    study_done: StudyHook | None = None,
 ) -> list[StudyOutcome]:
     """Run (or resume) the cases of several studies on one pool of ``jobs`` processes
     (or on ``executor``), then ``side_tasks`` on the same pool (in this process with an
-    ``executor``), holding the lock on ``out_dir``."""
+    ``executor``), and each study's ``study_done`` tasks once its cases are on disk, holding
+    the lock on ``out_dir``."""
     with output_lock(out_dir) as out:
         return _run_locked(
-            studies, out, case_fn, jobs, force, retry_failed, progress, executor, list(side_tasks)
-        )
+            studies, out, case_fn, jobs, force, retry_failed, progress, executor,
+            list(side_tasks), study_done,
+        )  # fmt: skip
 
 
 def _run_locked(
@@ -218,6 +228,7 @@ def _run_locked(
     progress: bool,
     executor: CaseExecutor | None,
     side_tasks: list[SideTask],
+    study_done: StudyHook | None,
 ) -> list[StudyOutcome]:
     outcomes, todo = [], []
     for study in studies:
@@ -232,27 +243,65 @@ def _run_locked(
         outcomes.append(outcome)
     bars = ProgressDisplay(len(todo), enabled=progress)
     errors: list[BaseException] = []
+    pooled = executor is None and jobs > 1 and study_done is not None
     if executor is not None:
         if todo:
             executor(todo, case_fn, bars)
         _run_side_serially(side_tasks, errors)
-    elif todo or side_tasks:
-        run_local(todo, case_fn, jobs, bars, side_tasks, errors)
+    elif todo or side_tasks or pooled:
+        ready = _StudiesReady(outcomes, todo, study_done if pooled else None)
+        run_local(todo, case_fn, jobs, bars, side_tasks, errors, ready)
     bars.close()
     for outcome in outcomes:
-        for case in expand_cases(outcome.study):
-            if case.name in outcome.records:
-                continue
-            record, problem = inspect_case(outcome.study_dir / "cases", case.name)
-            if record is None:
-                outcome.missing.append(case.name)
-                if problem and case.name not in outcome.unwritten:
-                    outcome.unwritten[case.name] = problem
-            else:
-                outcome.records[case.name] = record
+        collect_records(outcome)
+        if study_done is not None and not pooled:
+            _run_side_serially(study_done(outcome), errors)
     if errors:
         raise errors[0]
     return outcomes
+
+
+def collect_records(outcome: StudyOutcome) -> None:
+    """Read the records of the cases that ran (once): missing ones go to ``outcome.missing``."""
+    for case in expand_cases(outcome.study):
+        if case.name in outcome.records or case.name in outcome.missing:
+            continue
+        record, problem = inspect_case(outcome.study_dir / "cases", case.name)
+        if record is None:
+            outcome.missing.append(case.name)
+            if problem and case.name not in outcome.unwritten:
+                outcome.unwritten[case.name] = problem
+        else:
+            outcome.records[case.name] = record
+
+
+class _StudiesReady:
+    """Counts each study's unfinished cases; when none is left, reads its records and returns
+    the hook's side tasks (no hook: nothing)."""
+
+    def __init__(
+        self, outcomes: list[StudyOutcome], todo: list[PendingCase], hook: StudyHook | None
+    ) -> None:
+        self.hook = hook
+        self.left = {id(o): 0 for o in outcomes}
+        for _, _, outcome in todo:
+            self.left[id(outcome)] += 1
+        self.first = [o for o in outcomes if self.left[id(o)] == 0]
+
+    def _ready(self, outcome: StudyOutcome) -> list[SideTask]:
+        if self.hook is None:
+            return []
+        collect_records(outcome)
+        return list(self.hook(outcome))
+
+    def initial(self) -> list[SideTask]:
+        """The tasks of the studies with no case to run."""
+        return [t for o in self.first for t in self._ready(o)]
+
+    def finished(self, outcome: StudyOutcome) -> list[SideTask]:
+        """One case of ``outcome`` finished: the study's tasks if it was the last one."""
+        self.left[id(outcome)] -= 1
+        return self._ready(outcome) if self.left[id(outcome)] == 0 else []
 
 
 def _run_side_serially(tasks: Sequence[SideTask], errors: list[BaseException]) -> None:
@@ -270,12 +319,14 @@ def run_local(
     bars: ProgressDisplay,
     side_tasks: Sequence[SideTask] = (),
     errors: list[BaseException] | None = None,
+    ready: _StudiesReady | None = None,
 ) -> None:
     """The local executor: in this process for ``jobs <= 1``, else a pool of ``jobs``; the
-    ``side_tasks`` after the cases, their exceptions appended to ``errors`` (raised if None)."""
+    ``side_tasks`` after the cases, their exceptions appended to ``errors`` (raised if None);
+    with ``jobs > 1``, ``ready``'s tasks of each study as soon as its cases are done."""
     caught: list[BaseException] = [] if errors is None else errors
     if jobs > 1:
-        _run_parallel(todo, case_fn, jobs, bars, side_tasks, caught)
+        _run_parallel(todo, case_fn, jobs, bars, side_tasks, caught, ready)
     else:
         _run_serial(todo, case_fn, bars)
         _run_side_serially(side_tasks, caught)
@@ -303,6 +354,7 @@ def _run_parallel(
     bars: ProgressDisplay,
     side_tasks: Sequence[SideTask],
     errors: list[BaseException],
+    ready: _StudiesReady | None,
 ) -> None:
     with LocalPool(jobs) as pool:
         futures: dict[Future[tuple[str, str, float]], tuple[CaseSpec, Path, StudyOutcome]] = {
@@ -310,6 +362,8 @@ def _run_parallel(
             for case, cases_dir, outcome in todo
         }
         side: dict[Future[Any], SideTask] = {pool.submit(t.fn, *t.args): t for t in side_tasks}
+        if ready is not None:
+            _submit(pool, side, ready.initial(), errors)
         while futures or side:
             for key, fraction in pool.messages(timeout=0.05):
                 bars.update(key, fraction)
@@ -331,3 +385,20 @@ def _run_parallel(
                     write_failed(case, cases_dir, exc, outcome)
                 bars.finish(f"{case.study.name}/{case.name}", status, seconds)
                 outcome.computed.append(case.name)
+                if ready is not None:
+                    _submit(pool, side, ready.finished(outcome), errors)
+
+
+def _submit(
+    pool: LocalPool,
+    side: dict[Future[Any], SideTask],
+    tasks: Sequence[SideTask],
+    errors: list[BaseException],
+) -> None:
+    """Put ``tasks`` on the pool (a pool that broke meanwhile: the error is raised at the end)."""
+    for task in tasks:
+        try:
+            side[pool.submit(task.fn, *task.args)] = task
+        except (BrokenProcessPool, RuntimeError) as exc:
+            errors.append(exc)
+            return
