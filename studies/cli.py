@@ -158,9 +158,27 @@ def _addon_context(args: argparse.Namespace, options: ExecutorOptions) -> AddonC
     )  # fmt: skip
 
 
+class _Finishing:
+    """A pooled add-on's work, finished (its page written, here) as soon as its last task is
+    back, while the pool still runs the other tasks; else by :meth:`finish` after the run."""
+
+    def __init__(self, work: AddonWork) -> None:
+        self.work, self.left = work, len(work.tasks)
+        self.result: AddonResult | None = None
+
+    def done(self, index: int, result: Any) -> None:
+        self.work.on_result(index, result)
+        self.left -= 1
+        if self.left == 0:
+            self.result = self.work.finish()
+
+    def finish(self) -> AddonResult:
+        return self.work.finish() if self.result is None else self.result
+
+
 def _pooled_addons(
     args: argparse.Namespace, options: ExecutorOptions
-) -> tuple[list[SideTask], list[AddonWork], list[str]]:
+) -> tuple[list[SideTask], list[_Finishing], list[str]]:
     """With the local executor and no scheduler, the paper add-ons that can (``plan``) hand
     their tasks to the cases' pool: the side tasks, their works and the add-ons' names."""
     if "paper" not in args.targets or args.executor != "local" or options.scheduler is not None:
@@ -170,10 +188,10 @@ def _pooled_addons(
     for name, addon in PAPER_ADDONS.items():
         if name in args.skip or addon.plan is None:
             continue
-        work = addon.plan(context)
+        work = _Finishing(addon.plan(context))
         tasks += [
-            SideTask(fn, fn_args, functools.partial(work.on_result, i))
-            for i, (fn, fn_args) in enumerate(work.tasks)
+            SideTask(fn, fn_args, functools.partial(work.done, i))
+            for i, (fn, fn_args) in enumerate(work.work.tasks)
         ]
         works.append(work)
         names.append(name)
