@@ -40,6 +40,7 @@ class ReportPlan:
         self.replays: dict[tuple[str, str], ReplayResult] = {}
         self.planned: dict[str, list[str]] = {}  # study → its replayed cases
         self.task_seconds = 0.0  # the tasks' time, summed over the pool's processes [s]
+        self.failed: dict[str, str] = {}  # study → why one of its tasks did not come back
 
     def prepare(self) -> None:
         """Import matplotlib, MeshCat and Pinocchio here, before the pool forks its workers."""
@@ -51,12 +52,14 @@ class ReportPlan:
         name = outcome.study.name
         cases = replay_cases(outcome)
         self.planned[name] = cases
+        failed = functools.partial(self._failed, name)
         costed = [(FIGURE_COST * (1 + len(outcome.records)), SideTask(
-            figures_task, (outcome, self.out_dir), functools.partial(self._figures_done, name)
+            figures_task, (outcome, self.out_dir), functools.partial(self._figures_done, name),
+            failed,
         ))]  # fmt: skip
         costed += [
             (REPLAY_COST, SideTask(replay_task, (outcome, case, self.out_dir),
-                                   functools.partial(self._replay_done, name, case)))
+                                   functools.partial(self._replay_done, name, case), failed))
             for case in cases
         ]  # fmt: skip
         costed.sort(key=lambda item: -item[0])  # stable: equal costs keep the records' order
@@ -65,6 +68,10 @@ class ReportPlan:
     def _figures_done(self, study: str, report: StudyReport) -> None:
         self.figures[study] = report
         self.task_seconds += report.seconds
+
+    def _failed(self, study: str, exc: BaseException) -> None:
+        """A task of ``study`` did not run (its worker died): :meth:`reports` builds it here."""
+        self.failed[study] = f"{type(exc).__name__}: {exc}"
 
     def _replay_done(self, study: str, case: str, result: ReplayResult) -> None:
         self.replays[study, case] = result

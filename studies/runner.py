@@ -50,6 +50,8 @@ from studies.results import (
     write_case,
 )
 from studies.run_lock import output_lock
+from studies.side_tasks import SideTask as SideTask  # the runner's public name for it
+from studies.side_tasks import StudiesReady, run_side_serially, side_failed, submit_side
 from studies.spec import CaseSpec, StudySpec, expand_cases
 
 ProgressFn = Callable[[float], None]
@@ -61,17 +63,7 @@ PendingCase = tuple[CaseSpec, Path, "StudyOutcome"]
 #: (implementations in :mod:`studies.executors`; None: :func:`run_local`).
 CaseExecutor = Callable[[list[PendingCase], CaseFn, Any], None]
 #: ``study_done(outcome) -> side tasks``: called once per study, its records complete.
-StudyHook = Callable[["StudyOutcome"], Sequence["SideTask"]]
-
-
-@dataclass(frozen=True)
-class SideTask:
-    """``fn(*args)`` run on a worker (both picklable; in this process for ``jobs <= 1``), then
-    ``done(result)`` here. An exception of either is raised after every case has finished."""
-
-    fn: Callable[..., Any]
-    args: tuple[Any, ...]
-    done: Callable[[Any], None]
+StudyHook = Callable[["StudyOutcome"], Sequence[SideTask]]
 
 
 @dataclass
@@ -247,15 +239,15 @@ def _run_locked(
     if executor is not None:
         if todo:
             executor(todo, case_fn, bars)
-        _run_side_serially(side_tasks, errors)
+        run_side_serially(side_tasks, errors)
     elif todo or side_tasks or pooled:
-        ready = _StudiesReady(outcomes, todo, study_done if pooled else None)
+        ready = StudiesReady(outcomes, todo, study_done if pooled else None)
         run_local(todo, case_fn, jobs, bars, side_tasks, errors, ready)
     bars.close()
     for outcome in outcomes:
         collect_records(outcome)
         if study_done is not None and not pooled:
-            _run_side_serially(study_done(outcome), errors)
+            run_side_serially(study_done(outcome), errors)
     if errors:
         raise errors[0]
     return outcomes
@@ -275,43 +267,6 @@ def collect_records(outcome: StudyOutcome) -> None:
             outcome.records[case.name] = record
 
 
-class _StudiesReady:
-    """Counts each study's unfinished cases; when none is left, reads its records and returns
-    the hook's side tasks (no hook: nothing)."""
-
-    def __init__(
-        self, outcomes: list[StudyOutcome], todo: list[PendingCase], hook: StudyHook | None
-    ) -> None:
-        self.hook = hook
-        self.left = {id(o): 0 for o in outcomes}
-        for _, _, outcome in todo:
-            self.left[id(outcome)] += 1
-        self.first = [o for o in outcomes if self.left[id(o)] == 0]
-
-    def _ready(self, outcome: StudyOutcome) -> list[SideTask]:
-        if self.hook is None:
-            return []
-        collect_records(outcome)
-        return list(self.hook(outcome))
-
-    def initial(self) -> list[SideTask]:
-        """The tasks of the studies with no case to run."""
-        return [t for o in self.first for t in self._ready(o)]
-
-    def finished(self, outcome: StudyOutcome) -> list[SideTask]:
-        """One case of ``outcome`` finished: the study's tasks if it was the last one."""
-        self.left[id(outcome)] -= 1
-        return self._ready(outcome) if self.left[id(outcome)] == 0 else []
-
-
-def _run_side_serially(tasks: Sequence[SideTask], errors: list[BaseException]) -> None:
-    for task in tasks:
-        try:
-            task.done(task.fn(*task.args))
-        except Exception as exc:  # raised once the cases are safe on disk
-            errors.append(exc)
-
-
 def run_local(
     todo: list[PendingCase],
     case_fn: CaseFn,
@@ -319,7 +274,7 @@ def run_local(
     bars: ProgressDisplay,
     side_tasks: Sequence[SideTask] = (),
     errors: list[BaseException] | None = None,
-    ready: _StudiesReady | None = None,
+    ready: StudiesReady | None = None,
 ) -> None:
     """The local executor: in this process for ``jobs <= 1``, else a pool of ``jobs``; the
     ``side_tasks`` after the cases, their exceptions appended to ``errors`` (raised if None);
@@ -329,7 +284,7 @@ def run_local(
         _run_parallel(todo, case_fn, jobs, bars, side_tasks, caught, ready)
     else:
         _run_serial(todo, case_fn, bars)
-        _run_side_serially(side_tasks, caught)
+        run_side_serially(side_tasks, caught)
     if errors is None and caught:
         raise caught[0]
 
@@ -354,7 +309,7 @@ def _run_parallel(
     bars: ProgressDisplay,
     side_tasks: Sequence[SideTask],
     errors: list[BaseException],
-    ready: _StudiesReady | None,
+    ready: StudiesReady | None,
 ) -> None:
     with LocalPool(jobs) as pool:
         futures: dict[Future[tuple[str, str, float]], tuple[CaseSpec, Path, StudyOutcome]] = {
@@ -363,12 +318,16 @@ def _run_parallel(
         }
         side: dict[Future[Any], SideTask] = {pool.submit(t.fn, *t.args): t for t in side_tasks}
         if ready is not None:
-            _submit(pool, side, ready.initial(), errors)
+            submit_side(pool, side, ready.initial(), errors)
         while futures or side:
             for key, fraction in pool.messages(timeout=0.05):
                 bars.update(key, fraction)
             for done in [f for f in side if f.done()]:
                 task = side.pop(done)
+                problem = done.exception()
+                if problem is not None:
+                    side_failed(task, problem, errors)
+                    continue
                 try:
                     task.done(done.result())
                 except Exception as exc:  # raised once the cases are safe on disk
@@ -386,19 +345,4 @@ def _run_parallel(
                 bars.finish(f"{case.study.name}/{case.name}", status, seconds)
                 outcome.computed.append(case.name)
                 if ready is not None:
-                    _submit(pool, side, ready.finished(outcome), errors)
-
-
-def _submit(
-    pool: LocalPool,
-    side: dict[Future[Any], SideTask],
-    tasks: Sequence[SideTask],
-    errors: list[BaseException],
-) -> None:
-    """Put ``tasks`` on the pool (a pool that broke meanwhile: the error is raised at the end)."""
-    for task in tasks:
-        try:
-            side[pool.submit(task.fn, *task.args)] = task
-        except (BrokenProcessPool, RuntimeError) as exc:
-            errors.append(exc)
-            return
+                    submit_side(pool, side, ready.finished(outcome), errors)

@@ -4,6 +4,7 @@ process writes after every case (tables, figures and replays byte-equal, the sam
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -13,8 +14,9 @@ import pytest
 from reports.index import replay_task, write_report
 from reports.replay import MAX_FPS, decode_commands
 from reports.report_plan import ReportPlan
-from studies.runner import SideTask, StudyOutcome, run_studies
-from studies.spec import StudySpec, expand_cases, load_study
+from studies.results import CaseResult
+from studies.runner import ProgressFn, SideTask, StudyOutcome, run_studies
+from studies.spec import CaseSpec, StudySpec, expand_cases, load_study
 from tests.study_fixtures import standin_case, write_study
 
 #: [s] of the stand-in study whose cases finish first, and of the one still running then
@@ -163,3 +165,28 @@ def test_replay_of_the_kept_samples_equals_the_replay_of_every_sample(
         )  # fmt: skip
         mine = (tmp_path / path).read_bytes()
         assert _replay_text(mine) == _replay_text(reference.read_bytes())
+
+
+def dies_on_slow_qp(case: CaseSpec, progress: ProgressFn) -> CaseResult:
+    """The stand-in case, but the worker running ``slow/qp`` dies (as if killed)."""
+    if (case.study.name, case.name) == ("slow", "qp"):
+        os._exit(1)
+    result: CaseResult = standin_case(case, progress)
+    return result
+
+
+def test_a_dead_worker_leaves_its_cases_missing_and_the_report_whole(
+    studies: list[StudySpec], tmp_path: Path
+) -> None:
+    plan = ReportPlan(tmp_path)
+    outcomes = run_studies(studies, tmp_path, case_fn=dies_on_slow_qp, jobs=2, progress=False,
+                           study_done=plan.tasks)  # fmt: skip
+    assert "qp" in outcomes[1].missing
+    index = write_report(tmp_path, outcomes, [], jobs=2, plan=plan)
+    assert plan.failed  # the broken pool took no more tasks: those studies were built here
+    page = index.read_text(encoding="utf-8")
+    assert "case qp is missing" in page
+    for outcome in outcomes:
+        if any(r.status == "ok" for r in outcome.records.values()):
+            assert (outcome.study_dir / "figures" / "position.png").exists()
+            assert f"{outcome.study.name}/figures/position.png" in page
