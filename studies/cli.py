@@ -256,7 +256,9 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
         return EXIT_USAGE
     options = ExecutorOptions(args.jobs, args.scheduler, args.workers)
     local = args.executor == "local"
-    plan = REPORT_PLANS.get("html")(args.out) if local and not args.no_report else None
+    # no plan registered (an install older than the entry point): the report after the cases
+    planning = local and not args.no_report and "html" in REPORT_PLANS
+    plan = REPORT_PLANS.get("html")(args.out) if planning else None
     if plan is not None:
         plan.prepare()
     with executor_session(args.executor, options) as session:
