@@ -39,6 +39,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
+from reports.meshcat_commands import (
+    hex_color,
+    pose_clip,
+    position_clip,
+    set_animation,
+    set_object,
+    set_transform,
+    translation,
+    view_commands,
+)
 from reports.meshes import TriangleMesh, decimate, triangle_mesh
 from reports.replay_entities import entity_commands
 from reports.replay_page import COMMANDS_ELEMENT_ID, ReplayScene, decode_commands, replay_html
@@ -185,12 +195,12 @@ def replay_scene(
     for index, (name, mesh) in enumerate(zip(names, meshes, strict=True)):
         geometry_object = visual_model.geometryObjects[index]
         rgba = np.clip(np.asarray(geometry_object.meshColor, dtype=float), 0.0, 1.0)
-        material = mg.MeshPhongMaterial(color=_hex_color(rgba[:3]), opacity=float(rgba[3]))
+        material = mg.MeshPhongMaterial(color=hex_color(rgba[:3]), opacity=float(rgba[3]))
         node = f"{ROBOT_PATH}/{name}"
         geometry = mg.TriangularMeshGeometry(mesh.vertices, mesh.faces)
-        commands.append(_set_object(node, mg.Mesh(geometry, material)))
-        commands.append(_set_transform(node, placements[0, index]))
-        clips[node] = _pose_clip(frames, placements[:, index], fps)
+        commands.append(set_object(node, mg.Mesh(geometry, material)))
+        commands.append(set_transform(node, placements[0, index]))
+        clips[node] = pose_clip(frames, placements[:, index], fps)
         points.append(_swept_box(mesh, placements[:, index]))
 
     for node, line, color in (
@@ -200,11 +210,11 @@ def replay_scene(
         if line is not None:
             world = line @ up[:3, :3].T
             geometry = mg.PointsGeometry(world.T.astype(np.float32))
-            commands.append(_set_object(node, mg.Line(geometry, mg.LineBasicMaterial(color=color))))
+            commands.append(set_object(node, mg.Line(geometry, mg.LineBasicMaterial(color=color))))
             points.append(world)
 
-    more = entity_commands(entities, up, t[kept] - t[0], _set_object, _set_transform,
-                           _position_clip, frames, fps)  # fmt: skip
+    more = entity_commands(entities, up, t[kept] - t[0], set_object, set_transform,
+                           position_clip, frames, fps)  # fmt: skip
     commands += more[0]
     clips.update(more[1])
     points += more[2]
@@ -214,13 +224,13 @@ def replay_scene(
     if marker is not None:
         world = marker[kept] @ up[:3, :3].T
         sphere = mg.Mesh(mg.Sphere(0.012 * extent), mg.MeshPhongMaterial(color=TARGET_COLOR))
-        commands.append(_set_object(TARGET_PATH, sphere))
-        commands.append(_set_transform(TARGET_PATH, _translation(world[0])))
-        clips[TARGET_PATH] = _position_clip(frames, world, fps)
+        commands.append(set_object(TARGET_PATH, sphere))
+        commands.append(set_transform(TARGET_PATH, translation(world[0])))
+        clips[TARGET_PATH] = position_clip(frames, world, fps)
 
     centre = 0.5 * (low + high)
-    commands += _view_commands(centre, low[2], extent)
-    commands.append(_set_animation(clips))
+    commands += view_commands(centre, low[2], extent)
+    commands.append(set_animation(clips))
     return ReplayScene(commands, centre)
 
 
@@ -317,121 +327,3 @@ def _swept_box(mesh: TriangleMesh, poses: NDArray[np.float64]) -> NDArray[np.flo
     corners = np.array([[(low, high)[(c >> a) & 1][a] for a in range(3)] for c in range(8)])
     world: NDArray[np.float64] = np.einsum("kij,cj->kci", poses[:, :3, :3], corners)
     return (world + poses[:, None, :3, 3]).reshape(-1, 3)
-
-
-def _hex_color(rgb: NDArray[np.float64]) -> int:
-    r, g, b = (round(float(255 * c)) for c in rgb)
-    return (r << 16) | (g << 8) | b
-
-
-def _translation(position: NDArray[np.float64]) -> NDArray[np.float64]:
-    matrix = np.eye(4)
-    matrix[:3, 3] = position
-    return matrix
-
-
-def _pose_clip(frames: NDArray[np.float64], poses: NDArray[np.float64], fps: float) -> Any:
-    from meshcat.animation import AnimationClip, AnimationTrack
-
-    keys = [float(f) for f in frames]
-    tracks = {
-        "position": AnimationTrack("position", "vector3", keys, poses[:, :3, 3].tolist()),
-        "quaternion": AnimationTrack(
-            "quaternion", "quaternion", list(keys), rotation_quaternions(poses[:, :3, :3]).tolist()
-        ),
-    }
-    return AnimationClip(tracks=tracks, fps=fps)
-
-
-def rotation_quaternions(rotations: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Unit quaternions ``(K, 4)`` as three.js orders them, (x, y, z, w) with w ≥ 0, of the
-    rotation matrices ``(K, 3, 3)``: Shepperd's method, each from its largest diagonal
-    combination (MeshCat's ``js_quaternion`` gives the same by an eigen-decomposition per
-    matrix, ~100× slower; a replay converts ~10⁴)."""
-    R = rotations
-    trace = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
-    pivots = np.stack([trace, R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]], axis=1).argmax(axis=1)
-    out = np.empty((R.shape[0], 4))  # x, y, z, w
-    for pivot in range(4):
-        rows = pivots == pivot
-        M = R[rows]
-        if pivot == 0:
-            w = 0.5 * np.sqrt(1.0 + trace[rows])
-            f = 0.25 / w
-            x, y, z = (
-                (M[:, 2, 1] - M[:, 1, 2]) * f,
-                (M[:, 0, 2] - M[:, 2, 0]) * f,
-                (M[:, 1, 0] - M[:, 0, 1]) * f,
-            )
-        else:
-            i = pivot - 1
-            j, k = (i + 1) % 3, (i + 2) % 3
-            big = 0.5 * np.sqrt(1.0 + M[:, i, i] - M[:, j, j] - M[:, k, k])
-            f = 0.25 / big
-            axis = np.empty((M.shape[0], 3))
-            axis[:, i] = big
-            axis[:, j] = (M[:, j, i] + M[:, i, j]) * f
-            axis[:, k] = (M[:, k, i] + M[:, i, k]) * f
-            w = (M[:, k, j] - M[:, j, k]) * f
-            x, y, z = axis[:, 0], axis[:, 1], axis[:, 2]
-        out[rows] = np.stack([x, y, z, w], axis=1)
-    out /= np.linalg.norm(out, axis=1, keepdims=True)
-    out[out[:, 3] < 0.0] *= -1.0
-    return out
-
-
-def _position_clip(frames: NDArray[np.float64], positions: NDArray[np.float64], fps: float) -> Any:
-    from meshcat.animation import AnimationClip, AnimationTrack
-
-    values = [[float(x) for x in p] for p in positions]
-    track = AnimationTrack("position", "vector3", [float(f) for f in frames], values)
-    return AnimationClip(tracks={"position": track}, fps=fps)
-
-
-def _view_commands(
-    centre: NDArray[np.float64], ground: float, extent: float
-) -> list[dict[str, Any]]:
-    """Ground grid at height ``ground`` [m] and a camera looking at ``centre`` from afar."""
-    from meshcat.commands import SetProperty
-
-    grid = _set_transform("/Grid", _translation(np.array([0.0, 0.0, ground])))
-    direction = np.array([0.8, 0.55, 0.35]) / np.linalg.norm([0.8, 0.55, 0.35])
-    x, y, z = centre + 0.9 * extent * direction
-    # the camera's parents ("rotated", then the scene) cancel: its position is in three.js
-    # world coordinates, y up
-    camera = SetProperty(
-        "position",
-        [float(x), float(z), float(-y)],
-        _meshcat_path("/Cameras/default/rotated/<object>"),
-    )
-    return [grid, camera.lower()]
-
-
-def _meshcat_path(node: str) -> Any:
-    from meshcat.path import Path as MeshcatPath
-
-    return MeshcatPath(tuple(part for part in node.split("/") if part))
-
-
-def _set_object(node: str, obj: Any) -> dict[str, Any]:
-    from meshcat.commands import SetObject
-
-    lowered: dict[str, Any] = SetObject(obj, path=_meshcat_path(node)).lower()
-    return lowered
-
-
-def _set_transform(node: str, matrix: NDArray[np.float64]) -> dict[str, Any]:
-    from meshcat.commands import SetTransform
-
-    lowered: dict[str, Any] = SetTransform(matrix, _meshcat_path(node)).lower()
-    lowered["matrix"] = [float(x) for x in lowered["matrix"]]
-    return lowered
-
-
-def _set_animation(clips: dict[str, Any]) -> dict[str, Any]:
-    from meshcat.animation import Animation
-    from meshcat.commands import SetAnimation
-
-    animation = Animation(clips={_meshcat_path(node): clip for node, clip in clips.items()})
-    lowered: dict[str, Any] = SetAnimation(animation, play=True, repetitions=1).lower()
-    return lowered

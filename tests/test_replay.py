@@ -270,7 +270,7 @@ def test_quaternions_equal_meshcats_eigen_decomposition() -> None:
     from meshcat.animation import js_quaternion
     from scipy.spatial.transform import Rotation
 
-    from reports.replay import rotation_quaternions
+    from reports.meshcat_commands import rotation_quaternions
 
     half_turns = [np.diag(d) for d in ([1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
     R = np.concatenate([Rotation.random(2000, random_state=3).as_matrix(), [np.eye(3)], half_turns])
