@@ -28,7 +28,7 @@ from cgactl.control import ControlOutput, SolveInfo
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.form import law_params
 from cgactl.control.compiled.loop import LoopRun
-from cgactl.control.compiled.reference import reference_params
+from cgactl.control.compiled.reference import load_sample, reference_params
 from cgactl.control.law import Task
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import CgaError, SimulationError
@@ -139,11 +139,7 @@ class QPFastPath:
             return None
         if type(ref) is not ReferenceSample:
             return None
-        buf = self.ref
-        buf[lay.R_POS : lay.R_POS + 3] = ref.position
-        buf[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
-        buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
-        buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
+        buf = load_sample(ref, self.ref)
         start = time.perf_counter()
         if rows.qp_rows(self.chain, self.law, q, buf, self.box, self.work, self.out) != lay.OK:
             return None

@@ -35,7 +35,7 @@ from cgactl.control import ControlOutput
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.loop import LoopRun
-from cgactl.control.compiled.reference import reference_params, sample
+from cgactl.control.compiled.reference import load_sample, reference_params, sample
 from cgactl.control.compiled.task_form import StackForm, list_form, task_list_form
 from cgactl.control.controller import control_output
 from cgactl.control.references import ReferenceSample
@@ -164,11 +164,7 @@ class TaskQPFastPath:
             return None
         if type(ref) is not ReferenceSample:
             return None
-        buf = self.ref
-        buf[lay.R_POS : lay.R_POS + 3] = ref.position
-        buf[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
-        buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
-        buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
+        load_sample(ref, self.ref)
         start = time.perf_counter()
         if self._solve(q, float(ref.t)) != lay.OK:
             return None
@@ -291,9 +287,7 @@ class TaskQPFastPath:
         qd, pose, pl, rref, e, diag, res = rows
         qd[:], pose[:], pl[:3], pl[3:6] = out.qdot, out.pose, out.position, out.direction
         pl[6:] = np.nan  # the line's moment is not recorded
-        rref[lay.R_POS : lay.R_POS + 3] = ref.position
-        rref[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
-        rref[lay.R_DIR : lay.R_DIR + 3] = ref.direction
+        load_sample(ref, rref)
         e[:3], e[3:] = out.e_p, out.e_o
         diag[:] = [out.V_p, out.V_o, out.alpha, out.h, out.manipulability, out.sigma_min,
                    out.condition, out.nullspace_dim]  # fmt: skip

@@ -23,6 +23,7 @@ from cgactl.control.references import (
     CircleReference,
     OscillationReference,
     OutAndBackReference,
+    ReferenceSample,
     SetPoint,
     TransformedReference,
 )
@@ -32,6 +33,16 @@ SETPOINT, CIRCLE, HIP, OSCILLATION, OUT_AND_BACK = 0.0, 1.0, 2.0, 3.0, 4.0
 P_KIND, P_R, P_P, P_DIR, P_ARGS = 0, 1, 10, 13, 16
 PARAMS_SIZE = P_ARGS + 12
 _PLANE_AXES = {"xy": (0, 1), "yz": (1, 2), "zx": (2, 0), "xz": (0, 2), "yx": (1, 0), "zy": (2, 1)}
+
+
+def load_sample(ref: ReferenceSample, out: FloatArray) -> FloatArray:
+    """Copy a reference sample's position [m], velocity [m/s], direction and direction rate
+    [1/s] into the buffer ``out`` ``(REF_SIZE,)`` (layout R_*); returns ``out``."""
+    out[lay.R_POS : lay.R_POS + 3] = ref.position
+    out[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
+    out[lay.R_DIR : lay.R_DIR + 3] = ref.direction
+    out[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
+    return out
 
 
 def _own(reference: Any) -> FloatArray | None:

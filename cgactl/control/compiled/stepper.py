@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import views
 from cgactl.control.compiled.form import controller_form
+from cgactl.control.compiled.reference import load_sample
 from cgactl.control.compiled.step import flat_law_step
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import InvalidInputError
@@ -56,12 +57,7 @@ class CompiledStep:
 
     def load_reference(self, ref: ReferenceSample) -> FloatArray:
         """Copy a reference sample into the step's reference buffer (layout R_*)."""
-        buf = self.ref
-        buf[lay.R_POS : lay.R_POS + 3] = ref.position
-        buf[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
-        buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
-        buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
-        return buf
+        return load_sample(ref, self.ref)
 
     def __call__(self, q: FloatArray, ref: FloatArray, diagnostics: bool = True) -> int:
         """Evaluate the law at q ``(dof,)`` for the reference buffer ``ref``; returns

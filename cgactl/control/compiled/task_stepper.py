@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
+from cgactl.control.compiled.reference import load_sample
 from cgactl.control.compiled.stack_step import stack_step
 from cgactl.control.compiled.task_form import stack_form
 from cgactl.control.references import ReferenceSample
@@ -42,12 +43,7 @@ class CompiledTaskStep:
 
     def load_reference(self, ref: ReferenceSample) -> FloatArray:
         """Copy a reference sample into the step's reference buffer (layout R_*)."""
-        buf = self.ref
-        buf[lay.R_POS : lay.R_POS + 3] = ref.position
-        buf[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
-        buf[lay.R_DIR : lay.R_DIR + 3] = ref.direction
-        buf[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
-        return buf
+        return load_sample(ref, self.ref)
 
     def __call__(self, t: float, q: FloatArray, ref: FloatArray, diagnostics: bool = True) -> int:
         """Evaluate the task list at time t [s] and q ``(dof,)`` float64 for the reference
