@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= reports/out
 
-.PHONY: setup browser test lint paper readme bench clean
+.PHONY: setup browser test test-fast lint paper readme bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,8 +26,14 @@ lint: setup
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 
+# The whole suite on every core (pytest-xdist), with the slowest tests listed at the end.
+JOBS ?= auto
 test: setup browser lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(JOBS) --durations=30
+
+# The inner loop: no lint, no closed-loop studies, no browser, no cold-compile test.
+test-fast: setup
+	$(BIN)/python -m pytest -q -n $(JOBS) -m "not slow and not browser"
 
 paper: setup
 	$(BIN)/cgactl study run paper --out $(OUT)
