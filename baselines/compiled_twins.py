@@ -52,8 +52,9 @@ TWINS: dict[str, tuple[Any, Any, int]] = {
     "outside_sphere": (ct.OutsideSphere, et.outside_sphere, 12),
     "inside_sphere": (ct.InsideSphere, et.inside_sphere, 13),
     "above_plane": (ct.AbovePlane, et.above_plane, 14),
+    "axis_tangent_to_sphere": (ct.AxisTangentToSphere, et.axis_tangent_to_sphere, 15),
 }
-PLANES, SPHERES, LINES = (5, 11, 14), (6, 12, 13), (7, 10)
+PLANES, SPHERES, LINES = (5, 11, 14), (6, 12, 13, 15), (7, 10)
 
 
 def _row(task: Any, dof: int) -> FloatArray | str:
@@ -383,6 +384,22 @@ def evaluate_twin(
         jac[:3, :dof] = J
         _rows_times(B, J, ind[:2])
         bas[:2, :3] = B
+    elif code == 15:  # axis_tangent_to_sphere: |n × (c(t) − c')| − ρ
+        n, c, J_n, J_c = _tool_line(x, line, J_x, J_w)
+        arm = A + t * vel - c
+        w = _cross(n, arm)
+        d = math.sqrt(_dot(w, w))
+        a = np.empty((3, dof))
+        b = np.empty((3, dof))
+        _cross_cols(arm, J_n, a)
+        _cross_cols(n, J_c, b)
+        J = np.empty(dof)
+        _row_times(w, -a - b, J)
+        res[0] = d - s
+        ff[0] = -_dot(w, _cross(n, vel)) / d
+        for j in range(dof):
+            jac[0, j] = J[j] / d
+            ind[0, j] = jac[0, j]
 
 
 @njit(cache=True, error_model="numpy")

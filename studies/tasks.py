@@ -237,6 +237,11 @@ for _name, _doc, _params, _build, _extra in (
     ("axis_in_plane", "tool axis in a plane: (n'·n_π [1], n_π·x' − d [length]), 2 rows",
      (_NORMAL, _OFFSET), _plane_task("AxisInPlane"),
      {"entity": "plane", "unit": "1, length"}),
+    ("axis_tangent_to_sphere", "tool axis tangent to a sphere: |s·L'| − ρ = distance from c to "
+     "the axis − ρ [length], 1 row", (_param("centre", "point", None, "sphere centre "
+                                              "[length] (not on the start tool axis)"),
+                                       _RADIUS), _sphere_task("AxisTangentToSphere"),
+     {"entity": "sphere"}),
     ("inside_sphere", "tool point inside a sphere: ρ − |x' − c| ≥ 0 [length] (QP only)",
      (_CENTRE, _RADIUS), _sphere_task("InsideSphere", True),
      {"entity": "sphere", "inequality": True}),

@@ -28,6 +28,7 @@ from cgactl.control.tasks import (
     AbovePlane,
     AxisInPlane,
     AxisOnLine,
+    AxisTangentToSphere,
     AxisThroughPoint,
     DirectionTask,
     InsideSphere,
@@ -123,6 +124,7 @@ def _every_task(kin: PinocchioKinematics, q0: np.ndarray) -> list[Any]:
         AxisThroughPoint(point=x + 0.3 * n + 0.05 * side, velocity=v),
         AxisOnLine(point=x + 0.04 * side, direction=-n, velocity=v),
         AxisInPlane(normal=[0.0, 0.0, 1.0], offset=float(x[2]) + 0.01, velocity=v),
+        AxisTangentToSphere(centre=x + 0.3 * n - 0.07 * side, radius=0.04, velocity=v),
     ]  # fmt: skip
 
 

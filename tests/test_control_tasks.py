@@ -31,7 +31,8 @@ ROWS = {  # type: (dim, independent rows)
     "position": (3, 3), "direction": (3, 2), "line": (6, 4), "point_on_plane": (1, 1),
     "point_on_sphere": (1, 1), "point_on_line": (3, 2), "point_on_circle": (2, 2),
     "axis_through_point": (3, 2), "axis_on_line": (6, 4), "axis_in_plane": (2, 2),
-    "inside_sphere": (1, 0), "outside_sphere": (1, 0), "above_plane": (1, 0),
+    "axis_tangent_to_sphere": (1, 1), "inside_sphere": (1, 0), "outside_sphere": (1, 0),
+    "above_plane": (1, 0),
 }  # fmt: skip
 
 
@@ -98,7 +99,7 @@ def test_protocol_counts_and_types():
                 # the independent rows span what the task's Jacobian spans
                 both = np.vstack([value.jacobian, value.independent])
                 assert np.linalg.matrix_rank(both, tol=1e-9) == independent
-    assert len({t.type for t in tasks}) == 15
+    assert len({t.type for t in tasks}) == 16
     assert {t.kind for t in tasks} == {"equality", "inequality"}
 
 

@@ -100,6 +100,7 @@ def test_registry_and_metrics_are_one_source():
         "position", "direction", "line", "pose", "posture", "point_on_plane", "point_on_sphere",
         "point_on_line", "point_on_circle", "axis_through_point", "axis_on_line",
         "axis_in_plane", "inside_sphere", "outside_sphere", "above_plane",
+        "axis_tangent_to_sphere",
     }  # fmt: skip
     assert {k for k in TASKS.names() if TASKS.get(k).inequality} == {
         "inside_sphere", "outside_sphere", "above_plane"}  # fmt: skip

@@ -348,6 +348,22 @@ def evaluate_task(
             ind[1, j] = jac[1, j]
         ff[0] = -kernels.outer(L, rate)[E123] if moving else 0.0
         ff[1] = -kernels.inner(X, rate)[0] if moving else 0.0
+    elif code == tl.AXIS_TANGENT_TO_SPHERE:  # |s·L'| − ρ, e1..e3 part
+        _at(row, tl.T_ENT, t, now, rate)
+        values = _inner_cols(LS, now, False)
+        w1, w2, w3 = values[1, 0], values[2, 0], values[3, 0]
+        d = math.sqrt(w1 * w1 + w2 * w2 + w3 * w3)
+        if not d > 0.0:
+            return lay.FAIL_TASK
+        res[0] = d - row[tl.T_RADIUS]
+        for j in range(dof):
+            jac[0, j] = (w1 * values[1, 1 + j] + w2 * values[2, 1 + j]
+                         + w3 * values[3, 1 + j]) / d  # fmt: skip
+            ind[0, j] = jac[0, j]
+        ff[0] = 0.0
+        if row[tl.T_MOVING] == 1.0:
+            pr = kernels.inner(rate, LS[:, 0].copy())
+            ff[0] = -(w1 * pr[1] + w2 * pr[2] + w3 * pr[3]) / d
     else:
         return lay.FAIL_TASK
     return lay.OK

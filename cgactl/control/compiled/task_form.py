@@ -22,6 +22,7 @@ from cgactl.control.tasks import (
     AbovePlane,
     AxisInPlane,
     AxisOnLine,
+    AxisTangentToSphere,
     AxisThroughPoint,
     DirectionTask,
     InsideSphere,
@@ -49,7 +50,7 @@ CODES: dict[type, float] = {
     PointOnCircle: tl.POINT_ON_CIRCLE, AxisThroughPoint: tl.AXIS_THROUGH_POINT,
     AxisOnLine: tl.AXIS_ON_LINE, AxisInPlane: tl.AXIS_IN_PLANE,
     OutsideSphere: tl.OUTSIDE_SPHERE, InsideSphere: tl.INSIDE_SPHERE,
-    AbovePlane: tl.ABOVE_PLANE,
+    AbovePlane: tl.ABOVE_PLANE, AxisTangentToSphere: tl.AXIS_TANGENT_TO_SPHERE,
 }  # fmt: skip
 
 
@@ -57,7 +58,7 @@ CODES: dict[type, float] = {
 #: task's basis puts them there): a first level of only these, unscaled, that is also the
 #: measured set, gives the diagnostics' singular values from its own SVD.
 SAME_ROWS = (tl.POSITION, tl.POSE, tl.POINT_ON_PLANE, tl.POINT_ON_SPHERE, tl.POINT_ON_CIRCLE,
-             tl.AXIS_THROUGH_POINT, tl.AXIS_IN_PLANE)  # fmt: skip
+             tl.AXIS_THROUGH_POINT, tl.AXIS_IN_PLANE, tl.AXIS_TANGENT_TO_SPHERE)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,8 @@ def _task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
     elif code != tl.LINE:  # a target entity: plane, sphere or line
         target = task.target
         _entity(row, tl.T_ENT, target.entity)
-        if code in (tl.POINT_ON_SPHERE, tl.OUTSIDE_SPHERE, tl.INSIDE_SPHERE):
+        if code in (tl.POINT_ON_SPHERE, tl.OUTSIDE_SPHERE, tl.INSIDE_SPHERE,
+                    tl.AXIS_TANGENT_TO_SPHERE):  # fmt: skip
             row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = target.radius, target.radius_sq
         if code == tl.POINT_ON_LINE:
             row[tl.T_ACROSS : tl.T_ACROSS + 6] = np.asarray(task._across).ravel()

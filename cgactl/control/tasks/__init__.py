@@ -11,7 +11,8 @@ build them, optionally translating at a constant ``velocity`` [m/s].
   (the paper's pair, what :class:`~cgactl.control.TaskLaw` builds), and :class:`PoseTask` (the
   full 6-D pose: the reference's position and a fixed orientation);
 - primitives (equalities): :class:`PointOnPlane`, :class:`PointOnSphere`, :class:`PointOnLine`,
-  :class:`PointOnCircle`, :class:`AxisThroughPoint`, :class:`AxisOnLine`, :class:`AxisInPlane`;
+  :class:`PointOnCircle`, :class:`AxisThroughPoint`, :class:`AxisOnLine`, :class:`AxisInPlane`,
+  :class:`AxisTangentToSphere`;
 - inequalities (QP methods): :class:`InsideSphere`, :class:`OutsideSphere`, :class:`AbovePlane`;
 - :class:`PostureTask` (q → q_ref, for the lowest priority);
 - :class:`TaskStack` (weighted stack or strict hierarchy) and :class:`TaskController`.
@@ -22,6 +23,7 @@ The residuals, Jacobians and Euclidean forms are in docs/conventions.md ("Tasks"
 from cgactl.control.tasks.above_plane import AbovePlane
 from cgactl.control.tasks.axis_in_plane import AxisInPlane
 from cgactl.control.tasks.axis_on_line import AxisOnLine
+from cgactl.control.tasks.axis_tangent_to_sphere import AxisTangentToSphere
 from cgactl.control.tasks.axis_through_point import AxisThroughPoint
 from cgactl.control.tasks.base import (
     EQUALITY,
@@ -52,6 +54,7 @@ __all__ = [
     "AbovePlane",
     "AxisInPlane",
     "AxisOnLine",
+    "AxisTangentToSphere",
     "AxisThroughPoint",
     "ControlTask",
     "DirectionTask",
