@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from baselines import euclidean_tasks as et
 from cgactl.control import tasks as ct
 from cgactl.control.compiled import layout as lay
+from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL
 
 FloatArray = NDArray[np.float64]
 
@@ -395,6 +396,8 @@ def evaluate_twin(
         _cross_cols(n, J_c, b)
         J = np.empty(dof)
         _row_times(w, -a - b, J)
+        if not d > THROUGH_CENTRE_TOL:  # the axis through the centre: NaN fails the step
+            d = math.nan
         res[0] = d - s
         ff[0] = -_dot(w, _cross(n, vel)) / d
         for j in range(dof):

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.control.tasks import TaskInput, TaskValue
-from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE
+from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE, THROUGH_CENTRE_TOL
 from cgactl.errors import DegenerateGeometryError
 from cgactl.registry import Registry
 
@@ -220,13 +220,14 @@ def axis_through_point(task: Any, state: TaskInput) -> TaskValue:
 @_register("axis_tangent_to_sphere")
 def axis_tangent_to_sphere(task: Any, state: TaskInput) -> TaskValue:
     """|w| − ρ, w = n × (c(t) − c') for the tool axis (n, c'), with the Jacobian
-    wᵀ(ṅ × (c − c') − n × ċ')/|w| and −w·(n × v)/|w|; DegenerateGeometryError at |w| = 0."""
+    wᵀ(ṅ × (c − c') − n × ċ')/|w| and −w·(n × v)/|w|; DegenerateGeometryError where
+    |w| ≤ THROUGH_CENTRE_TOL (the axis through the centre)."""
     target = task.target
     n, c, J_n, J_c = _tool_line(state)
     arm = target.centre + state.t * target.velocity - c
     w = np.cross(n, arm)
     d = float(np.sqrt(w @ w))
-    if not d > 0.0:
+    if not d > THROUGH_CENTRE_TOL:
         raise DegenerateGeometryError(target.what, THROUGH_CENTRE)
     J = (w @ (-_cross_columns(arm, J_n) - _cross_columns(n, J_c)) / d)[None, :]
     rate = np.array([-float(w @ np.cross(n, target.velocity)) / d])

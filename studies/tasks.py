@@ -238,9 +238,8 @@ for _name, _doc, _params, _build, _extra in (
      (_NORMAL, _OFFSET), _plane_task("AxisInPlane"),
      {"entity": "plane", "unit": "1, length"}),
     ("axis_tangent_to_sphere", "tool axis tangent to a sphere: |s·L'| − ρ = distance from c to "
-     "the axis − ρ [length], 1 row", (_param("centre", "point", None, "sphere centre "
-                                              "[length] (not on the start tool axis)"),
-                                       _RADIUS), _sphere_task("AxisTangentToSphere"),
+     "the axis − ρ [length], 1 row (c off the tool axis: 'tip' needs a sideways tip_offset)",
+     (_CENTRE, _RADIUS), _sphere_task("AxisTangentToSphere"),
      {"entity": "sphere"}),
     ("inside_sphere", "tool point inside a sphere: ρ − |x' − c| ≥ 0 [length] (QP only)",
      (_CENTRE, _RADIUS), _sphere_task("InsideSphere", True),

@@ -28,6 +28,7 @@ from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.step import _tangent_rows
 from cgactl.control.tasks.axis_in_plane import ON_AXIS_TOL
+from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL
 from cgactl.control.tasks.products import _columns
 from cgactl.entities.line import _M4, _M5, _N_INDEX, _N_SIGN
 
@@ -353,7 +354,7 @@ def evaluate_task(
         values = _inner_cols(LS, now, False)
         w1, w2, w3 = values[1, 0], values[2, 0], values[3, 0]
         d = math.sqrt(w1 * w1 + w2 * w2 + w3 * w3)
-        if not d > 0.0:
+        if not d > THROUGH_CENTRE_TOL:
             return lay.FAIL_TASK
         res[0] = d - row[tl.T_RADIUS]
         for j in range(dof):

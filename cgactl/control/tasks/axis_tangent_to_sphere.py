@@ -7,8 +7,9 @@ the axis; e∞·L' = 0, so s·L' = up(c)·L', the look-at task's product on the 
 Jacobian ``(w·W_j)/d`` with W_j the Euclidean part of ``s·(dL'/dq_j)``; feed-forward
 ``−(w·(ṡ·L'))/d`` for a sphere translating at v (= −(w·(n' × v))/d).
 
-Line through the centre (d = 0): the gradient of d is undefined there (every direction
-across n' is a subgradient), so the task raises :class:`~cgactl.errors.DegenerateGeometryError`
+Line through the centre (d = 0): the gradient of d is undefined there (every unit vector
+across n' gives a subgradient), and within rounding of it the direction w/d is noise, so the
+task raises :class:`~cgactl.errors.DegenerateGeometryError` for d ≤ ``THROUGH_CENTRE_TOL``
 rather than pick one; the compiled step fails on the same test and its Python replay raises.
 """
 
@@ -27,6 +28,8 @@ from cgactl.control.tasks.products import columns, stacked
 from cgactl.errors import DegenerateGeometryError
 
 FloatArray = NDArray[np.float64]
+#: [m] a distance from the centre to the tool axis at or below which the axis passes through it.
+THROUGH_CENTRE_TOL = 1e-9
 THROUGH_CENTRE = "the tool axis passes through the sphere's centre (the gradient is undefined)"
 
 
@@ -59,7 +62,7 @@ class AxisTangentToSphere(TaskBase):
         values = columns("inner", stacked(L, dL), s, tool_left=False)[1:4]
         w = values[:, 0]
         d = math.sqrt(float(w @ w))
-        if not d > 0.0:
+        if not d > THROUGH_CENTRE_TOL:
             raise DegenerateGeometryError(self.target.what, THROUGH_CENTRE)
         J = (w @ values[:, 1:])[None, :] / d
         rate = np.zeros(1)
