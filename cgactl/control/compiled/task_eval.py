@@ -28,6 +28,7 @@ from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.step import _tangent_rows
 from cgactl.control.tasks.axis_in_plane import ON_AXIS_TOL
+from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL
 from cgactl.control.tasks.products import _columns
 from cgactl.entities.line import _M4, _M5, _N_INDEX, _N_SIGN
 
@@ -348,6 +349,22 @@ def evaluate_task(
             ind[1, j] = jac[1, j]
         ff[0] = -kernels.outer(L, rate)[E123] if moving else 0.0
         ff[1] = -kernels.inner(X, rate)[0] if moving else 0.0
+    elif code == tl.AXIS_TANGENT_TO_SPHERE:  # |s·L'| − ρ, e1..e3 part
+        _at(row, tl.T_ENT, t, now, rate)
+        values = _inner_cols(LS, now, False)
+        w1, w2, w3 = values[1, 0], values[2, 0], values[3, 0]
+        d = math.sqrt(w1 * w1 + w2 * w2 + w3 * w3)
+        if not d > THROUGH_CENTRE_TOL:
+            return lay.FAIL_TASK
+        res[0] = d - row[tl.T_RADIUS]
+        for j in range(dof):
+            jac[0, j] = (w1 * values[1, 1 + j] + w2 * values[2, 1 + j]
+                         + w3 * values[3, 1 + j]) / d  # fmt: skip
+            ind[0, j] = jac[0, j]
+        ff[0] = 0.0
+        if row[tl.T_MOVING] == 1.0:
+            pr = kernels.inner(rate, LS[:, 0].copy())
+            ff[0] = -(w1 * pr[1] + w2 * pr[2] + w3 * pr[3]) / d
     else:
         return lay.FAIL_TASK
     return lay.OK
