@@ -5,12 +5,12 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= reports/out
 
-.PHONY: setup browser test lint paper readme bench clean
+.PHONY: setup browser test lint docs paper readme bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[study,test,dev]'
+	$(BIN)/pip install --quiet -e '.[study,test,dev,docs]'
 	touch $(STAMP)
 
 setup: $(STAMP)
@@ -26,7 +26,12 @@ lint: setup
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 
-test: setup browser lint
+# The documentation site into site/ (open site/index.html): warnings, broken links and anchors
+# are errors (mkdocs.yml: strict, validation).
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --clean --site-dir site
+
+test: setup browser lint docs
 	$(BIN)/python -m pytest -q
 
 paper: setup
@@ -42,4 +47,4 @@ bench: setup
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) reports/out .pytest_cache .mypy_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) reports/out site .pytest_cache .mypy_cache .ruff_cache .hypothesis

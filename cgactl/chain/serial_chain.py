@@ -70,7 +70,8 @@ class SerialChain(PinocchioMapped):
         joint_names: one name per joint.
         ee_point: end-effector point in the tip frame [m] (default its origin).
         ee_line: end-effector line ``(n, m)`` in the tip frame (default its z axis).
-        lower, upper: joint limits [rad or m] (default ∓inf).
+        lower: lower joint limits [rad or m] (default -inf).
+        upper: upper joint limits [rad or m] (default +inf).
         pitch: ``(dof,)`` pitch h [m/rad] of each helical joint (translation h·q along its axis
             with the rotation q; 0 for the other joints).
     """

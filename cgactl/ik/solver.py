@@ -96,11 +96,13 @@ class CgaIK:
 
     Args:
         chain: the serial chain; its limits are used unless ``lower``/``upper`` are given.
-        lower, upper: ``(dof,)`` joint limits [rad or m], ±inf for none (continuous joints).
+        lower: ``(dof,)`` lower joint limits [rad or m], -inf for none (continuous joints).
+        upper: ``(dof,)`` upper joint limits [rad or m], +inf for none.
         iterations: iterations per attempt (≥ 1).
         tolerance: stop when every position axis [m] and rotation axis [rad] is within it.
-        lambda0, lambda_min, lambda_max: initial, smallest and giving-up damping λ
-            [m² or rad², the units of Jᵀ J].
+        lambda0: initial damping λ [m² or rad², the units of Jᵀ J].
+        lambda_min: smallest damping λ [m² or rad²].
+        lambda_max: giving-up damping λ [m² or rad²]: the attempt stops above it.
         max_step: largest joint change per iteration [rad or m].
 
     Joints whose limits are both infinite are continuous: their result is wrapped into
