@@ -35,9 +35,10 @@ class CgactlApi(griffe.Extension):
                 if member.is_alias:  # outside the package (numpy, ...): shown by name
                     with contextlib.suppress(griffe.AliasResolutionError, griffe.CyclicAliasError):
                         member.resolve_target()  # type: ignore[union-attr]
+        objects = _objects(pkg)  # before the exports hide their submodules
         for module in modules:
             _exported_over_submodules(module)
-        for obj in _objects(pkg):
+        for obj in objects:
             if obj.docstring is not None:
                 reference = functools.partial(_reference, obj)
                 obj.docstring.value = ROLE.sub(reference, obj.docstring.value)
