@@ -48,7 +48,8 @@ markdown_extensions:
 
 plugins:
   - search
-  - autorefs
+  - autorefs:
+      link_titles: external
   - mkdocstrings:
       default_handler: python
       handlers:
