@@ -10,7 +10,7 @@ OUT ?= reports/out
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[study,test,dev]'
+	$(BIN)/pip install --quiet -e '.[study,test,dev,ik-peers]'
 	touch $(STAMP)
 
 setup: $(STAMP)

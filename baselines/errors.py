@@ -41,3 +41,33 @@ class MissingDependencyError(CgaError, ImportError):
         super().__init__(
             f"{module} is not installed: run pip install -e '.[{extra}]' (it brings {package})"
         )
+
+
+class ChainNotSupportedError(CgaError, ValueError):
+    """An IK method cannot handle a chain (its cells of the benchmark are "n/a").
+
+    Attributes: ``method`` name and ``reason``.
+    """
+
+    def __init__(self, method: str, reason: str) -> None:
+        self.method = method
+        self.reason = reason
+        super().__init__(f"{method} cannot solve this chain: {reason}")
+
+
+class PeerKinematicsError(CgaError, ValueError):
+    """A peer solver's forward kinematics differs from Pinocchio's on a chain.
+
+    Attributes: ``method``, ``chain`` name, ``max_difference`` over the checked poses [m or
+    rad, the larger of position and rotation-matrix entries], ``tolerance``.
+    """
+
+    def __init__(self, method: str, chain: str, max_difference: float, tolerance: float) -> None:
+        self.method = method
+        self.chain = chain
+        self.max_difference = max_difference
+        self.tolerance = tolerance
+        super().__init__(
+            f"{method}'s forward kinematics of chain {chain!r} differs from Pinocchio's by "
+            f"{max_difference:.3g} (tolerance {tolerance:g}): refused"
+        )

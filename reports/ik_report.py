@@ -1,7 +1,9 @@
 """The IK benchmark's report page: ``index.html`` with the protocol, the TRAC-IK-style table
 (chains as rows; per method the solve rate, the rate within the timeout and the mean time per
-solve, for the mid-range and the random seed), a solve-time CDF per method and histograms of
-the final position and rotation errors (PNG figures beside it)."""
+solve, for the mid-range and the random seed; "n/a" with the reason where a method cannot
+handle a chain), cga's mean time over each peer's per chain, a solve-time CDF per method (all
+chains) and per chain, and histograms of the final position and rotation errors (PNG figures
+beside it)."""
 
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from reports.figure_layout import save_figure
+from studies.ik_benchmark.peers import PEERS
 from studies.ik_benchmark.protocol import SEED_KINDS, TOLERANCE, protocol_text
 from studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
 from studies.paper_addons import AddonResult
@@ -55,6 +58,9 @@ def _table(rows: list[dict[str, Any]], methods: list[str], kind: str) -> str:
             if r is None:
                 tds.append("<td>–</td>" * 3)
                 continue
+            if str(r.get("note", "")).startswith("n/a"):
+                tds.append(f"<td colspan=3 class=note title='{_e(r['note'])}'>n/a</td>")
+                continue
             low = ' class="low"' if r["within_timeout_rate"] < 0.995 else ""
             tds.append(
                 f"<td>{_pct(r['solve_rate'])}</td><td{low}>"
@@ -65,6 +71,46 @@ def _table(rows: list[dict[str, Any]], methods: list[str], kind: str) -> str:
         f"<table><tr><th class=text rowspan=2>chain</th><th rowspan=2>dof</th>{head}</tr>"
         f"<tr>{sub}</tr>{''.join(body)}</table>"
     )
+
+
+def _ratio_table(rows: list[dict[str, Any]], kind: str) -> str:
+    """Chains as rows; per peer in the run: cga's mean time per solve over the peer's."""
+    cga = [r for r in rows if r["method"] == "cga" and r["seed_kind"] == kind]
+    present = {r["method"] for r in rows}
+    peers = [p for p in PEERS if p in present]
+    if not cga or not peers:
+        return ""
+    head = "".join(f"<th>cga / {_e(p)}</th>" for p in peers)
+    body = "".join(
+        f"<tr><td class=text>{_e(r['chain'])}</td>"
+        + "".join(
+            "<td>–</td>"
+            if math.isnan(float(r.get(f"cga_over_{p}", math.nan)))
+            else f"<td>{float(r[f'cga_over_{p}']):.3f}</td>"
+            for p in peers
+        )
+        + "</tr>"
+        for r in cga
+    )
+    return f"<table><tr><th class=text>chain</th>{head}</tr>{body}</table>"
+
+
+def _chain_cdfs(out: Path, aggregates: Aggregates, timeout_s: float) -> list[str]:
+    """One solve-time CDF per chain with every method that ran on it."""
+    names = []
+    for chain, hists in aggregates.chain_time_hist.items():
+        curves = {m: (TIME_BINS[1:], np.cumsum(c) / max(int(c.sum()), 1)) for m, c in hists.items()}
+        names.append(
+            _figure(
+                out / f"ik_time_cdf_{chain}.png",
+                f"{chain}: solve time, both seeds; dashed: the timeout",
+                "time per solve [s]",
+                "fraction of solves",
+                curves,
+                vline=timeout_s,
+            )
+        )
+    return names
 
 
 def _figure(
@@ -168,6 +214,19 @@ def write_ik_report(
     for kind in SEED_KINDS:
         title = "mid-range seed (TRAC-IK's)" if kind == "mid" else "random seed"
         body.append(f"<h2>Results, {title}</h2>" + _table(rows, methods, kind))
+        ratio_table = _ratio_table(rows, kind)
+        if ratio_table:
+            body.append(
+                "<p>cga's mean time per solve over each peer's, per chain (this seed; "
+                "cga_over_&lt;peer&gt; in ik_summary.csv):</p>" + ratio_table
+            )
+    unsupported = facts.get("not_applicable", [])
+    if unsupported:
+        body.append(
+            "<p class=note>n/a: "
+            + _e("; ".join(f"{m} on {c}: {why}" for m, c, why in unsupported))
+            + ".</p>"
+        )
     if ratios:
         body.append(
             "<p>Mean time per solve over the chains (both seeds), same run: "
@@ -176,9 +235,21 @@ def write_ik_report(
         )
     body.append(
         "<p class=note>≤ T: solved within the timeout (wall time, load-sensitive; "
-        "red below 99.5 %). The solve rate itself does not depend on the load.</p>"
+        "red below 99.5 %). The solve rate itself does not depend on the load"
+        + (
+            ", except tracik's: TRAC-IK restarts until its wall-time budget runs out, so its "
+            "solve rate and its time depend on the machine's speed and load"
+            if "tracik" in methods
+            else ""
+        )
+        + ".</p>"
     )
     body.append("<h2>Figures</h2>" + "".join(f"<img src='{_e(f)}' alt='{_e(f)}'>" for f in figures))
+    per_chain = _chain_cdfs(out, aggregates, float(facts["timeout_s"]))
+    body.append(
+        "<h3>Solve time per chain, every method</h3>"
+        + "".join(f"<img src='{_e(f)}' alt='{_e(f)}'>" for f in per_chain)
+    )
     body.append(
         "<h2>Chains</h2><ul>"
         + "".join(f"<li><b>{_e(n)}</b>: {_e(d)}</li>" for n, d in facts["robots"])

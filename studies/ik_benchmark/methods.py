@@ -42,12 +42,18 @@ class IKMethod:
         options: the method's :class:`studies.methods.Option` entries (type ``"number"``,
             a positive default, ``minimum`` 1 for counts); must include ``restarts``.
         chunk_samples: samples per chunk (a few seconds of work).
+        preflight: ``preflight()`` raises before a run if the method cannot run at all (a
+            missing optional package: :class:`baselines.errors.MissingDependencyError`).
+        not_applicable: ``not_applicable(chain name) -> reason or None``: the chains the
+            method cannot handle; their cells are "n/a" with the reason, no chunk runs.
     """
 
     doc: str
     build: Callable[[IKChain, Mapping[str, Any]], Solver]
     options: tuple[Option, ...]
     chunk_samples: int
+    preflight: Callable[[], None] | None = None
+    not_applicable: Callable[[str], str | None] | None = None
 
     def resolved(self, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """The defaults with ``overrides`` applied: InvalidInputError for an unknown key, a
@@ -203,5 +209,103 @@ METHODS.register(
             ),
         ),
         50,
+    ),
+)
+
+
+def _peer(method: str) -> Callable[[IKChain, Mapping[str, Any]], Solver]:
+    def build(chain: IKChain, options: Mapping[str, Any]) -> Solver:
+        from studies.ik_benchmark import peers
+
+        built: Solver = getattr(peers, f"build_{method}")(chain, options)
+        return built
+
+    return build
+
+
+def _require(method: str) -> Callable[[], None]:
+    def preflight() -> None:
+        from studies.ik_benchmark.peers import require
+
+        require(method)
+
+    return preflight
+
+
+def _not_applicable(method: str) -> Callable[[str], str | None]:
+    def test(chain: str) -> str | None:
+        from studies.ik_benchmark.peers import not_applicable
+
+        return not_applicable(method, chain)
+
+    return test
+
+
+def _unused_restarts(why: str) -> Option:
+    return Option("restarts", "number", 0, f"unused: {why}", minimum=0)
+
+
+METHODS.register(
+    "tracik",
+    IKMethod(
+        "TRAC-IK (pytracik, Speed mode: KDL's Newton and an SQP in parallel, its own random "
+        "restarts until the timeout; wall-time dependent) with the sampling limits (peer)",
+        _peer("tracik"),
+        (
+            _unused_restarts("TRAC-IK restarts from its own random draws until its timeout"),
+            Option(
+                "timeout_ms",
+                "number",
+                5.0,
+                "TRAC-IK's wall-time budget per solve [ms]",
+                minimum=1e-3,
+            ),
+            Option(
+                "epsilon",
+                "number",
+                5e-6,
+                "TRAC-IK's ε [m, rad]; its test passes errors up to ~1.4 ε on an axis, so ½ of "
+                "the protocol's tolerance keeps its successes inside it",
+                minimum=1e-12,
+            ),
+        ),
+        500,
+        preflight=_require("tracik"),
+        not_applicable=_not_applicable("tracik"),
+    ),
+)
+METHODS.register(
+    "rtb",
+    IKMethod(
+        "the Robotics Toolbox's C++ Levenberg–Marquardt (ETS.ik_LM, Chan's damping), one "
+        "search per start: the seed, then the protocol's restart rows (peer)",
+        _peer("rtb"),
+        (
+            _count("iterations", 30, "ik_LM's ilimit: iterations per search"),
+            _restarts(99),
+            Option(
+                "tolerance",
+                "number",
+                5e-11,
+                "ik_LM's tol on E = ½ eᵀe (5e-11: every axis ≤ 1e-5)",
+                minimum=1e-300,
+            ),
+            Option("damping", "number", 0.1, "ik_LM's k (Chan: W_n = k E 1)", minimum=1e-12),
+        ),
+        1000,
+        preflight=_require("rtb"),
+        not_applicable=_not_applicable("rtb"),
+    ),
+)
+METHODS.register(
+    "eaik",
+    IKMethod(
+        "EAIK's analytic IK (all solutions by subproblem decomposition), the one inside the "
+        "limits nearest the seed; n/a on chains it cannot decompose (the floor, not a peer)",
+        _peer("eaik"),
+        (_unused_restarts("analytic"),),
+        2000,
+        preflight=_require("eaik"),
+        not_applicable=_not_applicable("eaik"),
     ),
 )

@@ -109,6 +109,10 @@ class BenchmarkConfig:
                 )
         for method, _ in self.options_by_method:
             self.options_for(method)  # an unknown method, key or a bad value raises
+        for method in self.methods:  # a missing optional package: one line naming the extra
+            preflight = METHODS.get(method).preflight
+            if preflight is not None:
+                preflight()
 
     def options_for(self, method: str) -> dict[str, Any]:
         """The resolved options of ``method`` (defaults with this run's overrides)."""
@@ -126,7 +130,26 @@ class BenchmarkConfig:
         chunks = plan_chunks(
             list(self.robots), list(self.methods), samples, self.seed, self.timeout_s, overrides
         )
-        return [c for c in chunks if c.chain in self.robots_for(c.method)]
+        skip = {(m, c) for m, c, _ in self.not_applicable()}
+        return [
+            c
+            for c in chunks
+            if c.chain in self.robots_for(c.method) and (c.method, c.chain) not in skip
+        ]
+
+    def not_applicable(self) -> list[tuple[str, str, str]]:
+        """``(method, chain, reason)`` of every chain a method of this run cannot handle (its
+        cells are "n/a"; no chunk runs)."""
+        found = []
+        for method in self.methods:
+            test = METHODS.get(method).not_applicable
+            if test is None:
+                continue
+            for chain in self.robots_for(method):
+                reason = test(chain)
+                if reason is not None:
+                    found.append((method, chain, reason))
+        return found
 
 
 @dataclass
@@ -166,7 +189,7 @@ class PlannedRun:
         self.bar.close()
         out = Path(self.config.out)
         _drop_stale_partitions(out, self.chunks)
-        aggregates = aggregate(out, self.chunks)
+        aggregates = aggregate(out, self.chunks, self.config.not_applicable())
         summary_csv = out / "ik_summary.csv"
         write_summary_csv(summary_csv, aggregates.rows)
         wall = time.perf_counter() - self.start
@@ -242,6 +265,7 @@ def config_facts(config: BenchmarkConfig) -> dict[str, Any]:
         "chains": {m: list(config.robots_for(m)) for m in config.methods},
         "robots": [(r, arm_spec(r).description) for r in config.robots],
         "methods": [(m, METHODS.get(m).doc, config.options_for(m)) for m in config.methods],
+        "not_applicable": config.not_applicable(),
         "executor": EXECUTOR_TEXT.get(config.executor)
         or (config.scheduler or f"dask LocalCluster, {config.workers} workers"),
     }

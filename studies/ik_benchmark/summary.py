@@ -1,6 +1,12 @@
 """Aggregates of a finished run, read back one (chain, method) group at a time so that memory
 does not grow with the number of chains and methods: the per-group table of ``ik_summary.csv``
-and the binned solve times and errors behind the report's figures."""
+and the binned solve times and errors behind the report's figures.
+
+Besides the per-method columns, every row carries ``note`` (the reason of an "n/a" row: a
+method that cannot handle the chain, no solves) and, on ``cga``'s rows, ``cga_over_<peer>``:
+cga's mean time per solve over the peer's on the same chain and seed kind (NaN when the peer
+did not run there). A method that does not report its iterations or restarts records -1;
+their means are over the solves that report them (NaN if none)."""
 
 from __future__ import annotations
 
@@ -12,7 +18,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from studies.ik_benchmark.chains import load_chain
 from studies.ik_benchmark.chunks import Chunk
+from studies.ik_benchmark.peers import PEERS
 from studies.ik_benchmark.protocol import SEED_KINDS
 from studies.ik_benchmark.store import read_columns
 
@@ -36,6 +44,8 @@ SUMMARY_COLUMNS = (
     "rot_err_p98",
     "mean_iterations",
     "mean_restarts",
+    "note",
+    *(f"cga_over_{peer}" for peer in PEERS),
 )
 _READ = [
     "dof",
@@ -54,9 +64,11 @@ _READ = [
 class Aggregates:
     """``rows``: one dict per (chain, method, seed kind) with :data:`SUMMARY_COLUMNS`;
     ``time_hist``/``pos_hist``/``rot_hist``: method → counts on TIME_BINS / ERROR_BINS (all
-    chains, both seed kinds; times of every solve)."""
+    chains, both seed kinds; times of every solve); ``chain_time_hist``: chain → method →
+    counts on TIME_BINS (both seed kinds)."""
 
     rows: list[dict[str, Any]] = field(default_factory=list)
+    chain_time_hist: dict[str, dict[str, NDArray[np.int64]]] = field(default_factory=dict)
     time_hist: dict[str, NDArray[np.int64]] = field(default_factory=dict)
     pos_hist: dict[str, NDArray[np.int64]] = field(default_factory=dict)
     rot_hist: dict[str, NDArray[np.int64]] = field(default_factory=dict)
@@ -72,8 +84,40 @@ def _quantile(values: NDArray[np.float64], p: float) -> float:
     return float(np.quantile(values, p)) if values.size else float("nan")
 
 
-def aggregate(out: Path, chunks: list[Chunk]) -> Aggregates:
-    """Aggregates of every (chain, method) group of ``chunks`` (all partitions must exist)."""
+def _mean_reported(values: NDArray[np.int64]) -> float:
+    known = values[values >= 0]
+    return float(known.mean()) if known.size else float("nan")
+
+
+def not_applicable_row(chain: str, dof: int, method: str, kind: str, reason: str) -> dict[str, Any]:
+    """The summary row of a method that cannot handle the chain: no solves, the reason."""
+    row: dict[str, Any] = {k: float("nan") for k in SUMMARY_COLUMNS}
+    row.update(
+        {"chain": chain, "dof": dof, "method": method, "seed_kind": kind, "solves": 0,
+         "note": f"n/a: {reason}"}
+    )  # fmt: skip
+    return row
+
+
+def add_ratios(rows: list[dict[str, Any]]) -> None:
+    """Set ``cga_over_<peer>`` on every row: on cga's rows its mean time per solve over the
+    peer's (same chain and seed kind), NaN elsewhere or when either is missing."""
+    mean = {(r["chain"], r["method"], r["seed_kind"]): r["mean_time_ms"] for r in rows}
+    for row in rows:
+        for peer in PEERS:
+            ratio = float("nan")
+            if row["method"] == "cga":
+                theirs = mean.get((row["chain"], peer, row["seed_kind"]), float("nan"))
+                ratio = row["mean_time_ms"] / theirs if theirs > 0 else float("nan")
+            row[f"cga_over_{peer}"] = ratio
+
+
+def aggregate(
+    out: Path, chunks: list[Chunk], not_applicable: list[tuple[str, str, str]] | None = None
+) -> Aggregates:
+    """Aggregates of every (chain, method) group of ``chunks`` (all partitions must exist),
+    plus an "n/a" row per seed kind for each ``(method, chain, reason)`` of
+    ``not_applicable``."""
     groups: dict[tuple[str, str], list[Chunk]] = defaultdict(list)
     for chunk in chunks:
         groups[(chunk.chain, chunk.method)].append(chunk)
@@ -87,6 +131,7 @@ def aggregate(out: Path, chunks: list[Chunk]) -> Aggregates:
         ):
             counts = _hist(data[name], bins)
             store[method] = store[method] + counts if method in store else counts
+        result.chain_time_hist.setdefault(chain, {})[method] = _hist(data["time_s"], TIME_BINS)
         for kind in SEED_KINDS:
             pick = data["seed_kind"] == kind
             ok = data["success"][pick]
@@ -112,12 +157,17 @@ def aggregate(out: Path, chunks: list[Chunk]) -> Aggregates:
                     "pos_err_p98": _quantile(pos, 0.98),
                     "rot_err_p50": _quantile(rot, 0.5),
                     "rot_err_p98": _quantile(rot, 0.98),
-                    "mean_iterations": float(data["iterations"][pick].mean())
-                    if n
-                    else float("nan"),
-                    "mean_restarts": float(data["restarts"][pick].mean()) if n else float("nan"),
+                    "mean_iterations": _mean_reported(data["iterations"][pick]),
+                    "mean_restarts": _mean_reported(data["restarts"][pick]),
+                    "note": "",
                 }
             )
+    for method, chain, reason in not_applicable or []:
+        for kind in SEED_KINDS:
+            result.rows.append(
+                not_applicable_row(chain, load_chain(chain).dof, method, kind, reason)
+            )
+    add_ratios(result.rows)
     return result
 
 

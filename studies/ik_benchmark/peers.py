@@ -1,0 +1,134 @@
+"""The benchmark's peer methods (TRAC-IK, the Robotics Toolbox's ``ik_LM``, EAIK; the
+``ik-peers`` extra): builders for a benchmark chain, the check of each peer's forward
+kinematics against Pinocchio's (the judge's) before it is used, and the n/a test of a chain a
+peer cannot handle.
+
+Every peer solves the chain's URDF (or, for EAIK, its axes read from the reduced model) with
+the protocol's sampling limits (continuous joints in [-π, π]), so a peer's answer is inside the
+box the judge accepts."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.random import PCG64, Generator
+
+from baselines.errors import ChainNotSupportedError, PeerKinematicsError
+from baselines.ik_peers import import_peer
+from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain, arm_spec, load_chain
+
+#: The peers' methods, in table order.
+PEERS = ("tracik", "rtb", "eaik")
+#: Their packages: method → (module, PyPI package).
+PACKAGES = {
+    "tracik": ("trac_ik", "pytracik"),
+    "rtb": ("roboticstoolbox", "roboticstoolbox-python"),
+    "eaik": ("eaik", "eaik"),
+}
+#: Configurations of the forward-kinematics check and its tolerance [m; rotation-matrix entries].
+FK_SAMPLES = 8
+FK_TOLERANCE = 1e-9
+
+
+def require(method: str) -> None:
+    """Import the method's package: MissingDependencyError naming the extra if it is absent."""
+    import_peer(*PACKAGES[method])
+
+
+def chain_urdf(chain: IKChain) -> Path:
+    """The URDF file the chain's model was read from."""
+    kind, _, where = chain.robot.partition(":")
+    if kind == "robots":
+        import robots
+
+        path = robots.load(where).urdf_path
+        if path is None:  # pragma: no cover - every benchmark robot is a URDF
+            raise ChainNotSupportedError("urdf", f"robot {where!r} has no URDF file")
+        return Path(path)
+    from robots.erd import robots_dir
+
+    return robots_dir() / where
+
+
+def check_forward_kinematics(method: str, chain: IKChain, solver: Any) -> None:
+    """``solver.forward(q)`` against Pinocchio's base → tip pose at FK_SAMPLES configurations
+    uniform in the sampling box (a fixed generator): PeerKinematicsError naming the chain and
+    the largest difference if it exceeds FK_TOLERANCE."""
+    span = chain.sample_upper - chain.sample_lower
+    q_all = chain.sample_lower + span * Generator(PCG64(20240)).random((FK_SAMPLES, chain.dof))
+    worst = 0.0
+    for q in q_all:
+        peer = np.asarray(solver.forward(q), dtype=np.float64)
+        if peer.shape != (4, 4) or not np.isfinite(peer).all():
+            raise PeerKinematicsError(method, chain.name, float("inf"), FK_TOLERANCE)
+        worst = max(worst, float(np.abs(peer - chain.reference_pose(q)).max()))
+    if worst > FK_TOLERANCE:
+        raise PeerKinematicsError(method, chain.name, worst, FK_TOLERANCE)
+
+
+def _links(chain: IKChain) -> tuple[str, str]:
+    spec = arm_spec(chain.name)
+    return spec.base, spec.tip
+
+
+def build_tracik(chain: IKChain, options: Mapping[str, Any]) -> Any:
+    """TRAC-IK on the chain (Speed mode, ``timeout_ms``, ``epsilon``), its FK checked."""
+    from baselines.ik_tracik import TracIKSolver
+
+    solver = TracIKSolver(
+        chain_urdf(chain),
+        *_links(chain),
+        chain.sample_lower,
+        chain.sample_upper,
+        timeout_s=float(options["timeout_ms"]) * 1e-3,
+        epsilon=float(options["epsilon"]),
+    )
+    check_forward_kinematics("tracik", chain, solver)
+    return solver
+
+
+def build_rtb(chain: IKChain, options: Mapping[str, Any]) -> Any:
+    """The Robotics Toolbox's ``ik_LM`` on the chain's ETS, its FK checked."""
+    from baselines.ik_rtb import RtbIK
+
+    solver = RtbIK(
+        chain_urdf(chain),
+        *_links(chain),
+        chain.sample_lower,
+        chain.sample_upper,
+        iterations=int(options["iterations"]),
+        tolerance=float(options["tolerance"]),
+        damping=float(options["damping"]),
+    )
+    check_forward_kinematics("rtb", chain, solver)
+    return solver
+
+
+def build_eaik(chain: IKChain, options: Mapping[str, Any]) -> Any:
+    """EAIK's analytic IK of the chain (ChainNotSupportedError if it has no decomposition),
+    its FK checked."""
+    from baselines.ik_eaik import EaikIK
+
+    solver = EaikIK(chain.model, TIP_FRAME, BASE_FRAME, chain.sample_lower, chain.sample_upper)
+    check_forward_kinematics("eaik", chain, solver)
+    return solver
+
+
+@functools.cache
+def not_applicable(method: str, chain_name: str) -> str | None:
+    """Why the peer cannot solve the chain (None: it can): EAIK has no decomposition, or the
+    peer's forward kinematics differs from Pinocchio's (the chain is refused)."""
+    from studies.ik_benchmark.methods import METHODS
+
+    entry = METHODS.get(method)
+    try:
+        entry.build(load_chain(chain_name), entry.resolved())
+    except ChainNotSupportedError as exc:
+        return exc.reason
+    except PeerKinematicsError as exc:
+        return str(exc)
+    return None
