@@ -79,11 +79,13 @@ def test_every_arm_chain_loads_and_its_cga_kinematics_match_pinocchio():
             np.testing.assert_allclose(chain.chain.pose(q), chain.reference_pose(q), atol=1e-12)
 
 
-def test_the_method_registry_holds_the_five_methods_with_their_budgets():
-    assert METHODS.names() == ["cga", "nlp", "pink", "pinocchio", "qp"]
-    for _, entry in METHODS.items():
+def test_the_method_registry_holds_the_methods_with_their_budgets():
+    assert METHODS.names() == ["cga", "eaik", "nlp", "pink", "pinocchio", "qp", "rtb", "tracik"]
+    for name, entry in METHODS.items():
         assert entry.doc and entry.chunk_samples > 0
-        assert entry.resolved()["restarts"] > 0
+        # tracik restarts on its own until its timeout, eaik is analytic: no restart rows
+        restarts = entry.resolved()["restarts"]
+        assert restarts == 0 if name in ("eaik", "tracik") else restarts > 0
     assert METHODS.get("cga").resolved({"restarts": 7})["restarts"] == 7
     with pytest.raises(InvalidInputError, match="unknown option"):
         METHODS.get("cga").resolved({"speed": 1})
@@ -91,7 +93,7 @@ def test_the_method_registry_holds_the_five_methods_with_their_budgets():
         METHODS.get("cga").resolved({"restarts": 2.5})
     with pytest.raises(InvalidInputError, match="must be ≥ 1"):
         METHODS.get("pink").resolved({"patience": 0})
-    with pytest.raises(UnknownNameError, match="valid choices: cga, nlp, pink, pinocchio, qp"):
+    with pytest.raises(UnknownNameError, match="valid choices: cga, eaik, nlp, pink, pinocchio"):
         METHODS.get("kdl")
 
 
@@ -284,7 +286,7 @@ def free_port() -> int:
     ("args", "message"),
     [
         (["--robots", "ur5,nope"], "unknown robot 'nope'; valid choices: baxter_left_arm"),
-        (["--methods", "cga,kdl"], "unknown IK method 'kdl'; valid choices: cga, nlp"),
+        (["--methods", "cga,kdl"], "unknown IK method 'kdl'; valid choices: cga, eaik, nlp"),
         (["--samples", "0"], "--samples: must be > 0, got 0"),
         (["--samples", "-3"], "--samples: must be > 0, got -3"),
         (["--timeout-ms", "0"], "--timeout-ms: must be a finite number > 0, got 0"),
