@@ -1,4 +1,4 @@
-"""cgactl ik-benchmark [options]: IK solve rate and time per solve, five methods, the arm chains.
+"""cgactl ik-benchmark [options]: IK solve rate and time per solve per method, the arm chains.
 
 ``cgactl ik-benchmark [--robots R,...] [--methods M,...] [--samples N] [--seed S]
 [--timeout-ms T] [--executor serial|dask] [--scheduler ADDRESS] [--workers K] [--out DIR]``:
@@ -116,11 +116,19 @@ def _print_outcome(outcome: BenchmarkOutcome) -> None:
     )
     print(f"{'chain':18s} {'method':10s} {'seed':6s} {'solved':>8s} {'≤T':>8s} {'mean ms':>9s}")
     for r in rows:
+        if str(r.get("note", "")).startswith("n/a"):
+            print(f"{r['chain']:18s} {r['method']:10s} {r['seed_kind']:6s} {r['note']}")
+            continue
         print(
             f"{r['chain']:18s} {r['method']:10s} {r['seed_kind']:6s} "
             f"{100 * r['solve_rate']:7.2f}% {100 * r['within_timeout_rate']:7.2f}% "
             f"{r['mean_time_ms']:9.3f}"
         )
+    for r in rows:  # cga's mean time per solve over each peer's, per chain and seed kind
+        ratios = {k: v for k, v in r.items() if k.startswith("cga_over_") and v == v}
+        if r["method"] == "cga" and ratios:
+            text = ", ".join(f"{k} = {v:.3f}" for k, v in ratios.items())
+            print(f"{r['chain']:18s} {r['seed_kind']:6s} {text}")
     means: dict[str, list[float]] = {}
     for r in rows:
         means.setdefault(r["method"], []).append(r["mean_time_ms"])

@@ -10,6 +10,11 @@ attempt: an attempt that has not converged by then rarely does (on N = 10000 sam
 paper arm, 40 iterations × 200 restarts solve as many targets as 100 × 200, in ⅔ of the time;
 the Pinocchio loop on ur5 and panda solves as many with 40 × 20 as with 100 × 20 in 0.4 of the
 time). ``nlp``: 30 ipopt iterations × 6 attempts solve as many as 50 × 4 in ½-⅔ of the time.
+
+The peers (:mod:`studies.ik_benchmark.peers`, the ``ik-peers`` extra): ``rtb`` has the
+deterministic budget of the Robotics Toolbox's defaults (30 iterations per search, 100
+searches: the seed and 99 restart rows); ``tracik``'s budget is its wall-time timeout (its
+success depends on the machine's load); ``eaik`` is analytic (no budget).
 """
 
 from __future__ import annotations
