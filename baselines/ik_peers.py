@@ -1,7 +1,8 @@
 """What the IK peers (TRAC-IK, the Robotics Toolbox, EAIK) share: importing an optional peer
-package with one clear error naming the extra, and the chain's URDF without its ``<visual>``
-and ``<collision>`` elements (the Robotics Toolbox resolves their mesh paths and fails on
-example-robot-data's ``package://`` ones; the kinematics does not need them)."""
+package with one clear error naming the extra, and the chain's URDF without its ``<visual>``,
+``<collision>`` and ``<inertial>`` elements (the Robotics Toolbox resolves the mesh paths and
+fails on example-robot-data's ``package://`` ones; KDL warns on a root link with an inertia;
+the kinematics needs none of them)."""
 
 from __future__ import annotations
 
@@ -29,12 +30,12 @@ def import_peer(module: str, package: str) -> ModuleType:
 
 @contextmanager
 def kinematic_urdf(urdf: Path | str) -> Iterator[Path]:
-    """A temporary copy of ``urdf`` with every ``<visual>`` and ``<collision>`` removed (links,
-    joints and limits unchanged), deleted on leaving the context."""
+    """A temporary copy of ``urdf`` with every ``<visual>``, ``<collision>`` and ``<inertial>``
+    removed (links, joints and limits unchanged), deleted on leaving the context."""
     tree = ET.parse(str(urdf))
     for link in tree.getroot().iter("link"):
         for child in list(link):
-            if child.tag in ("visual", "collision"):
+            if child.tag in ("visual", "collision", "inertial"):
                 link.remove(child)
     with tempfile.TemporaryDirectory(prefix="cgactl_urdf_") as folder:
         path = Path(folder) / Path(urdf).name
