@@ -28,9 +28,9 @@ CHAINS = ("ur5", "panda")
 SOLVED = [(m, c) for m in PEERS for c in CHAINS if (m, c) != ("eaik", "panda")]
 
 
-def solver(method: str, chain: str):
+def solver(method: str, chain: str, **options):
     entry = METHODS.get(method)
-    return entry.build(load_chain(chain), entry.resolved())
+    return entry.build(load_chain(chain), entry.resolved(options))
 
 
 def chunk(method: str, chain: str, samples: int) -> Chunk:
@@ -50,7 +50,9 @@ def test_a_peers_rows_have_the_columns_and_types_of_cgas(method, chain):
 
 @pytest.mark.parametrize(("method", "chain"), SOLVED)
 def test_a_peers_solutions_reach_the_target_by_pinocchio(method, chain):
-    ik, ikchain = solver(method, chain), load_chain(chain)
+    # TRAC-IK's budget is wall time: 200 ms keeps its success independent of a busy machine
+    ik = solver(method, chain, **({"timeout_ms": 200.0} if method == "tracik" else {}))
+    ikchain = load_chain(chain)
     rng = np.random.default_rng(7)
     converged = 0
     for q_target in uniform(ikchain, rng, 12):
@@ -61,7 +63,7 @@ def test_a_peers_solutions_reach_the_target_by_pinocchio(method, chain):
             converged += 1
             assert_reaches(ikchain, target, result.q)
             assert verdict.success
-    assert converged >= 10  # the peer solves these (TRAC-IK may miss a few on a busy machine)
+    assert converged >= 10  # the peer solves (nearly) all of these
 
 
 @pytest.mark.parametrize(("method", "chain"), SOLVED)
