@@ -1,7 +1,9 @@
 """``cgactl robot show URDF|ROBOT.toml|NAME``: a robot's joints, frames and candidate chains.
 
-Lists every joint with its Pinocchio type, configuration/velocity sizes, limits and chain
-coordinates (``hip:0``… for joints with several), every frame with its type and parent joint
+Lists every joint, fixed ones included, under its URDF type with Pinocchio's type beside it
+(:mod:`robots.joint_table`), its configuration/velocity sizes, the limits of its chain
+coordinates (none for a continuous joint) and the coordinates' names (``hip:0``… for joints
+with several), every frame with its type and parent joint
 (names that several frames share are marked: give ``{ name = ..., type = ... }``), and the
 candidate chains — root body → each leaf, and for legged robots leaf → root body and
 leaf → leaf — each checked (``ok`` with its coordinates, or why it is refused), followed by a
@@ -14,12 +16,12 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from cgactl.errors import CgaError
+from robots.joint_table import joint_lines
 from robots.tree import candidates
 
 
@@ -46,10 +48,20 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def load_model(target: str, free_flyer: bool = False, mimic: bool = True) -> tuple[Any, str, str]:
-    """``(model, where it came from, the robot-table line naming it)`` of a URDF path, a robot
-    file, a shipped robot or an example-robot-data name (CgaError with the valid names
-    otherwise)."""
+@dataclass(frozen=True)
+class Loaded:
+    """A model to show: ``source`` says where it came from, ``robot_line`` is the robot-table
+    line naming it, ``urdf`` the URDF it was built from (None: built in code)."""
+
+    model: Any
+    source: str
+    robot_line: str
+    urdf: Path | None
+
+
+def load_target(target: str, free_flyer: bool = False, mimic: bool = True) -> Loaded:
+    """The model of a URDF path, a robot file, a shipped robot or an example-robot-data name
+    (CgaError with the valid names otherwise)."""
     import robots
     from cgactl.errors import UnknownNameError
     from cgactl.urdf import load_urdf
@@ -60,22 +72,24 @@ def load_model(target: str, free_flyer: bool = False, mimic: bool = True) -> tup
     path = Path(target)
     if path.suffix == ".toml" and path.is_file():
         entry = build_robot(read_robot_file(path), geometry=False)
-        return entry.model, f"robot file {path}", f'robot = "{path}"'
+        return Loaded(entry.model, f"robot file {path}", f'robot = "{path}"', entry.urdf_path)
     if path.is_file() or path.suffix == ".urdf":
         model, _ = load_urdf(path, free_flyer=free_flyer, mimic=mimic)
         line = f'urdf = "{path}"' + ("\nfree_flyer = true" if free_flyer else "")
-        return model, f"URDF {path}", line
+        return Loaded(model, f"URDF {path}", line, path)
     if target in robots.names():
         entry = build_robot(robots.registry.spec(target), geometry=False)
-        return entry.model, f"shipped robot robots/{target}.toml", f'robot = "{target}"'
+        source = f"shipped robot robots/{target}.toml"
+        return Loaded(entry.model, source, f'robot = "{target}"', entry.urdf_path)
     if target in erd.names():
-        source = erd.source(target)
+        found = erd.source(target)
         line = f'example_robot_data = "{target}"'
-        if source.custom or source.urdf is None:
-            model = erd.load_custom(target)[0]
-            return model, f"example-robot-data {target} (its loader)", line
-        model, _ = load_urdf(source.urdf, free_flyer=source.free_flyer, mimic=mimic)
-        return model, f"example-robot-data {target} ({source.urdf.name})", line
+        if found.custom or found.urdf is None:
+            model, _, _, file, _ = erd.load_custom(target)
+            return Loaded(model, f"example-robot-data {target} (its loader)", line, Path(file))
+        model, _ = load_urdf(found.urdf, free_flyer=found.free_flyer, mimic=mimic)
+        where = f"example-robot-data {target} ({found.urdf.name})"
+        return Loaded(model, where, line, found.urdf)
     raise UnknownNameError(
         "robot (URDF, .toml, shipped or example-robot-data name)",
         target,
@@ -83,46 +97,10 @@ def load_model(target: str, free_flyer: bool = False, mimic: bool = True) -> tup
     )
 
 
-def _fmt(values: Any) -> str:
-    """Comma-separated limits, ``-`` for none (Pinocchio's ±DBL_MAX means unbounded)."""
-    text = [f"{v:.4g}" if np.isfinite(v) and abs(v) < 1e300 else "-" for v in values]
-    return "-" if all(t == "-" for t in text) else ",".join(text)
-
-
-def _joint_lines(model: Any) -> Iterator[str]:
-    from cgactl.chain.joint_types import joint_coding
-
-    followers = {
-        int(f): int(lead)
-        for f, lead in zip(model.mimicking_joints, model.mimicked_joints, strict=True)
-    }
-    yield f"{'joint':<28} {'type':<26} {'nq':>2} {'nv':>2} {'lower':>9} {'upper':>9} {'speed':>8}"
-    for j in range(1, model.njoints):
-        joint, name = model.joints[j], str(model.names[j])
-        kind = str(joint.shortname()).removeprefix("JointModel")
-        iq, iv = int(joint.idx_q), int(joint.idx_v)
-        lower = _fmt(model.lowerPositionLimit[iq : iq + joint.nq])
-        upper = _fmt(model.upperPositionLimit[iq : iq + joint.nq])
-        speed = _fmt(model.velocityLimit[iv : iv + joint.nv])
-        extra = ""
-        if j in followers:
-            mimic = joint.extract()
-            extra = (
-                f"  mimics {model.names[followers[j]]}: q = {mimic.scaling:g} q_leader "
-                f"+ {mimic.offset:g}"
-            )
-        elif kind == "FreeFlyer":
-            extra = "  floating base: start chains at the body it carries"
-        else:
-            try:
-                parts = len(joint_coding(joint, name).parts)
-                extra = f"  coordinates {name}:0..{parts - 1}" if parts > 1 else ""
-            except CgaError:
-                extra = "  (no chain coordinates: lock it)"
-        yield (
-            f"{name:<28} {kind:<26} {joint.nq:>2} {joint.nv:>2} {lower:>9} {upper:>9} "
-            f"{speed:>8}{extra}"
-        )
+def load_model(target: str, free_flyer: bool = False, mimic: bool = True) -> tuple[Any, str, str]:
+    """``(model, where it came from, the robot-table line naming it)``: :func:`load_target`."""
+    loaded = load_target(target, free_flyer, mimic)
+    return loaded.model, loaded.source, loaded.robot_line
 
 
 def _frame_lines(model: Any) -> Iterator[str]:
@@ -165,16 +143,19 @@ def _chain_line(model: Any, base: int, tip: int) -> str:
         return f"refused: {exc}"
 
 
-def show(model: Any, source: str, robot_line: str = "", out: Any = None) -> None:
+def show(
+    model: Any, source: str, robot_line: str = "", out: Any = None, urdf: Path | None = None
+) -> None:
     """Print joints, frames, candidate chains and a ``[robot]`` table for ``model``
-    (``robot_line``: the table's line naming the model)."""
+    (``robot_line``: the table's line naming the model; ``urdf``: the URDF it was built from,
+    for the joints' URDF types)."""
     out = out or sys.stdout
     print(
         f"{model.name}: {model.njoints - 1} joints, nq = {model.nq}, nv = {model.nv}, "
         f"{len(model.frames)} frames ({source})\n",
         file=out,
     )
-    for line in _joint_lines(model):
+    for line in joint_lines(model, urdf):
         print(line, file=out)
     print(file=out)
     for line in _frame_lines(model):
@@ -205,8 +186,9 @@ def main(argv: list[str]) -> int:
     """Run ``cgactl robot``; returns the exit status (0 ok, 2 bad input)."""
     args = _parser().parse_args(argv)
     try:
-        model, source, line = load_model(args.robot, args.free_flyer, not args.no_mimic)
-        show(model, source, "" if line.startswith("robot =") else line)
+        loaded = load_target(args.robot, args.free_flyer, not args.no_mimic)
+        line = "" if loaded.robot_line.startswith("robot =") else loaded.robot_line
+        show(loaded.model, loaded.source, line, urdf=loaded.urdf)
     except CgaError as exc:
         print(f"cgactl robot: {exc}", file=sys.stderr)
         return 2

@@ -1,5 +1,6 @@
 """``cgactl study run paper | studies/<file>.toml [--out DIR] [--force] [--jobs N]
-[--executor local|dask] [--scheduler ADDRESS] [--workers K] [--no-ik]``.
+[--executor local|dask] [--scheduler ADDRESS] [--workers K] [--no-ik]``; ``cgactl study list
+[FOLDER...]`` and ``cgactl study show FILE|NAME`` (:mod:`studies.study_commands`).
 
 ``paper`` runs every shipped study (``studies/*.toml``) and the paper add-ons
 (:mod:`studies.paper_addons`: the IK benchmark's short run, ``--no-ik`` skips it): with
@@ -39,7 +40,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 from cgactl.errors import CgaError  # noqa: E402
 from cgactl.registry import Registry  # noqa: E402
-from studies import STUDIES_DIR  # noqa: E402
+from studies import shipped_study_files  # noqa: E402
 from studies.errors import CaseFunctionError, OutputDirError, StudySpecError  # noqa: E402
 from studies.executors import (  # noqa: E402
     EXECUTORS,
@@ -91,6 +92,18 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     run.add_argument("--scheduler", default=None, help="dask: a running scheduler's address")
     run.add_argument("--workers", type=int, default=None, help="dask: local workers (--jobs)")
+    listing = sub.add_parser(
+        "list", help="name, robot, cases, methods and title of studies",
+        description="List the shipped studies, or the study files of folders (invalid files "
+        "with their error).",
+    )  # fmt: skip
+    listing.add_argument("folders", nargs="*", help="folders or study files (default: shipped)")
+    show = sub.add_parser(
+        "show", help="a study with every default filled in and its limits' sources",
+        description="Print the resolved study: every default filled in, its cases, and where "
+        "each robot limit came from.",
+    )  # fmt: skip
+    show.add_argument("study", help="a study file or a shipped study's name")
     for name, addon in PAPER_ADDONS.items():
         run.add_argument(addon.flag, action="append_const", const=name, dest="skip",
                          default=[], help=f"paper: skip {addon.doc}")  # fmt: skip
@@ -112,7 +125,7 @@ def study_files(targets: list[str]) -> list[Path]:
     """Expand ``paper`` to the shipped studies; keep other targets as paths (in order)."""
     files: list[Path] = []
     for target in targets:
-        found = sorted(STUDIES_DIR.glob("*.toml")) if target == "paper" else [Path(target)]
+        found = shipped_study_files() if target == "paper" else [Path(target)]
         files += [f for f in found if f not in files]
     return files
 
@@ -215,6 +228,10 @@ def main(argv: list[str] | None = None) -> int:
     if args_list[:1] == ["study"]:
         args_list = args_list[1:]
     args = _parser().parse_args(args_list)
+    if args.command in ("list", "show"):
+        from studies.study_commands import list_main, show_main
+
+        return list_main(args.folders) if args.command == "list" else show_main(args.study)
     if args.jobs < 1 or (args.workers is not None and args.workers < 1):
         print("--jobs and --workers must be at least 1", file=sys.stderr)
         return EXIT_USAGE
