@@ -128,7 +128,24 @@ def _reference(study: StudySpec) -> dict[str, Any]:
 
     kind = REFERENCES.get(study.reference["type"])
     given = study.reference
-    return {**given, **{p.key: given.get(p.key, p.default) for p in kind.params}}
+    keys = [p.key for p in kind.params]
+    filled = {k: v for k, v in given.items() if k not in keys}  # type, frame, ...
+    filled.update({p.key: given.get(p.key, p.default) for p in kind.params})
+    if "direction" not in given and given["type"].startswith("biped_"):
+        filled["direction"] = None  # the biped reference's own direction, not the default
+    return filled
+
+
+def _robot(study: StudySpec, given: Any) -> Any:
+    """The study's ``robot`` value, its paths absolute: a shipped name, a robot file or the
+    ``[robot]`` table as the file gives it."""
+    spec = study.robot_spec
+    if isinstance(given, Mapping):
+        paths = {"urdf": spec.urdf, "srdf": spec.srdf, "package_dirs": list(spec.package_dirs)}
+        return {k: paths.get(k, v) for k, v in given.items()}
+    if isinstance(given, str) and given.endswith(".toml"):
+        return str((Path(study.file).resolve().parent / given).resolve())
+    return study.robot
 
 
 def resolved_lines(study: StudySpec, chains: list[str], raw: Mapping[str, Any]) -> Iterator[str]:
@@ -136,7 +153,8 @@ def resolved_lines(study: StudySpec, chains: list[str], raw: Mapping[str, Any]) 
     ``raw``: the file's parsed TOML, to mark the defaults)."""
     top = {
         "name": study.name, "title": study.title, "description": study.description,
-        "conventions": study.conventions, "robot": study.robot, "chains": chains,
+        "conventions": study.conventions, "robot": _robot(study, raw.get("robot")),
+        "chains": chains,
         "dt": study.dt, "duration": study.duration, "transient": study.transient,
         "integrator": study.integrator, "store_every": study.store_every,
         "metrics": study.metrics, "replay": study.replay, "max_steps": study.max_steps,
@@ -144,7 +162,10 @@ def resolved_lines(study: StudySpec, chains: list[str], raw: Mapping[str, Any]) 
     }  # fmt: skip
     yield from _table(top, raw)
     yield "\n[initial]"
-    yield from _table(study.initial, raw.get("initial", {}))
+    initial = dict(study.initial)
+    if "*" in initial.get("q", {}):  # one list for the study's one chain
+        initial["q"] = initial["q"]["*"]
+    yield from _table(initial, raw.get("initial", {}))
     if study.reference_given:
         yield "\n[reference]"
         yield from _table(_reference(study), raw.get("reference", {}))

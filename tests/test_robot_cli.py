@@ -9,6 +9,7 @@ import pytest
 from cgactl.cli import main as cgactl_main
 from robots.cli import main
 from robots.registry import ROBOTS_DIR
+from tests.every_joint_urdf import every_joint_urdf
 from tests.test_chain_joint_types import EXTENSION_URDF
 
 
@@ -72,3 +73,63 @@ def test_registered_as_a_cgactl_command(capsys):
     assert cgactl_main([]) == 0
     assert "robot" in capsys.readouterr().out
     assert Path(ROBOTS_DIR / "ur5.toml").is_file()
+
+
+#: Pinocchio's joint type of each URDF type, with an axis that is no coordinate axis.
+PINOCCHIO_TYPES = {
+    "floating": "FreeFlyer", "revolute": "RevoluteUnaligned",
+    "continuous": "RevoluteUnboundedUnaligned", "prismatic": "PrismaticUnaligned",
+    "fixed": "-", "planar": "Planar", "ball": "Spherical", "universal": "Universal",
+    "screw": "HelicalUnaligned",
+}  # fmt: skip
+
+
+def _joint_table(out: str) -> dict[str, list[str]]:
+    """The rows of robot show's joint table by joint name (the columns split on spaces)."""
+    lines = out.split("\n\n")[1].splitlines()
+    assert lines[0].split()[:3] == ["joint", "URDF", "type"]
+    return {line.split()[0]: line.split() for line in lines[1:]}
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_every_joint_type_under_its_urdf_type(tmp_path, capsys, seed):
+    text, joints = every_joint_urdf(seed)
+    path = tmp_path / "every.urdf"
+    path.write_text(text)
+    code, out, err = run(capsys, str(path))
+    assert code == 0, err
+    rows = _joint_table(out)
+    assert list(rows) == [j.name for j in joints]  # fixed joints too, in chain order
+    for joint in joints:
+        row = rows[joint.name]
+        if joint.mimic is not None:
+            assert row[1:5] == [joint.urdf_type, "(mimic)", "Mimic", "0"]
+            assert row[6:9] == ["-", "-", "-"]  # it moves with its leader
+            assert f"mimics {joint.mimic}: q = -0.5 q_leader + 0.1" in " ".join(row)
+            continue
+        assert row[1:3] == [joint.urdf_type, PINOCCHIO_TYPES[joint.urdf_type]]
+        n = {"universal": 2}.get(joint.urdf_type, 1)  # a universal joint: two coordinates
+        lower, upper, speed = row[5:8]
+        if joint.lower is not None:
+            assert lower.split(",") == [f"{joint.lower:g}"] * n
+            assert upper.split(",") == [f"{joint.upper:g}"] * n
+            assert speed.split(",") == [f"{joint.velocity:g}"] * n
+        elif joint.urdf_type == "continuous":  # no limit, not its cos/sin bounds
+            assert (lower, upper, speed) == ("-", "-", f"{joint.velocity:g}")
+        else:  # floating, planar, ball: no limits in the URDF; fixed: no coordinates
+            assert (lower, upper, speed) == ("-", "-", "-")
+    assert "1.01" not in out.split("\n\n")[1]
+    assert rows["j_fixed"][3:5] == ["0", "0"] and rows["j_ball"][3:5] == ["4", "3"]
+    assert rows["j_planar"][3:5] == ["4", "3"] and rows["j_floating"][3:5] == ["7", "6"]
+
+
+def test_a_root_joint_the_urdf_lacks_is_marked(tmp_path, capsys):
+    text, _ = every_joint_urdf(0)
+    path = tmp_path / "every.urdf"
+    path.write_text(text)
+    code, out, _ = run(capsys, str(path), "--free-flyer", "--no-mimic")
+    assert code == 0
+    rows = _joint_table(out)
+    assert rows["root_joint"][1:3] == ["floating*", "FreeFlyer"]
+    assert rows["j_mimic"][1:3] == ["revolute", "RevoluteUnaligned"]  # independent now
+    assert "(* not in the URDF" in out
