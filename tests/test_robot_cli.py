@@ -133,3 +133,18 @@ def test_a_root_joint_the_urdf_lacks_is_marked(tmp_path, capsys):
     assert rows["root_joint"][1:3] == ["floating*", "FreeFlyer"]
     assert rows["j_mimic"][1:3] == ["revolute", "RevoluteUnaligned"]  # independent now
     assert "(* not in the URDF" in out
+
+
+def test_a_locked_joint_keeps_its_urdf_type(tmp_path, capsys):
+    text, _ = every_joint_urdf(4)
+    (tmp_path / "every.urdf").write_text(text)
+    robot = tmp_path / "every.toml"
+    robot.write_text(
+        'name = "every"\nurdf = "every.urdf"\nlocked_joints = ["j_prismatic"]\n'
+        '[chains.arm]\nbase = "l0"\ntip = "tip"\n'
+    )
+    code, out, err = run(capsys, str(robot))
+    assert code == 0, err
+    rows = _joint_table(out)
+    assert rows["j_prismatic"][1:7] == ["prismatic", "(locked)", "-", "0", "0", "-"]
+    assert rows["j_revolute"][1:3] == ["revolute", "RevoluteUnaligned"]
