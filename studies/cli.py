@@ -19,8 +19,9 @@ into the same ``--out`` waits for the first (:mod:`studies.run_lock`).
 
 Exit status: 0 every case finished ok; 1 a case failed or is missing, or a study file did not
 validate (each is listed); 2 unusable input (``--jobs``, ``--out``, ``--case-fn``, two studies
-with one name); 130 interrupted (finished cases are kept; rerun to resume). Also runnable as
-``python -m studies.cli``.
+with one name) or a Dask scheduler that does not answer or is lost mid-run (one line; Dask's own
+log is in ``<out>/dask.log``); 130 interrupted (finished cases are kept; rerun to resume). Also
+runnable as ``python -m studies.cli``.
 """
 
 from __future__ import annotations
@@ -255,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted: finished cases are kept; rerun the same command to resume",
               file=sys.stderr)  # fmt: skip
         return EXIT_INTERRUPTED
-    except CgaError as exc:  # an unreachable scheduler, a failing add-on
+    except CgaError as exc:  # an unreachable or lost scheduler, a failing add-on
         print(f"cgactl study: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as exc:  # disk full, directory removed, ... while writing
@@ -271,7 +272,8 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
         print(f"two study files share a name (names are compared ignoring case): {shared}",
               file=sys.stderr)  # fmt: skip
         return EXIT_USAGE
-    options = ExecutorOptions(args.jobs, args.scheduler, args.workers)
+    dask_log = str(args.out / "dask.log")
+    options = ExecutorOptions(args.jobs, args.scheduler, args.workers, dask_log)
     local = args.executor == "local"
     # no plan registered (an install older than the entry point): the report after the cases
     planning = local and not args.no_report and "html" in REPORT_PLANS

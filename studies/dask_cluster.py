@@ -5,25 +5,95 @@
 worker) and closes it on exit; ``scheduler="tcp://host:8786"`` connects to an existing cluster
 instead (its workers need cgactl installed) and leaves it running. An address that does not
 answer raises :class:`studies.errors.SchedulerUnreachableError` within ``timeout`` seconds.
+
+``log_file``: Dask's own log (the loggers of :data:`DASK_LOGGERS`: ``distributed.client``,
+``distributed.core``, … and the event loop's) goes to that file instead of the terminal while
+the client is open (:func:`dask_log`), so that a failed run shows the command's one line only.
 """
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from cgactl.errors import InvalidInputError
-from studies.errors import SchedulerUnreachableError
+from studies.errors import SchedulerLostError, SchedulerUnreachableError
 
 #: Environment of every local worker: one BLAS/OpenMP thread, so results and timings do not
 #: depend on how many workers share the machine.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
+#: The loggers Dask writes to (and their children: ``distributed.client``, ...).
+DASK_LOGGERS = ("distributed", "tornado", "bokeh", "asyncio")
+
+
+def scheduler_lost(exc: BaseException) -> bool:
+    """Whether a future's exception says its client lost the scheduler (not a task's own
+    failure): Dask cancels every pending future with that reason."""
+    return getattr(exc, "reason", None) == "scheduler-connection-lost"
+
+
+@contextmanager
+def dask_log(path: str | Path | None) -> Iterator[None]:
+    """While open, the records of :data:`DASK_LOGGERS` and their children are appended to
+    ``path`` (its folder created) and reach no other handler; None: leave logging alone.
+    After a lost scheduler they stay so (Dask logs that client's teardown later, from its own
+    thread)."""
+    if path is None:
+        yield
+        return
+    import distributed  # noqa: F401  (it installs its handlers on import: replace those)
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(path, encoding="utf-8", delay=True)
+    handler.setFormatter(logging.Formatter("%(asctime)s - %(name)s - %(levelname)s - %(message)s"))
+    names = set(DASK_LOGGERS) | {
+        name for name in logging.root.manager.loggerDict
+        if any(name.startswith(f"{root}.") for root in DASK_LOGGERS)
+    }  # fmt: skip
+    saved = []
+    for name in sorted(names):
+        logger = logging.getLogger(name)
+        saved.append((logger, list(logger.handlers), logger.propagate))
+        for old in list(logger.handlers):
+            logger.removeHandler(old)
+        if name in DASK_LOGGERS:
+            logger.addHandler(handler)
+        logger.propagate = name not in DASK_LOGGERS  # children: up to their root's file
+    try:
+        yield
+    except SchedulerLostError:
+        # Dask goes on logging from its event loop's thread as the lost client's reconnection
+        # is torn down (up to the process's exit): its log stays in the file
+        raise
+    except BaseException:
+        _restore(saved, handler)
+        raise
+    _restore(saved, handler)
+
+
+def _restore(saved: list[tuple[logging.Logger, list[logging.Handler], bool]],
+             handler: logging.Handler) -> None:  # fmt: skip
+    """Put back each logger's handlers and propagation; close the file's handler."""
+    for logger, handlers, propagate in saved:
+        for current in list(logger.handlers):
+            logger.removeHandler(current)
+        for old in handlers:
+            logger.addHandler(old)
+        logger.propagate = propagate
+    handler.close()
+
+
 @contextmanager
 def dask_client(
-    scheduler: str | None = None, workers: int = 2, timeout: float = 10.0
+    scheduler: str | None = None,
+    workers: int = 2,
+    timeout: float = 10.0,
+    log_file: str | Path | None = None,
 ) -> Iterator[Any]:
     """A connected ``distributed.Client`` (see the module docstring).
 
@@ -31,7 +101,18 @@ def dask_client(
         scheduler: ``tcp://host:port`` of a running scheduler, or None for a local cluster.
         workers: processes of the local cluster (ignored with ``scheduler``).
         timeout: seconds to wait for a remote scheduler before giving up.
+        log_file: where Dask's own log goes while the client is open (None: the terminal).
     """
+    with dask_log(log_file):
+        try:
+            yield from _client(scheduler, workers, timeout)
+        except SchedulerLostError as exc:  # say where Dask's account of it is
+            if log_file is None or exc.log:
+                raise
+            raise SchedulerLostError(exc.address, str(log_file)) from None
+
+
+def _client(scheduler: str | None, workers: int, timeout: float) -> Iterator[Any]:
     from distributed import Client, LocalCluster
 
     if scheduler is None:

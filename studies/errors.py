@@ -43,6 +43,23 @@ class SchedulerUnreachableError(CgaError, ConnectionError):
         )
 
 
+class SchedulerLostError(CgaError, ConnectionError):
+    """The Dask scheduler went away mid-run. Finished cases (or IK benchmark chunks) are
+    kept; the others are left missing, and a rerun computes them.
+
+    Attributes: ``address`` of the scheduler, ``log`` (the file holding Dask's own log, or "").
+    """
+
+    def __init__(self, address: str, log: str = "") -> None:
+        self.address = address
+        self.log = log
+        where = f" (Dask's log: {log})" if log else ""
+        super().__init__(
+            f"lost the Dask scheduler at {address} mid-run{where}; what finished is kept, "
+            "rerun the same command to resume"
+        )
+
+
 class ChunkFailedError(CgaError, RuntimeError):
     """A chunk of the IK benchmark could not be computed (it raised, or it killed every worker
     it was given). The partitions written so far stay; a rerun resumes from them.

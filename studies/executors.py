@@ -7,7 +7,9 @@
   scheduler at ``scheduler``. A worker runs the case function and returns the result; this
   process writes it (atomically, :func:`studies.results.write_case`), so the workers need no
   shared disk. Progress: one line per finished case. A worker that dies has its case rerun by
-  the scheduler; a case that keeps killing workers is left missing (a rerun computes it).
+  the scheduler; a case that keeps killing workers is left missing (a rerun computes it). A
+  lost scheduler stops the run with :class:`studies.errors.SchedulerLostError` (the cases not
+  finished are left missing); Dask's own log goes to ``log_file`` (``<out>/dask.log``).
 
 Every executor writes the same results for the same cases: the case functions are
 deterministic and do not depend on where, or in which order, they run.
@@ -24,6 +26,7 @@ from typing import Any
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
+from studies.errors import SchedulerLostError
 from studies.results import CaseResult, append_log, write_case
 from studies.runner import CaseExecutor, CaseFn, PendingCase, case_info, run_local
 from studies.spec import CaseSpec
@@ -37,11 +40,13 @@ Failure = tuple[str, str, str]
 @dataclass(frozen=True)
 class ExecutorOptions:
     """``jobs``: local processes; ``scheduler``: a running Dask scheduler's address (None: a
-    local cluster); ``workers``: processes of that local cluster (None: ``jobs``)."""
+    local cluster); ``workers``: processes of that local cluster (None: ``jobs``);
+    ``log_file``: where Dask's own log goes (None: the terminal)."""
 
     jobs: int = 2
     scheduler: str | None = None
     workers: int | None = None
+    log_file: str | None = None
 
 
 @dataclass(frozen=True)
@@ -85,7 +90,7 @@ def executor_session(name: str, options: ExecutorOptions) -> Iterator[ExecutorOp
     from studies.dask_cluster import dask_client
 
     workers = options.jobs if options.workers is None else options.workers
-    with dask_client(None, workers, SCHEDULER_TIMEOUT) as client:
+    with dask_client(None, workers, SCHEDULER_TIMEOUT, options.log_file) as client:
         yield replace(options, scheduler=str(client.scheduler.address), workers=workers)
 
 
@@ -113,8 +118,11 @@ def _write(pending: PendingCase, result: CaseResult | None, failure: Failure | N
 
 
 def run_dask(client: Any, todo: list[PendingCase], case_fn: CaseFn, bars: Any) -> None:
-    """Every pending case on the client's cluster; each result is written as it arrives."""
+    """Every pending case on the client's cluster; each result is written as it arrives.
+    SchedulerLostError when the scheduler goes away (the unfinished cases are not written)."""
     from distributed import as_completed
+
+    from studies.dask_cluster import scheduler_lost
 
     futures = {
         client.submit(_compute, case, case_fn, key=f"case-{case.study.name}-{case.name}",
@@ -129,6 +137,8 @@ def run_dask(client: Any, todo: list[PendingCase], case_fn: CaseFn, bars: Any) -
             result, failure, elapsed = future.result()
             status = _write(pending, result, failure, elapsed)
         except Exception as exc:  # KilledWorker (left missing) or a result that cannot be written
+            if scheduler_lost(exc):
+                raise SchedulerLostError(str(client.scheduler.address)) from None
             status = "worker died" if type(exc).__name__ == "KilledWorker" else "failed"
             if status == "failed":
                 failure = (type(exc).__name__, str(exc), traceback.format_exc(limit=8))
@@ -146,7 +156,8 @@ def _dask(options: ExecutorOptions) -> CaseExecutor:
     def run(todo: list[PendingCase], case_fn: CaseFn, bars: Any) -> None:
         from studies.dask_cluster import dask_client
 
-        with dask_client(options.scheduler, workers, SCHEDULER_TIMEOUT) as client:
+        log = options.log_file
+        with dask_client(options.scheduler, workers, SCHEDULER_TIMEOUT, log) as client:
             run_dask(client, todo, case_fn, bars)
 
     return run

@@ -90,3 +90,11 @@ def environment_then_ok(case: CaseSpec, progress: Any) -> CaseResult:
     if case.method.name == "flaky" and Path(os.environ["CGACTL_TEST_FLAKY"]).exists():
         raise MemoryError("stand-in: no memory left")
     return standin_case(case, progress)
+
+
+def started_then_asleep(case: CaseSpec, progress: Any) -> CaseResult:
+    """Touch the file ``$CGACTL_TEST_STARTED``, then sleep a minute (a case in flight when its
+    scheduler is killed)."""
+    Path(os.environ["CGACTL_TEST_STARTED"]).touch()
+    time.sleep(60.0)
+    return standin_case(case, progress)

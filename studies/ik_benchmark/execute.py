@@ -16,7 +16,7 @@ from typing import Any
 
 from numpy.typing import NDArray
 
-from studies.errors import ChunkFailedError
+from studies.errors import ChunkFailedError, SchedulerLostError
 from studies.ik_benchmark.chunks import Chunk, run_chunk
 
 Columns = dict[str, NDArray[Any]]
@@ -46,6 +46,8 @@ def run_dask(client: Any, chunks: list[Chunk], on_done: OnDone) -> None:
     """Every chunk on the client's cluster, a bounded number in flight."""
     from distributed import as_completed
 
+    from studies.dask_cluster import scheduler_lost
+
     workers = max(1, len(client.scheduler_info().get("workers", {})))
     window = 2 * workers + 2
     pending: Iterator[Chunk] = iter(chunks)
@@ -66,6 +68,8 @@ def run_dask(client: Any, chunks: list[Chunk], on_done: OnDone) -> None:
         try:
             columns, elapsed = future.result()
         except Exception as exc:  # a chunk that raised, or KilledWorker after repeated deaths
+            if scheduler_lost(exc):  # not the chunk's fault: one line, Dask's log in its file
+                raise SchedulerLostError(str(client.scheduler.address)) from None
             raise ChunkFailedError(chunk.name, f"{type(exc).__name__}: {exc}") from exc
         future.release()
         on_done(chunk, columns, elapsed)

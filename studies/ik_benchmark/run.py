@@ -218,7 +218,8 @@ def run_benchmark(
         elif run.todo:
             from studies.dask_cluster import dask_client
 
-            with dask_client(config.scheduler, config.workers, SCHEDULER_TIMEOUT) as client:
+            log = Path(config.out) / "dask.log"  # Dask's own log, not the terminal
+            with dask_client(config.scheduler, config.workers, SCHEDULER_TIMEOUT, log) as client:
                 run_dask(client, run.todo, run.done)
     finally:
         run.bar.close()
