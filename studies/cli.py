@@ -72,7 +72,8 @@ def _parser() -> argparse.ArgumentParser:
     formatter = argparse.ArgumentDefaultsHelpFormatter
     parser = argparse.ArgumentParser(
         prog="cgactl study", formatter_class=formatter,
-        description="Run studies ('paper': every shipped one) and write the report.",
+        description="Run studies ('paper': every shipped one) and write the report; list "
+        "studies; show one resolved.",
     )  # fmt: skip
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser(
