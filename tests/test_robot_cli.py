@@ -9,8 +9,8 @@ import pytest
 from cgactl.cli import main as cgactl_main
 from robots.cli import main
 from robots.registry import ROBOTS_DIR
-from tests.every_joint_urdf import every_joint_urdf
 from tests.test_chain_joint_types import EXTENSION_URDF
+from tests.urdf_fixtures import every_joint_urdf
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:

@@ -15,7 +15,7 @@ from studies import shipped_study_files
 from studies.cli import main
 from studies.spec import expand_cases, load_study
 from studies.study_commands import show_study
-from tests.every_joint_urdf import every_joint_urdf
+from tests.urdf_fixtures import every_joint_urdf
 
 STUDY = """
 name = "every_joint_circle"
