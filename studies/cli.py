@@ -1,5 +1,6 @@
 """``cgactl study run paper | studies/<file>.toml [--out DIR] [--force] [--jobs N]
-[--executor local|dask] [--scheduler ADDRESS] [--workers K] [--no-ik]``.
+[--executor local|dask] [--scheduler ADDRESS] [--workers K] [--no-ik]``; ``cgactl study list
+[FOLDER...]`` and ``cgactl study show FILE|NAME`` (:mod:`studies.study_commands`).
 
 ``paper`` runs every shipped study (``studies/*.toml``) and the paper add-ons
 (:mod:`studies.paper_addons`: the IK benchmark's short run, ``--no-ik`` skips it): with
@@ -18,8 +19,9 @@ into the same ``--out`` waits for the first (:mod:`studies.run_lock`).
 
 Exit status: 0 every case finished ok; 1 a case failed or is missing, or a study file did not
 validate (each is listed); 2 unusable input (``--jobs``, ``--out``, ``--case-fn``, two studies
-with one name); 130 interrupted (finished cases are kept; rerun to resume). Also runnable as
-``python -m studies.cli``.
+with one name) or a Dask scheduler that does not answer or is lost mid-run (one line; Dask's own
+log is in ``<out>/dask.log``); 130 interrupted (finished cases are kept; rerun to resume). Also
+runnable as ``python -m studies.cli``.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 from cgactl.errors import CgaError  # noqa: E402
 from cgactl.registry import Registry  # noqa: E402
-from studies import STUDIES_DIR  # noqa: E402
+from studies import shipped_study_files  # noqa: E402
 from studies.errors import CaseFunctionError, OutputDirError, StudySpecError  # noqa: E402
 from studies.executors import (  # noqa: E402
     EXECUTORS,
@@ -70,7 +72,8 @@ def _parser() -> argparse.ArgumentParser:
     formatter = argparse.ArgumentDefaultsHelpFormatter
     parser = argparse.ArgumentParser(
         prog="cgactl study", formatter_class=formatter,
-        description="Run studies ('paper': every shipped one) and write the report.",
+        description="Run studies ('paper': every shipped one) and write the report; list "
+        "studies; show one resolved.",
     )  # fmt: skip
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser(
@@ -91,6 +94,18 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     run.add_argument("--scheduler", default=None, help="dask: a running scheduler's address")
     run.add_argument("--workers", type=int, default=None, help="dask: local workers (--jobs)")
+    listing = sub.add_parser(
+        "list", help="name, robot, cases, methods and title of studies",
+        description="List the shipped studies, or the study files of folders (invalid files "
+        "with their error).",
+    )  # fmt: skip
+    listing.add_argument("folders", nargs="*", help="folders or study files (default: shipped)")
+    show = sub.add_parser(
+        "show", help="a study with every default filled in and its limits' sources",
+        description="Print the resolved study: every default filled in, its cases, and where "
+        "each robot limit came from.",
+    )  # fmt: skip
+    show.add_argument("study", help="a study file or a shipped study's name")
     for name, addon in PAPER_ADDONS.items():
         run.add_argument(addon.flag, action="append_const", const=name, dest="skip",
                          default=[], help=f"paper: skip {addon.doc}")  # fmt: skip
@@ -112,7 +127,7 @@ def study_files(targets: list[str]) -> list[Path]:
     """Expand ``paper`` to the shipped studies; keep other targets as paths (in order)."""
     files: list[Path] = []
     for target in targets:
-        found = sorted(STUDIES_DIR.glob("*.toml")) if target == "paper" else [Path(target)]
+        found = shipped_study_files() if target == "paper" else [Path(target)]
         files += [f for f in found if f not in files]
     return files
 
@@ -215,6 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     if args_list[:1] == ["study"]:
         args_list = args_list[1:]
     args = _parser().parse_args(args_list)
+    if args.command in ("list", "show"):
+        from studies.study_commands import list_main, show_main
+
+        return list_main(args.folders) if args.command == "list" else show_main(args.study)
     if args.jobs < 1 or (args.workers is not None and args.workers < 1):
         print("--jobs and --workers must be at least 1", file=sys.stderr)
         return EXIT_USAGE
@@ -238,7 +257,7 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted: finished cases are kept; rerun the same command to resume",
               file=sys.stderr)  # fmt: skip
         return EXIT_INTERRUPTED
-    except CgaError as exc:  # an unreachable scheduler, a failing add-on
+    except CgaError as exc:  # an unreachable or lost scheduler, a failing add-on
         print(f"cgactl study: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as exc:  # disk full, directory removed, ... while writing
@@ -254,7 +273,8 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
         print(f"two study files share a name (names are compared ignoring case): {shared}",
               file=sys.stderr)  # fmt: skip
         return EXIT_USAGE
-    options = ExecutorOptions(args.jobs, args.scheduler, args.workers)
+    dask_log = str(args.out / "dask.log")
+    options = ExecutorOptions(args.jobs, args.scheduler, args.workers, dask_log)
     local = args.executor == "local"
     # no plan registered (an install older than the entry point): the report after the cases
     planning = local and not args.no_report and "html" in REPORT_PLANS
