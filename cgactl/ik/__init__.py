@@ -3,11 +3,15 @@ and restarts, compiled), :class:`IKResult`, and the pose-error metric every IK m
 judged by (:func:`pose_error`).
 
 - :mod:`cgactl.ik.kernels`: the compiled iteration, pose error and rotation logarithm;
-- :mod:`cgactl.ik.solver`: the Python front end.
+- :mod:`cgactl.ik.task_kernels`: the same iteration on a task list's stacked residuals (IK to
+  geometric primitives), :mod:`cgactl.ik.task_rows` its packing;
+- :mod:`cgactl.ik.solver`: the Python front end (:class:`BatchResult` of ``solve_many``).
 """
 
 from cgactl.ik.solver import (
     DEFAULT_TOLERANCE,
+    TASK_TOLERANCE,
+    BatchResult,
     CgaIK,
     IKResult,
     pose_error,
@@ -17,6 +21,8 @@ from cgactl.ik.solver import (
 
 __all__ = [
     "DEFAULT_TOLERANCE",
+    "TASK_TOLERANCE",
+    "BatchResult",
     "CgaIK",
     "IKResult",
     "pose_error",

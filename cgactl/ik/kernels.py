@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numpy.typing import NDArray
 
 from cgactl.chain.kernels import kinematics_one
@@ -106,19 +106,19 @@ def damped_step(
     A: FloatArray, dq: FloatArray,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
     """``dq`` solving ``(Jᵀ J + λ I) dq = Jᵀ e`` over the ``free`` joints (the others keep
-    dq = 0) by Cholesky (J (6, n), A (n, n) workspace), then scaled so that
+    dq = 0) by Cholesky (J (m, n), e (m,), A (n, n) workspace), then scaled so that
     ``max |dq_j| ≤ max_step``."""
-    n = J.shape[1]
+    m, n = J.shape[0], J.shape[1]
     for i in range(n):
         g = 0.0
         if free[i]:
-            for k in range(6):
+            for k in range(m):
                 g += J[k, i] * e[k]
         dq[i] = g
         for j in range(i + 1):
             s = 0.0
             if free[i] and free[j]:
-                for k in range(6):
+                for k in range(m):
                     s += J[k, i] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
@@ -172,7 +172,7 @@ def _clamp(q: FloatArray, lower: FloatArray, upper: FloatArray) -> None:  # prag
         q[j] = min(upper[j], max(lower[j], q[j]))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def solve(
     data: FloatArray, target: FloatArray, seed: FloatArray, restarts: FloatArray,
     lower: FloatArray, upper: FloatArray, settings: FloatArray, q_out: FloatArray,
@@ -267,3 +267,31 @@ def solve(
     counts[0] = total_iterations
     counts[1] = attempt
     return success
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def solve_many(
+    data: FloatArray, targets: FloatArray, seeds: FloatArray, restarts: FloatArray,
+    lower: FloatArray, upper: FloatArray, settings: FloatArray, q_out: FloatArray,
+    error_out: FloatArray, counts: NDArray[np.int64], ok: NDArray[np.bool_],
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """:func:`solve` for every row ``i`` of ``targets (n, 4, 4)`` and ``seeds (n, dof)`` in
+    parallel (numba ``prange``), each row by the same kernel with its own work arrays, so row
+    i equals ``solve`` of row i bit for bit whatever the number of threads. ``restarts``
+    ``(1, R, dof)`` (the same rows for every target) or ``(n, R, dof)``; outputs ``q_out (n,
+    dof)``, ``error_out (n, 6)``, ``counts (n, 2)`` and ``ok (n,)``."""
+    shared = restarts.shape[0] == 1
+    for i in prange(targets.shape[0]):
+        rows = restarts[0] if shared else restarts[i]
+        ok[i] = solve(
+            data,
+            targets[i],
+            seeds[i],
+            rows,
+            lower,
+            upper,
+            settings,
+            q_out[i],
+            error_out[i],
+            counts[i],
+        )

@@ -3,23 +3,30 @@
 ``CgaIK(chain).solve(target, seed, restarts)`` runs the damped least-squares iteration of
 :mod:`cgactl.ik.kernels` from ``seed``, then from each row of ``restarts`` in turn, until the
 pose error is within ``tolerance`` on every position axis [m] and every rotation axis [rad].
-The whole solve, restarts included, is one compiled call (a few µs per iteration).
+The whole solve, restarts included, is one compiled call (a few µs per iteration) that
+releases the GIL. ``solve_many`` solves many targets in one parallel compiled call (every
+core by default), row by row equal to ``solve``; ``solve_tasks`` solves for a list of
+geometric tasks of :mod:`cgactl.control.tasks` instead of a full pose
+(:mod:`cgactl.ik.task_kernels`).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.errors import InvalidInputError, ShapeError
 from cgactl.ik import kernels as ik
+from cgactl.ik import task_kernels
+from cgactl.ik.task_rows import pack_tasks
 from cgactl.kernel_entry import entry_point
 from cgactl.validation import bounds, ordered_bounds, real_array
 
@@ -27,12 +34,22 @@ FloatArray = NDArray[np.float64]
 
 #: TRAC-IK's tolerance: every position axis within 1e-5 m and every rotation axis within 1e-5 rad.
 DEFAULT_TOLERANCE = 1e-5
+#: Tolerance of :meth:`CgaIK.solve_tasks`: every task residual row within 1e-6 in its unit.
+TASK_TOLERANCE = 1e-6
 
 _SIG_SOLVE = (
     "boolean(float64[::1], float64[:, ::1], float64[::1], float64[:, ::1], float64[::1],"
     " float64[::1], float64[::1], float64[::1], float64[::1], int64[::1])"
 )
 _SIG_ERROR = "void(float64[:, ::1], float64[:, ::1], float64[::1])"
+_SIG_MANY = (
+    "void(float64[::1], float64[:, :, ::1], float64[:, ::1], float64[:, :, ::1], float64[::1],"
+    " float64[::1], float64[::1], float64[:, ::1], float64[:, ::1], int64[:, ::1], boolean[::1])"
+)
+_SIG_TASKS = (
+    "boolean(float64[::1], float64[:, ::1], float64[:, ::1], float64[::1], float64[:, ::1],"
+    " float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], int64[::1])"
+)
 
 
 @functools.cache
@@ -44,6 +61,18 @@ def _compiled() -> dict[str, Any]:
     }
 
 
+@functools.cache
+def _compiled_many() -> Any:
+    """The parallel kernel (compiled on first use: its compile takes longer)."""
+    return entry_point(ik.solve_many, _SIG_MANY)
+
+
+@functools.cache
+def _compiled_tasks() -> Any:
+    """The task-list kernel (compiled on first use)."""
+    return entry_point(task_kernels.solve_tasks, _SIG_TASKS)
+
+
 @dataclass(frozen=True)
 class IKResult:
     """One inverse-kinematics solve.
@@ -53,12 +82,41 @@ class IKResult:
         converged: the method's own stopping test passed.
         iterations: iterations (linearised steps) over all attempts.
         restarts: restarts used (0 when the first attempt succeeded).
+        residual: ``(m,)`` the stacked task residuals at q, each row in its task's unit
+            (:meth:`CgaIK.solve_tasks`; None for a pose solve).
     """
 
     q: FloatArray
     converged: bool
     iterations: int
     restarts: int
+    residual: FloatArray | None = None
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Many inverse-kinematics solves (:meth:`CgaIK.solve_many`), row i for target i.
+
+    Attributes:
+        q: ``(n, dof)`` final configurations [rad or m].
+        converged: ``(n,)`` the stopping test passed.
+        iterations: ``(n,)`` iterations over all attempts.
+        restarts: ``(n,)`` restarts used.
+    """
+
+    q: FloatArray
+    converged: NDArray[np.bool_]
+    iterations: NDArray[np.int64]
+    restarts: NDArray[np.int64]
+
+    def __len__(self) -> int:
+        return int(self.converged.shape[0])
+
+    def result(self, i: int) -> IKResult:
+        """Row i as an :class:`IKResult`."""
+        return IKResult(
+            self.q[i], bool(self.converged[i]), int(self.iterations[i]), int(self.restarts[i])
+        )
 
 
 def pose_error(target: Any, pose: Any) -> tuple[FloatArray, FloatArray]:
@@ -158,13 +216,8 @@ class CgaIK:
         """Solve for the 4×4 base → tip ``target`` from ``seed (dof,)``, then from each row
         of ``restarts (R, dof)`` while the previous attempt failed."""
         t = _pose(target, "target")
-        q0 = np.ascontiguousarray(real_array(seed, "seed", (self.dof,), expected=f"({self.dof},)"))
-        if restarts is None:
-            starts = self._no_restarts
-        else:
-            starts = np.ascontiguousarray(real_array(restarts, "restarts"))
-            if starts.ndim != 2 or starts.shape[1] != self.dof:
-                raise ShapeError("restarts", f"(R, {self.dof})", tuple(starts.shape))
+        q0 = self._seed(seed)
+        starts = self._restarts(restarts)
         q = np.empty(self.dof)
         error = np.empty(6)
         counts = np.zeros(2, dtype=np.int64)
@@ -183,3 +236,104 @@ class CgaIK:
         if self.continuous.any():
             q = wrap_angles(q, self.continuous)
         return IKResult(q, bool(ok), int(counts[0]), int(counts[1]))
+
+    def solve_many(
+        self, targets: Any, seeds: Any, restarts: Any = None, *, threads: int | None = None
+    ) -> BatchResult:
+        """:meth:`solve` for each of ``targets (n, 4, 4)`` from ``seeds (n, dof)`` in one
+        parallel compiled call, row i equal bit for bit to ``solve(targets[i], seeds[i],
+        restarts[i])``. ``restarts``: None, ``(R, dof)`` (the same rows for every target) or
+        ``(n, R, dof)``. ``threads``: worker threads (default every core numba may use;
+        1 runs on this thread only); the results do not depend on it."""
+        ts = np.ascontiguousarray(real_array(targets, "targets"))
+        if ts.ndim != 3 or ts.shape[1:] != (4, 4):
+            raise ShapeError("targets", "(n, 4, 4)", tuple(ts.shape))
+        n = ts.shape[0]
+        q0 = np.ascontiguousarray(real_array(seeds, "seeds"))
+        if q0.shape != (n, self.dof):
+            raise ShapeError("seeds", f"({n}, {self.dof})", tuple(q0.shape))
+        if restarts is None:
+            starts = np.empty((1, 0, self.dof))
+        else:
+            starts = np.ascontiguousarray(real_array(restarts, "restarts"))
+            if starts.ndim == 2 and starts.shape[1] == self.dof:
+                starts = starts[None]
+            elif not (starts.ndim == 3 and starts.shape[0] == n and starts.shape[2] == self.dof):
+                raise ShapeError(
+                    "restarts", f"(R, {self.dof}) or ({n}, R, {self.dof})", tuple(starts.shape)
+                )
+        count = _threads(threads)
+        q = np.empty((n, self.dof))
+        error = np.empty((n, 6))
+        counts = np.zeros((n, 2), dtype=np.int64)
+        ok = np.zeros(n, dtype=np.bool_)
+        kernel = _compiled_many()
+        before = numba.get_num_threads()
+        numba.set_num_threads(count)
+        try:
+            kernel(
+                self.chain._data, ts, q0, starts, self.lower, self.upper, self._settings, q,
+                error, counts, ok,
+            )  # fmt: skip
+        finally:
+            numba.set_num_threads(before)
+        if self.continuous.any():
+            q[:, self.continuous] = wrap_angles(q.T, self.continuous).T[:, self.continuous]
+        return BatchResult(q, ok, counts[:, 0].copy(), counts[:, 1].copy())
+
+    def solve_tasks(
+        self,
+        tasks: Sequence[Any],
+        seed: Any,
+        restarts: Any = None,
+        *,
+        tolerance: float = TASK_TOLERANCE,
+    ) -> IKResult:
+        """Solve for a list of equality tasks of :mod:`cgactl.control.tasks` (a point on a
+        plane, an axis through a point, ...; gains, weights and priorities ignored) from
+        ``seed``, then each row of ``restarts (R, dof)``: converged when every residual row is
+        within ``tolerance`` in its task's unit [m or 1] (q is inside the limits by
+        construction). The directions the tasks leave free stay free. ``residual`` of the
+        result is the stacked residual reached (also when not converged)."""
+        if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance) and tolerance > 0):
+            raise InvalidInputError(f"tolerance must be a finite number > 0, got {tolerance!r}")
+        rows, homes, m = pack_tasks(self.chain, tasks)
+        q0 = self._seed(seed)
+        starts = self._restarts(restarts)
+        settings = self._settings.copy()
+        settings[1] = tolerance
+        q = np.empty(self.dof)
+        residual = np.empty(m)
+        counts = np.zeros(2, dtype=np.int64)
+        ok = _compiled_tasks()(
+            self.chain._data, rows, homes, q0, starts, self.lower, self.upper, settings, q,
+            residual, counts,
+        )  # fmt: skip
+        if self.continuous.any():
+            q = wrap_angles(q, self.continuous)
+        return IKResult(q, bool(ok), int(counts[0]), int(counts[1]), residual)
+
+    def _seed(self, seed: Any) -> FloatArray:
+        return np.ascontiguousarray(
+            real_array(seed, "seed", (self.dof,), expected=f"({self.dof},)")
+        )
+
+    def _restarts(self, restarts: Any) -> FloatArray:
+        if restarts is None:
+            return self._no_restarts
+        starts = np.ascontiguousarray(real_array(restarts, "restarts"))
+        if starts.ndim != 2 or starts.shape[1] != self.dof:
+            raise ShapeError("restarts", f"(R, {self.dof})", tuple(starts.shape))
+        return starts
+
+
+def _threads(threads: int | None) -> int:
+    """The number of worker threads: None → every thread numba may use."""
+    most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    if threads is None:
+        return most
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise InvalidInputError(f"threads must be a whole number >= 1, got {threads!r}")
+    if threads > most:
+        raise InvalidInputError(f"threads must be at most {most} (numba's threads), got {threads}")
+    return int(threads)
