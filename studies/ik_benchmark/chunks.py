@@ -1,8 +1,12 @@
 """Deterministic chunks of work (chain × method × sample range) and the function that runs one.
 
-A chunk's rows depend only on the chunk (seed, chain, method and its options, sample range):
-every sample is solved from scratch (no state is carried from one solve to the next), so the
-results do not depend on the executor, the number of workers or the order of the chunks.
+A chunk's rows depend only on the chunk (seed, chain, method and its options, sample range,
+target family): every sample is solved from scratch (no state is carried from one solve to the
+next), so the results do not depend on the executor, the number of workers or the order of the
+chunks. A method with a batch solver (``solve_many``: cga) gives a pose chunk's results from one
+batched call per seed kind, and times its solves one by one for ``time_s``; a primitive chunk
+(``targets`` a family of :mod:`studies.ik_benchmark.primitives`) runs in
+:mod:`studies.ik_benchmark.primitive_chunks`.
 """
 
 from __future__ import annotations
@@ -17,8 +21,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from cgactl.errors import InvalidInputError, SolverError
+from cgactl.ik import IKResult
 from studies.ik_benchmark.chains import IKChain, load_chain
 from studies.ik_benchmark.methods import METHODS, Solver
+from studies.ik_benchmark.primitives import FAMILIES, TARGET_KINDS
 from studies.ik_benchmark.protocol import (
     COLUMNS,
     PROTOCOL_VERSION,
@@ -34,7 +41,8 @@ from studies.ik_benchmark.protocol import (
 class Chunk:
     """Samples ``start..stop-1`` of ``chain`` solved by ``method`` with ``options``.
 
-    ``seed``: the protocol seed; ``timeout_s``: the wall-time limit of ``within_timeout``."""
+    ``seed``: the protocol seed; ``timeout_s``: the wall-time limit of ``within_timeout``;
+    ``targets``: ``"pose"`` (the protocol's full poses) or a primitive family."""
 
     chain: str
     method: str
@@ -43,6 +51,7 @@ class Chunk:
     seed: int
     timeout_s: float
     options: tuple[tuple[str, Any], ...]
+    targets: str = "pose"
 
     @property
     def solves(self) -> int:
@@ -51,14 +60,18 @@ class Chunk:
     def fingerprint(self) -> str:
         """Hash of everything the chunk's rows depend on (12 hex digits)."""
         payload = {**asdict(self), "protocol": PROTOCOL_VERSION, "tolerance": TOLERANCE}
+        if self.targets == "pose":  # the fingerprints of pose chunks from before families
+            del payload["targets"]
         text = json.dumps(payload, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
     @property
     def name(self) -> str:
         """File-safe unique name: chain, method, sample range and fingerprint."""
+        family = "" if self.targets == "pose" else f"__{self.targets}"
         return (
-            f"{self.chain}__{self.method}__{self.start:08d}-{self.stop:08d}__{self.fingerprint()}"
+            f"{self.chain}__{self.method}{family}__{self.start:08d}-{self.stop:08d}__"
+            f"{self.fingerprint()}"
         )
 
 
@@ -69,22 +82,36 @@ def plan_chunks(
     seed: int,
     timeout_s: float,
     options: dict[str, dict[str, Any]] | None = None,
+    targets: str = "pose",
 ) -> list[Chunk]:
     """Every chunk of a run: method-major, the methods with the largest chunks (the fastest
-    per sample) first, so that an interrupted long run has whole tables for them; then chain
-    and sample order.
+    per sample) first, so that an interrupted long run has whole tables for them; then chain,
+    target family and sample order.
 
-    ``samples``: samples per method; ``options``: per-method option overrides."""
+    ``samples``: samples per method; ``options``: per-method option overrides; ``targets``:
+    ``"pose"`` or ``"primitives"`` (every family; InvalidInputError for a method that solves
+    full poses only)."""
+    if targets not in TARGET_KINDS:
+        raise InvalidInputError(f"targets must be one of {TARGET_KINDS}, got {targets!r}")
+    families = ("pose",) if targets == "pose" else FAMILIES
     chunks = []
     order = sorted(methods, key=lambda m: (-METHODS.get(m).chunk_samples, methods.index(m)))
     for method in order:
         entry = METHODS.get(method)
+        if targets != "pose" and entry.build_tasks is None:
+            raise InvalidInputError(
+                f"method {method!r} solves full poses only; the primitive targets need "
+                "a method with build_tasks (cga, pinocchio, nlp)"
+            )
         resolved = tuple(sorted(entry.resolved((options or {}).get(method)).items()))
         n, size = samples[method], entry.chunk_samples
         for chain in chains:
-            for start in range(0, n, size):
-                stop = min(n, start + size)
-                chunks.append(Chunk(chain, method, start, stop, seed, timeout_s, resolved))
+            for family in families:
+                for start in range(0, n, size):
+                    stop = min(n, start + size)
+                    chunks.append(
+                        Chunk(chain, method, start, stop, seed, timeout_s, resolved, family)
+                    )
     return chunks
 
 
@@ -99,26 +126,50 @@ def warm_solver(chain_name: str, method: str, options: tuple[tuple[str, Any], ..
     return solver
 
 
+def _batched(
+    solver: Solver, chain: IKChain, chunk: Chunk, poses: NDArray[Any], restarts: int
+) -> dict[str, Any] | None:
+    """Seed kind → the batch result of every sample (None: the method has no ``solve_many``)."""
+    solve_many = getattr(solver, "solve_many", None)
+    if solve_many is None:
+        return None
+    starts = [sample_starts(chain, chunk.seed, s, restarts) for s in range(chunk.start, chunk.stop)]
+    rows = np.array([r for _, r in starts]).reshape(len(starts), restarts, chain.dof)
+    seeds = {
+        "mid": np.tile(chain.mid, (len(starts), 1)),
+        "random": np.array([s for s, _ in starts]),
+    }
+    return {kind: solve_many(poses, seeds[kind], rows) for kind in SEED_KINDS}
+
+
 def run_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
     """Solve every sample of the chunk from each seed kind; the rows as columns (see
     :data:`studies.ik_benchmark.protocol.COLUMNS`)."""
+    if chunk.targets != "pose":
+        from studies.ik_benchmark.primitive_chunks import run_primitive_chunk
+
+        return run_primitive_chunk(chunk)
     chain: IKChain = load_chain(chunk.chain)
     solver = warm_solver(chunk.chain, chunk.method, chunk.options)
     restarts = int(dict(chunk.options)["restarts"])
     targets = target_configurations(chain, chunk.seed, chunk.start, chunk.stop)
+    poses = np.array([chain.reference_pose(q) for q in targets]).reshape(-1, 4, 4)
+    batch = _batched(solver, chain, chunk, poses, restarts)
     per_solve = [
         c for c in COLUMNS if c not in ("robot", "chain", "dof", "method", "within_timeout")
     ]
     rows: dict[str, list[Any]] = {k: [] for k in per_solve}
     clock = time.perf_counter
-    for offset, q_target in enumerate(targets):
+    for offset in range(targets.shape[0]):
         sample = chunk.start + offset
-        target = chain.reference_pose(q_target)
+        target = poses[offset]
         random_seed, restart_rows = sample_starts(chain, chunk.seed, sample, restarts)
         for kind, seed in zip(SEED_KINDS, (chain.mid, random_seed), strict=True):
             begin = clock()
             result = solver.solve(target, seed, restart_rows)
             elapsed = clock() - begin
+            if batch is not None:  # the results of the batched call; this solve times one
+                result = _same(batch[kind].result(offset), result, chunk.name)
             verdict = judge(chain, target, result.q)
             for key, value in (
                 ("seed_kind", kind),
@@ -132,6 +183,19 @@ def run_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
                 ("within_limits", verdict.within_limits),
             ):
                 rows[key].append(value)
+    return columns(chain, chunk, rows)
+
+
+def _same(batched: IKResult, single: IKResult, where: str) -> IKResult:
+    """The batched result, checked equal to the timed single solve (the determinism of
+    ``solve_many``: a difference would be a bug, never noise)."""
+    if batched.q.tobytes() != single.q.tobytes() or batched.converged != single.converged:
+        raise SolverError("solve_many", "differs from solve on a row", detail=where)
+    return batched
+
+
+def columns(chain: IKChain, chunk: Chunk, rows: dict[str, list[Any]]) -> dict[str, NDArray[Any]]:
+    """The chunk's rows as the result columns (:data:`~studies.ik_benchmark.protocol.COLUMNS`)."""
     n = len(rows["sample"])
     success = np.array(rows["success"], dtype=bool)
     time_s = np.array(rows["time_s"], dtype=np.float64)

@@ -20,6 +20,7 @@ from pathlib import Path  # noqa: E402
 from cgactl.errors import CgaError  # noqa: E402
 from studies.ik_benchmark.chains import arm_names  # noqa: E402
 from studies.ik_benchmark.methods import METHODS  # noqa: E402
+from studies.ik_benchmark.primitives import TARGET_KINDS  # noqa: E402
 from studies.ik_benchmark.run import (  # noqa: E402
     DEFAULT_OUT,
     EXECUTORS,
@@ -104,6 +105,13 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--out", type=Path, default=DEFAULT_OUT, help=f"output directory (default {DEFAULT_OUT})"
     )
+    parser.add_argument(
+        "--targets",
+        choices=TARGET_KINDS,
+        default="pose",
+        help="pose (default: the protocol's full poses) or primitives (a plane, a look-at point "
+        "and a line per sample; methods cga, pinocchio, nlp)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress display")
     return parser
 
@@ -116,10 +124,11 @@ def _print_outcome(outcome: BenchmarkOutcome) -> None:
     )
     print(f"{'chain':18s} {'method':10s} {'seed':6s} {'solved':>8s} {'≤T':>8s} {'mean ms':>9s}")
     for r in rows:
+        family = "" if r.get("targets", "pose") == "pose" else f" {r['targets']}"
         print(
             f"{r['chain']:18s} {r['method']:10s} {r['seed_kind']:6s} "
             f"{100 * r['solve_rate']:7.2f}% {100 * r['within_timeout_rate']:7.2f}% "
-            f"{r['mean_time_ms']:9.3f}"
+            f"{r['mean_time_ms']:9.3f}{family}"
         )
     means: dict[str, list[float]] = {}
     for r in rows:
@@ -150,6 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         scheduler=args.scheduler,
         workers=args.workers,
         out=args.out,
+        targets=args.targets,
     )
     try:
         outcome = run_benchmark(config, progress=not args.quiet)

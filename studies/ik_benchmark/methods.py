@@ -31,6 +31,13 @@ class Solver(Protocol):
     def solve(self, target: Any, seed: Any, restarts: Any) -> IKResult: ...
 
 
+class TaskSolver(Protocol):
+    """What a method builds for one chain for the primitive targets: IK to a list of tasks of
+    :mod:`cgactl.control.tasks` (the result's ``residual``: the stacked residual reached)."""
+
+    def solve_tasks(self, tasks: Any, seed: Any, restarts: Any) -> IKResult: ...
+
+
 @dataclass(frozen=True)
 class IKMethod:
     """A registry entry.
@@ -42,12 +49,15 @@ class IKMethod:
         options: the method's :class:`studies.methods.Option` entries (type ``"number"``,
             a positive default, ``minimum`` 1 for counts); must include ``restarts``.
         chunk_samples: samples per chunk (a few seconds of work).
+        build_tasks: ``build_tasks(chain, options) -> TaskSolver`` for the primitive targets
+            (``--targets primitives``), or None when the method solves full poses only.
     """
 
     doc: str
     build: Callable[[IKChain, Mapping[str, Any]], Solver]
     options: tuple[Option, ...]
     chunk_samples: int
+    build_tasks: Callable[[IKChain, Mapping[str, Any]], TaskSolver] | None = None
 
     def resolved(self, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """The defaults with ``overrides`` applied: InvalidInputError for an unknown key, a
@@ -130,6 +140,34 @@ def _nlp(chain: IKChain, options: Mapping[str, Any]) -> Solver:
     )
 
 
+def _cga_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
+    solver: TaskSolver = _cga(chain, options)  # type: ignore[assignment]
+    return solver
+
+
+def _pinocchio_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
+    from baselines.ik_loop import LoopSettings
+    from baselines.ik_tasks import PinocchioTaskIK
+    from cgactl.ik import TASK_TOLERANCE
+
+    settings = LoopSettings(iterations=int(options["iterations"]), tolerance=TASK_TOLERANCE)
+    return PinocchioTaskIK(
+        chain.model, TIP_FRAME, BASE_FRAME, chain.lower, chain.upper, settings,
+        ee_point=chain.chain.ee_point, ee_line=chain.chain.ee_line,
+    )  # fmt: skip
+
+
+def _nlp_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
+    from baselines.ik_nlp_tasks import NlpTaskIK
+
+    jit = options["jit"]
+    if jit not in (0, 1):
+        raise InvalidInputError(f"option 'jit' must be 0 or 1, got {jit!r}")
+    return NlpTaskIK(
+        chain.chain, chain.lower, chain.upper, iterations=int(options["iterations"]), jit=jit == 1
+    )
+
+
 def _count(key: str, default: int, doc: str) -> Option:
     return Option(key, "number", default, doc, minimum=1)
 
@@ -150,6 +188,7 @@ METHODS.register(
         _cga,
         (_iterations(40), _restarts(200)),
         2000,
+        build_tasks=_cga_tasks,
     ),
 )
 METHODS.register(
@@ -159,6 +198,7 @@ METHODS.register(
         _pinocchio,
         (_iterations(40), _restarts(20)),
         250,
+        build_tasks=_pinocchio_tasks,
     ),
 )
 METHODS.register(
@@ -203,5 +243,6 @@ METHODS.register(
             ),
         ),
         50,
+        build_tasks=_nlp_tasks,
     ),
 )

@@ -43,6 +43,12 @@ from studies.ik_benchmark.protocol import sample_generator
 
 FloatArray = NDArray[np.float64]
 FAMILIES = ("pen", "look_at", "peg")
+#: per family, which residual rows are lengths [m] (the others are unitless direction rows).
+METRE_ROWS = {
+    "pen": np.array([True, False, False, False]),
+    "look_at": np.array([True, True, True, True]),
+    "peg": np.array([False, False, False, True, True, True]),
+}
 #: ``--targets`` values: the pose protocol, or the three primitive families.
 TARGET_KINDS = ("pose", "primitives")
 
@@ -125,10 +131,13 @@ def residuals(chain: IKChain, target: PrimitiveTarget, pose: FloatArray) -> Floa
 
 @dataclass(frozen=True)
 class PrimitiveVerdict:
-    """``success``, the largest residual row ``residual_max`` and ``within_limits``."""
+    """``success``, the largest residual row ``residual_max``, the largest length row
+    ``metres_max`` [m] and unitless row ``unitless_max`` (0 without one), ``within_limits``."""
 
     success: bool
     residual_max: float
+    metres_max: float
+    unitless_max: float
     within_limits: bool
 
 
@@ -136,10 +145,15 @@ def judge(chain: IKChain, target: PrimitiveTarget, q: Any) -> PrimitiveVerdict:
     """Residuals by Pinocchio's forward kinematics at q, the tolerance and the limits."""
     q = np.asarray(q, dtype=np.float64)
     if q.shape != (chain.dof,) or not np.isfinite(q).all():
-        return PrimitiveVerdict(False, math.inf, False)
-    worst = float(np.abs(residuals(chain, target, chain.reference_pose(q))).max())
+        return PrimitiveVerdict(False, math.inf, math.inf, math.inf, False)
+    rows = np.abs(residuals(chain, target, chain.reference_pose(q)))
+    metres = METRE_ROWS[target.family]
+    worst = float(rows.max())
     inside = bool(((q >= chain.sample_lower) & (q <= chain.sample_upper)).all())
-    return PrimitiveVerdict(worst <= TASK_TOLERANCE and inside, worst, inside)
+    unitless = float(rows[~metres].max()) if (~metres).any() else 0.0
+    return PrimitiveVerdict(
+        worst <= TASK_TOLERANCE and inside, worst, float(rows[metres].max()), unitless, inside
+    )
 
 
 def primitive_pose(target: PrimitiveTarget, rng: Generator) -> FloatArray:

@@ -20,6 +20,7 @@ from studies.ik_benchmark.chains import arm_names, arm_spec
 from studies.ik_benchmark.chunks import Chunk, plan_chunks
 from studies.ik_benchmark.execute import Columns, run_dask, run_serial
 from studies.ik_benchmark.methods import METHODS
+from studies.ik_benchmark.primitives import TARGET_KINDS
 from studies.ik_benchmark.progress import Progress
 from studies.ik_benchmark.store import (
     missing_chunks,
@@ -61,6 +62,8 @@ class BenchmarkConfig:
         executor: ``"dask"``, ``"serial"`` or :data:`POOL`; ``scheduler``: address of a running Dask
             scheduler (None: a local cluster of ``workers`` processes).
         out: output directory.
+        targets: ``"pose"`` (the protocol's full poses) or ``"primitives"`` (the target
+            families of :mod:`studies.ik_benchmark.primitives`).
     """
 
     robots: tuple[str, ...] = field(default_factory=lambda: tuple(arm_names()))
@@ -75,6 +78,7 @@ class BenchmarkConfig:
     scheduler: str | None = None
     workers: int = 2
     out: Path = DEFAULT_OUT
+    targets: str = "pose"
 
     def validate(self) -> None:
         """Raise :class:`cgactl.errors.InvalidInputError` (or UnknownNameError) on bad input."""
@@ -109,6 +113,8 @@ class BenchmarkConfig:
                 )
         for method, _ in self.options_by_method:
             self.options_for(method)  # an unknown method, key or a bad value raises
+        if self.targets not in TARGET_KINDS:
+            raise InvalidInputError(f"targets must be one of {TARGET_KINDS}, got {self.targets!r}")
 
     def options_for(self, method: str) -> dict[str, Any]:
         """The resolved options of ``method`` (defaults with this run's overrides)."""
@@ -124,8 +130,9 @@ class BenchmarkConfig:
         samples = {m: self.samples_for(m) for m in self.methods}
         overrides = {m: dict(o) for m, o in self.options_by_method}
         chunks = plan_chunks(
-            list(self.robots), list(self.methods), samples, self.seed, self.timeout_s, overrides
-        )
+            list(self.robots), list(self.methods), samples, self.seed, self.timeout_s, overrides,
+            self.targets,
+        )  # fmt: skip
         return [c for c in chunks if c.chain in self.robots_for(c.method)]
 
 
@@ -237,6 +244,7 @@ def config_facts(config: BenchmarkConfig) -> dict[str, Any]:
     """The settings the report prints: seed, timeout, samples, methods with docs and options."""
     return {
         "seed": config.seed,
+        "targets": config.targets,
         "timeout_s": config.timeout_s,
         "samples": {m: config.samples_for(m) for m in config.methods},
         "chains": {m: list(config.robots_for(m)) for m in config.methods},

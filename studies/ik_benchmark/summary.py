@@ -36,6 +36,7 @@ SUMMARY_COLUMNS = (
     "rot_err_p98",
     "mean_iterations",
     "mean_restarts",
+    "targets",
 )
 _READ = [
     "dof",
@@ -74,11 +75,11 @@ def _quantile(values: NDArray[np.float64], p: float) -> float:
 
 def aggregate(out: Path, chunks: list[Chunk]) -> Aggregates:
     """Aggregates of every (chain, method) group of ``chunks`` (all partitions must exist)."""
-    groups: dict[tuple[str, str], list[Chunk]] = defaultdict(list)
+    groups: dict[tuple[str, str, str], list[Chunk]] = defaultdict(list)
     for chunk in chunks:
-        groups[(chunk.chain, chunk.method)].append(chunk)
+        groups[(chunk.chain, chunk.method, chunk.targets)].append(chunk)
     result = Aggregates()
-    for (chain, method), members in groups.items():
+    for (chain, method, targets), members in groups.items():
         data = read_columns(out, members, _READ)
         for name, store, bins in (
             ("time_s", result.time_hist, TIME_BINS),
@@ -116,6 +117,7 @@ def aggregate(out: Path, chunks: list[Chunk]) -> Aggregates:
                     if n
                     else float("nan"),
                     "mean_restarts": float(data["restarts"][pick].mean()) if n else float("nan"),
+                    "targets": targets,
                 }
             )
     return result

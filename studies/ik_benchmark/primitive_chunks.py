@@ -1,0 +1,77 @@
+"""A chunk of primitive targets (``--targets primitives``, one family per chunk): every sample's
+target of the chunk's family solved by the method's task solver from each seed kind, judged by
+:func:`studies.ik_benchmark.primitives.judge`, recorded in the benchmark's columns.
+
+The sample's own generator draws q, the families' free parameters, then the random seed and the
+restart rows (the same for every method). ``pos_err_max`` holds the largest length residual
+[m], ``rot_err_max`` the largest unitless (direction) residual.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cgactl.errors import InvalidInputError
+from studies.ik_benchmark.chains import IKChain, load_chain
+from studies.ik_benchmark.chunks import Chunk, columns
+from studies.ik_benchmark.methods import METHODS, TaskSolver
+from studies.ik_benchmark.primitives import judge, sample_targets
+from studies.ik_benchmark.protocol import COLUMNS, SEED_KINDS
+
+
+@functools.cache
+def warm_task_solver(
+    chain_name: str, method: str, options: tuple[tuple[str, Any], ...], family: str
+) -> TaskSolver:
+    """The method's task solver for the chain, built once per process and warmed up by one
+    untimed solve of the family's first target."""
+    chain = load_chain(chain_name)
+    build = METHODS.get(method).build_tasks
+    if build is None:
+        raise InvalidInputError(f"method {method!r} has no task solver")
+    solver = build(chain, dict(options))
+    _, targets, _ = sample_targets(chain, 0, 0)
+    solver.solve_tasks(targets[family].tasks(), chain.mid, np.empty((0, chain.dof)))
+    return solver
+
+
+def run_primitive_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
+    """Solve every sample's target of the chunk's family from each seed kind (see the module
+    docstring); the rows as columns."""
+    chain: IKChain = load_chain(chunk.chain)
+    solver = warm_task_solver(chunk.chain, chunk.method, chunk.options, chunk.targets)
+    restarts = int(dict(chunk.options)["restarts"])
+    per_solve = [
+        c for c in COLUMNS if c not in ("robot", "chain", "dof", "method", "within_timeout")
+    ]
+    rows: dict[str, list[Any]] = {k: [] for k in per_solve}
+    clock = time.perf_counter
+    span = chain.sample_upper - chain.sample_lower
+    for sample in range(chunk.start, chunk.stop):
+        _, targets, rng = sample_targets(chain, chunk.seed, sample)
+        target = targets[chunk.targets]
+        starts = chain.sample_lower + span * rng.random((1 + restarts, chain.dof))
+        tasks = target.tasks()
+        for kind, seed in zip(SEED_KINDS, (chain.mid, starts[0]), strict=True):
+            begin = clock()
+            result = solver.solve_tasks(tasks, seed, starts[1:])
+            elapsed = clock() - begin
+            verdict = judge(chain, target, result.q)
+            for key, value in (
+                ("seed_kind", kind),
+                ("sample", sample),
+                ("success", verdict.success),
+                ("iterations", result.iterations),
+                ("restarts", result.restarts),
+                ("time_s", elapsed),
+                ("pos_err_max", verdict.metres_max),
+                ("rot_err_max", verdict.unitless_max),
+                ("within_limits", verdict.within_limits),
+            ):
+                rows[key].append(value)
+    return columns(chain, chunk, rows)
