@@ -34,6 +34,10 @@ FloatArray = NDArray[np.float64]
 
 #: TRAC-IK's tolerance: every position axis within 1e-5 m and every rotation axis within 1e-5 rad.
 DEFAULT_TOLERANCE = 1e-5
+#: Targets per work item of :meth:`CgaIK.solve_many`'s threads: small items keep the threads
+#: busy to the end whatever the spread of the solves' costs (a solve that needs many restarts
+#: takes 100× one that needs none) or the load of the machine.
+PARALLEL_CHUNK = 4
 #: Tolerance of :meth:`CgaIK.solve_tasks`: every task residual row within 1e-6 in its unit.
 TASK_TOLERANCE = 1e-6
 
@@ -270,12 +274,14 @@ class CgaIK:
         kernel = _compiled_many()
         before = numba.get_num_threads()
         numba.set_num_threads(count)
+        chunk = numba.set_parallel_chunksize(PARALLEL_CHUNK)
         try:
             kernel(
                 self.chain._data, ts, q0, starts, self.lower, self.upper, self._settings, q,
                 error, counts, ok,
             )  # fmt: skip
         finally:
+            numba.set_parallel_chunksize(chunk)
             numba.set_num_threads(before)
         if self.continuous.any():
             q[:, self.continuous] = wrap_angles(q.T, self.continuous).T[:, self.continuous]
