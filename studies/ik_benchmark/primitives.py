@@ -13,10 +13,10 @@ forward kinematics), each with one random free parameter from the same generator
 - ``peg``: the tool line on the line through x along n (``AxisOnLine``), anchored at x + s n,
   s uniform in [-0.1, 0.1] m.
 
-Success (:func:`judge`): every residual row within 1e-6 in its unit, computed in closed form
-(distances and cross products) from Pinocchio's base → tip pose at the returned q, and q inside
-the limits. :func:`primitive_pose` is the hook of a full-pose method (a TRAC-IK user's
-workaround): it fills the free parameters at random to make a pose.
+Success (:func:`judge`): every residual row within 1e-6 in its unit, computed in the Euclidean
+twins' forms (distances and cross products, numpy) from Pinocchio's base → tip pose at the
+returned q, and q inside the limits. :func:`primitive_pose` is the hook of a full-pose method
+(a TRAC-IK user's workaround): it fills the free parameters at random to make a pose.
 """
 
 from __future__ import annotations
@@ -81,11 +81,13 @@ class PrimitiveTarget:
         return [AxisOnLine(point=p, direction=n)]
 
 
-def tool(chain: IKChain, pose: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Tool point x [m] and unit tool axis n of the chain at a base → tip ``pose``."""
-    point = np.asarray(chain.chain.ee_point, dtype=np.float64)
-    axis = np.asarray(chain.chain.ee_line, dtype=np.float64)[:3]
-    return pose[:3, :3] @ point + pose[:3, 3], pose[:3, :3] @ axis
+def tool(chain: IKChain, pose: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Tool point x [m], unit tool axis n and the axis' point c [m] closest to the tip origin,
+    of the chain at a base → tip ``pose``."""
+    line = np.asarray(chain.chain.ee_line, dtype=np.float64)
+    R, t = pose[:3, :3], pose[:3, 3]
+    x = R @ np.asarray(chain.chain.ee_point, dtype=np.float64) + t
+    return x, R @ line[:3], R @ np.cross(line[:3], line[3:]) + t
 
 
 def _in_plane(n: FloatArray, rng: Generator, radius: float) -> FloatArray:
@@ -106,7 +108,7 @@ def sample_targets(
     sample's own generator (whose next draws are the random seed and restarts)."""
     rng = sample_generator(chain, seed, sample)
     q = chain.sample_lower + (chain.sample_upper - chain.sample_lower) * rng.random(chain.dof)
-    x, n = tool(chain, chain.reference_pose(q))
+    x, n, _ = tool(chain, chain.reference_pose(q))
     targets = {
         "pen": PrimitiveTarget("pen", x + _in_plane(n, rng, 0.1), n),
         "look_at": PrimitiveTarget("look_at", x + (d := 0.1 + 0.4 * rng.random()) * n, n, d),
@@ -116,16 +118,18 @@ def sample_targets(
 
 
 def residuals(chain: IKChain, target: PrimitiveTarget, pose: FloatArray) -> FloatArray:
-    """The target's residual rows at a base → tip ``pose``, in closed form: pen (n·(x − p) [m],
-    n' − n), look_at (n' × (P − x) [m], |x − P| − d [m]), peg (n' − n, n × (x − p) [m])."""
-    x, axis = tool(chain, pose)
+    """The target's residual rows at a base → tip ``pose``, in the Euclidean twins' forms
+    (:mod:`baselines.euclidean_tasks`): pen (n·x − n·p [m], n' − n), look_at (n' × (P − c')
+    [m], |x − P| − d [m]), peg (n' − n, c' × n' − p × n [m]) for the tool point x and the tool
+    axis n' through c'."""
+    x, axis, c = tool(chain, pose)
     p, n = target.point, target.direction
     if target.family == "pen":
-        return np.concatenate([[n @ (x - p)], axis - n])
+        return np.concatenate([[n @ x - n @ p], axis - n])
     if target.family == "look_at":
-        return np.concatenate([np.cross(axis, p - x), [np.linalg.norm(x - p) - target.radius]])
+        return np.concatenate([np.cross(axis, p - c), [np.linalg.norm(x - p) - target.radius]])
     if target.family == "peg":
-        return np.concatenate([axis - n, np.cross(n, x - p)])
+        return np.concatenate([axis - n, np.cross(c, axis) - np.cross(p, n)])
     raise UnknownNameError("primitive family", target.family, FAMILIES)
 
 
