@@ -45,6 +45,7 @@ SUMMARY_COLUMNS = (
     "mean_iterations",
     "mean_restarts",
     "note",
+    "targets",
     *(f"cga_over_{peer}" for peer in PEERS),
 )
 _READ = [
@@ -94,20 +95,24 @@ def not_applicable_row(chain: str, dof: int, method: str, kind: str, reason: str
     row: dict[str, Any] = {k: float("nan") for k in SUMMARY_COLUMNS}
     row.update(
         {"chain": chain, "dof": dof, "method": method, "seed_kind": kind, "solves": 0,
-         "note": f"n/a: {reason}"}
+         "note": f"n/a: {reason}", "targets": "pose"}
     )  # fmt: skip
     return row
 
 
 def add_ratios(rows: list[dict[str, Any]]) -> None:
     """Set ``cga_over_<peer>`` on every row: on cga's rows its mean time per solve over the
-    peer's (same chain and seed kind), NaN elsewhere or when either is missing."""
-    mean = {(r["chain"], r["method"], r["seed_kind"]): r["mean_time_ms"] for r in rows}
+    peer's (same chain, seed kind and target family), NaN elsewhere or when either is missing."""
+    mean = {
+        (r["chain"], r["method"], r["seed_kind"], r.get("targets", "pose")): r["mean_time_ms"]
+        for r in rows
+    }
     for row in rows:
         for peer in PEERS:
             ratio = float("nan")
             if row["method"] == "cga":
-                theirs = mean.get((row["chain"], peer, row["seed_kind"]), float("nan"))
+                key = (row["chain"], peer, row["seed_kind"], row.get("targets", "pose"))
+                theirs = mean.get(key, float("nan"))
                 ratio = row["mean_time_ms"] / theirs if theirs > 0 else float("nan")
             row[f"cga_over_{peer}"] = ratio
 
@@ -118,11 +123,11 @@ def aggregate(
     """Aggregates of every (chain, method) group of ``chunks`` (all partitions must exist),
     plus an "n/a" row per seed kind for each ``(method, chain, reason)`` of
     ``not_applicable``."""
-    groups: dict[tuple[str, str], list[Chunk]] = defaultdict(list)
+    groups: dict[tuple[str, str, str], list[Chunk]] = defaultdict(list)
     for chunk in chunks:
-        groups[(chunk.chain, chunk.method)].append(chunk)
+        groups[(chunk.chain, chunk.method, chunk.targets)].append(chunk)
     result = Aggregates()
-    for (chain, method), members in groups.items():
+    for (chain, method, targets), members in groups.items():
         data = read_columns(out, members, _READ)
         for name, store, bins in (
             ("time_s", result.time_hist, TIME_BINS),
@@ -160,6 +165,7 @@ def aggregate(
                     "mean_iterations": _mean_reported(data["iterations"][pick]),
                     "mean_restarts": _mean_reported(data["restarts"][pick]),
                     "note": "",
+                    "targets": targets,
                 }
             )
     for method, chain, reason in not_applicable or []:
