@@ -53,6 +53,8 @@ dl.legend dd::before { content: "— "; }
 #: their order matters (the costliest tasks go first).
 FIGURE_COST = 0.25
 REPLAY_COST = 1.0
+#: the file name of a study's comparison replay, in the study's directory
+COMPARISON_FILE = "replay_comparison.html"
 
 #: The section renderer of each paper add-on, by the add-on's name.
 ADDON_SECTIONS = {"ik-benchmark": paper_section}
@@ -69,40 +71,115 @@ class StudyReport:
     problems: list[str] = field(default_factory=list)
     seconds: float = 0.0
     table_html: str = ""  # the summary table's HTML fragment (the page's copy of summary.html)
+    comparison: str = ""  # the comparison replay (every method in one scene), if any
 
 
-def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
-    from reports.replay import MAX_FPS, frame_indices, write_replay
-    from studies.robot_spec import load_robot
+def _kept_run(outcome: StudyOutcome, case: str, entry: Any) -> dict[str, Any]:
+    """A case's arrays at the animation's kept frames: ``t`` [s], ``q``, ``roots``, and its
+    first chain's reference and tool paths [m] (all samples) and the reference at the frames."""
+    from reports.replay import MAX_FPS, frame_indices
 
     record = outcome.records[case]
     arrays = record.arrays()
-    entry = load_robot(outcome.study)
     chains = list(record.info["chains"])
     # only the samples the animation keeps (it keeps every one of them again): the robot's
     # configuration and root are built for those alone
     kept = frame_indices(np.asarray(arrays["t"], dtype=float), MAX_FPS)
     frames = [{c: arrays[f"{c}.q"][k] for c in chains} for k in kept]
-    q = np.array([entry.configuration(f) for f in frames])
-    roots = np.array([entry.root_in_world(f) for f in frames])
+    return {
+        "t": arrays["t"][kept],
+        "q": np.array([entry.configuration(f) for f in frames]),
+        "roots": np.array([entry.root_in_world(f) for f in frames]),
+        "reference": arrays[f"{chains[0]}.ref_position"],
+        "trace": arrays[f"{chains[0]}.position"],
+        "target": arrays[f"{chains[0]}.ref_position"][kept],
+        "entities": record.info.get("tasks"),
+    }
+
+
+def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
+    from reports.replay import MAX_FPS, write_replay
+    from studies.robot_spec import load_robot
+
+    entry = load_robot(outcome.study)
+    run = _kept_run(outcome, case, entry)
     write_replay(
-        path, entry.model, entry.visual_model, arrays["t"][kept], q,
-        root_placements=roots,
-        reference_path=arrays[f"{chains[0]}.ref_position"],
-        ee_trace=arrays[f"{chains[0]}.position"],
-        target=arrays[f"{chains[0]}.ref_position"][kept],
-        entities=record.info.get("tasks"),
+        path, entry.model, entry.visual_model, run["t"], run["q"],
+        root_placements=run["roots"],
+        reference_path=run["reference"],
+        ee_trace=run["trace"],
+        target=run["target"],
+        entities=run["entities"],
         up_axis=entry.up_axis,
         title=f"{outcome.study.title} — {case}",
         fps=MAX_FPS,
     )  # fmt: skip
 
 
-def replay_cases(outcome: StudyOutcome) -> list[str]:
-    """The cases that get a replay: every ok, un-swept case of a study with replays."""
-    if not outcome.study.replay:
+def _comparison(outcome: StudyOutcome, cases: list[str], path: Path) -> None:
+    from matplotlib.colors import to_rgb
+
+    from reports.comparison_replay import MethodTrack, write_comparison
+    from reports.figure_style import case_styles
+    from reports.meshcat_commands import hex_color
+    from studies.robot_spec import load_robot
+
+    entry = load_robot(outcome.study)
+    ok = [c for c, r in outcome.records.items() if r.status == "ok"]  # the figures' cases
+    styles = case_styles({c: outcome.records[c].info.get("variant") or {} for c in ok})
+    runs = {case: _kept_run(outcome, case, entry) for case in cases}
+    tracks = [
+        MethodTrack(case, hex_color(np.array(to_rgb(styles[case].colour))), run["t"], run["q"],
+                    roots=run["roots"], trace=run["trace"])
+        for case, run in runs.items()
+    ]  # fmt: skip
+    first = runs[cases[0]]
+    write_comparison(
+        path, entry.model, entry.visual_model, tracks,
+        reference_path=first["reference"], target_times=first["t"], target=first["target"],
+        entities=first["entities"], up_axis=entry.up_axis,
+        title=f"{outcome.study.title} — {', '.join(cases)}",
+    )  # fmt: skip
+
+
+def comparison_cases(outcome: StudyOutcome) -> list[str]:
+    """The cases in a study's comparison replay: every ok, un-swept case (none when the
+    study's ``replay`` is ``"none"``)."""
+    if outcome.study.replay == "none":
         return []
     return [c for c, r in outcome.records.items() if r.status == "ok" and not r.info.get("variant")]
+
+
+def replay_cases(outcome: StudyOutcome) -> list[str]:
+    """The cases that get their own replay: those of the comparison, when the study's
+    ``replay`` is ``"per-method"``."""
+    return comparison_cases(outcome) if outcome.study.replay == "per-method" else []
+
+
+def comparison_task(outcome: StudyOutcome, out_dir: Path) -> tuple[str | None, str, float]:
+    """The comparison replay of one study (a pool task): ``(relative path or None, problem,
+    seconds)``; ``(None, "", 0)`` for a study without one."""
+    start = time.perf_counter()
+    cases = comparison_cases(outcome)
+    if not cases:
+        return None, "", 0.0
+    path = outcome.study_dir / COMPARISON_FILE
+    try:
+        _comparison(outcome, cases, path)
+    except Exception as exc:
+        trace = traceback.format_exc(limit=3)
+        problem = f"comparison replay: {type(exc).__name__}: {exc}\n{trace}"
+        return None, problem, time.perf_counter() - start
+    return os.path.relpath(path, out_dir), "", time.perf_counter() - start
+
+
+def add_comparison(report: StudyReport, result: tuple[str | None, str, float]) -> None:
+    """File a :func:`comparison_task` result in the study's report."""
+    path, problem, seconds = result
+    report.comparison = path or ""
+    if problem:
+        report.problems.append(problem)
+    report.seconds += seconds
 
 
 def figures_task(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
@@ -140,8 +217,10 @@ def replay_task(outcome: StudyOutcome, case: str, out_dir: Path) -> tuple[str | 
 
 
 def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
-    """Tables, figures and replays of one study (replays for every ok, un-swept case)."""
+    """Tables, figures and replays of one study (the comparison replay of every ok,
+    un-swept case, and their own replays for ``replay = "per-method"``)."""
     report = figures_task(outcome, out_dir)
+    add_comparison(report, comparison_task(outcome, out_dir))
     for case in replay_cases(outcome):
         add_replay(report, case, replay_task(outcome, case, out_dir))
     return report
@@ -171,14 +250,17 @@ def warm_imports() -> None:
 
 def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> list[StudyReport]:
     """Every study's :class:`StudyReport`: with ``jobs > 1`` on a pool of ``jobs`` processes,
-    one task per study's figures and one per replay, the costliest first (a task's rough cost:
-    its figures' curves, or a replay), so the pool ends together."""
+    one task per study's figures, one per comparison replay and one per replay, the costliest
+    first (a task's rough cost: its figures' curves, or a replay), so the pool ends together."""
     replays = [(i, c) for i, o in enumerate(outcomes) for c in replay_cases(o)]
-    if jobs <= 1 or len(outcomes) + len(replays) <= 1:
+    compared = [i for i, o in enumerate(outcomes) if comparison_cases(o)]
+    if jobs <= 1 or len(outcomes) + len(replays) + len(compared) <= 1:
         return [build_study_report(o, out_dir) for o in outcomes]
     warm_imports()
     figure_cost = {i: FIGURE_COST * (1 + len(o.records)) for i, o in enumerate(outcomes)}
+    # (cost, study, case): case None = the figures, "" = the comparison replay
     tasks: list[tuple[float, int, str | None]] = [(c, i, None) for i, c in figure_cost.items()]
+    tasks += [(REPLAY_COST * len(comparison_cases(outcomes[i])), i, "") for i in compared]
     tasks += [(REPLAY_COST, i, case) for i, case in replays]
     tasks.sort(key=lambda t: -t[0])
     context = multiprocessing.get_context("fork") if os.name == "posix" else None
@@ -188,9 +270,13 @@ def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> lis
         for _, i, case in tasks:
             if case is None:
                 figures[i] = pool.submit(figures_task, outcomes[i], out_dir)
+            elif case == "":
+                replayed[i, case] = pool.submit(comparison_task, outcomes[i], out_dir)
             else:
                 replayed[i, case] = pool.submit(replay_task, outcomes[i], case, out_dir)
         reports = [figures[i].result() for i in range(len(outcomes))]
+        for i in compared:
+            add_comparison(reports[i], replayed[i, ""].result())
         for i, case in replays:  # in the records' order, as in one process
             add_replay(reports[i], case, replayed[i, case].result())
     return reports
@@ -231,11 +317,16 @@ def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
             parts.append(f'<p class="failed">case {_e(name)} failed: {_e(record.reason)}</p>')
     for name in outcome.missing:
         parts.append(f'<p class="failed">case {_e(name)} is missing: rerun the study</p>')
+    if report.comparison:
+        parts.append(
+            f'<p><b><a href="{_href(report.comparison)}">3-D comparison replay</a></b> (MeshCat, '
+            "offline): every method in one scene, each shown, hidden or solo from its legend</p>"
+        )
     if report.replays:
         replay_links = " · ".join(
             f'<a href="{_href(p)}">{_e(c)}</a>' for c, p in report.replays.items()
         )
-        parts.append(f"<p>3-D replays (MeshCat, offline): {replay_links}</p>")
+        parts.append(f"<p>One replay per method (MeshCat, offline): {replay_links}</p>")
     for fig in report.figures:
         parts.append(f'<a href="{_href(fig)}"><img src="{_href(fig)}" alt="{_e(fig)}"></a>')
     for problem in report.problems:

@@ -85,7 +85,7 @@ TRACE_COLOR = 0xE03020
 TARGET_COLOR = 0x20B040
 
 #: Rotations taking the scene's data frame to MeshCat's z-up world.
-_UP_ROTATIONS = {
+UP_ROTATIONS = {
     "z": np.eye(3),
     "y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),  # y up -> z up
 }
@@ -157,29 +157,31 @@ def replay_scene(
     """The MeshCat commands of a replay (see :func:`write_replay` for the arguments)."""
     import meshcat.geometry as mg
 
-    t = _array("times", times, (None,))
+    t = checked_array("times", times, (None,))
     if t.shape[0] < 2 or not np.all(np.diff(t) > 0.0):
         raise InvalidInputError("times must hold at least 2 strictly increasing samples [s]")
     count = t.shape[0]
-    q = _array("q_trajectory", q_trajectory, (count, model.nq))
+    q = checked_array("q_trajectory", q_trajectory, (count, model.nq))
     roots = (
         None
         if root_placements is None
-        else _array("root_placements", root_placements, (count, 4, 4))
+        else checked_array("root_placements", root_placements, (count, 4, 4))
     )
     reference = (
-        None if reference_path is None else _array("reference_path", reference_path, (None, 3))
+        None
+        if reference_path is None
+        else checked_array("reference_path", reference_path, (None, 3))
     )
-    trace = None if ee_trace is None else _array("ee_trace", ee_trace, (None, 3))
+    trace = None if ee_trace is None else checked_array("ee_trace", ee_trace, (None, 3))
     if target is None and reference is not None and reference.shape[0] == count:
         target = reference
-    marker = None if target is None else _array("target", target, (count, 3))
-    if up_axis not in _UP_ROTATIONS:
-        raise UnknownNameError("up axis", up_axis, list(_UP_ROTATIONS))
+    marker = None if target is None else checked_array("target", target, (count, 3))
+    if up_axis not in UP_ROTATIONS:
+        raise UnknownNameError("up axis", up_axis, list(UP_ROTATIONS))
     if not fps > 0.0:
         raise InvalidInputError(f"fps must be positive, got {fps}")
     up = np.eye(4)
-    up[:3, :3] = _UP_ROTATIONS[up_axis]
+    up[:3, :3] = UP_ROTATIONS[up_axis]
 
     kept = frame_indices(t, fps)
     frames = (t[kept] - t[0]) * fps  # MeshCat key times are in frames of the clip's fps
@@ -187,7 +189,7 @@ def replay_scene(
         model, visual_model, q[kept], None if roots is None else roots[kept]
     )
     names = node_names(visual_model)
-    meshes = _robot_meshes(visual_model, max_triangles)
+    meshes = robot_meshes(visual_model, max_triangles)
 
     commands: list[dict[str, Any]] = []
     clips: dict[str, Any] = {}
@@ -201,7 +203,7 @@ def replay_scene(
         commands.append(set_object(node, mg.Mesh(geometry, material)))
         commands.append(set_transform(node, placements[0, index]))
         clips[node] = pose_clip(frames, placements[:, index], fps)
-        points.append(_swept_box(mesh, placements[:, index]))
+        points.append(swept_box(mesh, placements[:, index]))
 
     for node, line, color in (
         (REFERENCE_PATH, reference, REFERENCE_COLOR),
@@ -290,7 +292,9 @@ def node_names(visual_model: Any) -> list[str]:
 _MESHES: dict[tuple[int, int], tuple[Any, list[TriangleMesh]]] = {}
 
 
-def _robot_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMesh]:
+def robot_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMesh]:
+    """The triangle mesh of every visual geometry, decimated to ``max_triangles`` in all
+    (read once per process and model)."""
     key = (id(visual_model), max_triangles)
     cached = _MESHES.get(key)
     if cached is not None and cached[0] is visual_model:
@@ -309,7 +313,11 @@ def _decimated_meshes(visual_model: Any, max_triangles: int) -> list[TriangleMes
     return [decimate(m, int(m.triangle_count * share)) for m in meshes]
 
 
-def _array(name: str, value: ArrayLike, shape: tuple[int | None, ...]) -> NDArray[np.float64]:
+def checked_array(
+    name: str, value: ArrayLike, shape: tuple[int | None, ...]
+) -> NDArray[np.float64]:
+    """``value`` as a finite float array of ``shape`` (None: any size), else ShapeError or
+    NonFiniteError naming ``name``."""
     array = np.asarray(value, dtype=float)
     if array.ndim != len(shape) or any(
         s is not None and s != a for s, a in zip(shape, array.shape, strict=False)
@@ -321,7 +329,7 @@ def _array(name: str, value: ArrayLike, shape: tuple[int | None, ...]) -> NDArra
     return array
 
 
-def _swept_box(mesh: TriangleMesh, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+def swept_box(mesh: TriangleMesh, poses: NDArray[np.float64]) -> NDArray[np.float64]:
     """World corners of the mesh's local bounding box at every pose, ``(K * 8, 3)`` [m]."""
     low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
     corners = np.array([[(low, high)[(c >> a) & 1][a] for a in range(3)] for c in range(8)])

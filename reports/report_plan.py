@@ -19,8 +19,11 @@ from reports.index import (
     FIGURE_COST,
     REPLAY_COST,
     StudyReport,
+    add_comparison,
     add_replay,
     build_study_report,
+    comparison_cases,
+    comparison_task,
     figures_task,
     replay_cases,
     replay_task,
@@ -38,6 +41,7 @@ class ReportPlan:
         self.out_dir = Path(out_dir)
         self.figures: dict[str, StudyReport] = {}
         self.replays: dict[tuple[str, str], ReplayResult] = {}
+        self.comparisons: dict[str, ReplayResult] = {}  # study → its comparison replay
         self.planned: dict[str, list[str]] = {}  # study → its replayed cases
         self.task_seconds = 0.0  # the tasks' time, summed over the pool's processes [s]
         self.failed: dict[str, str] = {}  # study → why one of its tasks did not come back
@@ -47,8 +51,9 @@ class ReportPlan:
         warm_imports()
 
     def tasks(self, outcome: StudyOutcome) -> list[SideTask]:
-        """The figure task and the replay tasks of a study whose cases are all on disk,
-        costliest first (a task's rough cost: its figures' curves, or a replay)."""
+        """The figure task, the comparison replay task and the replay tasks of a study whose
+        cases are all on disk, costliest first (a task's rough cost: its figures' curves, or
+        a replay per method shown)."""
         name = outcome.study.name
         cases = replay_cases(outcome)
         self.planned[name] = cases
@@ -57,6 +62,12 @@ class ReportPlan:
             figures_task, (outcome, self.out_dir), functools.partial(self._figures_done, name),
             failed,
         ))]  # fmt: skip
+        compared = comparison_cases(outcome)
+        if compared:
+            costed.append((REPLAY_COST * len(compared), SideTask(
+                comparison_task, (outcome, self.out_dir),
+                functools.partial(self._comparison_done, name), failed,
+            )))  # fmt: skip
         costed += [
             (REPLAY_COST, SideTask(replay_task, (outcome, case, self.out_dir),
                                    functools.partial(self._replay_done, name, case), failed))
@@ -77,18 +88,27 @@ class ReportPlan:
         self.replays[study, case] = result
         self.task_seconds += result[2]
 
+    def _comparison_done(self, study: str, result: ReplayResult) -> None:
+        self.comparisons[study] = result
+        self.task_seconds += result[2]
+
     def reports(self, outcomes: list[StudyOutcome]) -> list[StudyReport]:
-        """Every study's report, as one process builds it: the figures' report, then the
-        replays in the records' order; a study not complete here is built now."""
+        """Every study's report, as one process builds it: the figures' report, the comparison
+        replay, then the replays in the records' order; a study not complete here is built
+        now."""
         out = []
         for outcome in outcomes:
             name = outcome.study.name
             cases = self.planned.get(name)
             done = cases is not None and name in self.figures
-            if not done or any((name, c) not in self.replays for c in cases or []):
+            compared = bool(comparison_cases(outcome))
+            if (not done or any((name, c) not in self.replays for c in cases or [])
+                    or (compared and name not in self.comparisons)):  # fmt: skip
                 out.append(build_study_report(outcome, self.out_dir))
                 continue
             report = self.figures[name]
+            if compared:
+                add_comparison(report, self.comparisons[name])
             for case in cases or []:
                 add_replay(report, case, self.replays[name, case])
             out.append(report)

@@ -15,8 +15,10 @@ Format (every key is checked; the shipped ``studies/*.toml`` are examples):
   ``duration`` [s], ``transient`` [s] (steady-state metrics after it), ``integrator`` zoh |
   rk4, ``store_every`` (saved-sample stride, an integer >= 1), ``max_steps`` /
   ``max_stored_samples`` (per-case bounds, :mod:`studies.run_budget`), ``metrics`` (table
-  columns, names of the metric registry :data:`studies.metrics.METRICS`), ``replay`` (write
-  MeshCat replays, default true);
+  columns, names of the metric registry :data:`studies.metrics.METRICS`), ``replay`` (the MeshCat
+  replays, one of :data:`REPLAY_MODES`: ``"comparison"``, the default, one file with every
+  method; ``"per-method"``, that file and one per method; ``"none"``; ``true``/``false``
+  mean ``"comparison"``/``"none"``);
 - ``[initial]``: ``configuration`` nominal | explicit (``q`` = list, or table chain → list)
   | ik (regulate to the reference's start from ``seed`` or the nominal q);
 - ``[reference]``: ``type`` (the reference registry, :mod:`studies.references`) with its
@@ -67,6 +69,12 @@ from studies.toml_reader import TableReader, read_toml
 INTEGRATORS = ("zoh", "rk4")
 SWEEP_PARAMETERS = ("k1", "k2", "alpha0", "h_s")
 SWEEP_MODES = ("grid", "one_at_a_time")
+#: The values of a study's ``replay`` key and what the report writes for each.
+REPLAY_MODES = {
+    "comparison": "one comparison replay with every method of the study (the default)",
+    "per-method": "the comparison replay and one replay file per method",
+    "none": "no replay",
+}
 TOP_KEYS = (
     "name", "title", "description", "conventions", "robot", "chains", "dt", "duration",
     "transient", "integrator", "store_every", "metrics", "replay", "initial", "reference",
@@ -76,7 +84,7 @@ TOP_KEYS = (
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_-]+")
 #: Fields that do not change a case's result (left out of its fingerprint).
 NOT_FINGERPRINTED = ("file", "title", "description", "conventions", "max_steps",
-                     "max_stored_samples")  # fmt: skip
+                     "max_stored_samples", "replay")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -96,7 +104,7 @@ class StudySpec:
     integrator: str
     store_every: int
     metrics: tuple[str, ...]
-    replay: bool
+    replay: str  # a key of REPLAY_MODES
     initial: Mapping[str, Any]
     reference: Mapping[str, Any]
     limits: Mapping[str, Mapping[str, float]]
@@ -279,7 +287,7 @@ def parse_study(data: Mapping[str, Any], file: str) -> StudySpec:
         integrator=r.string("integrator", "zoh", INTEGRATORS),
         store_every=store_every,
         metrics=tuple(metrics),
-        replay=r.boolean("replay", True),
+        replay=_replay_mode(r),
         initial=_initial(file, data.get("initial", {}), chains),
         reference=parse_reference(file, data.get("reference", START_POSE_REFERENCE)),
         limits=_limits(file, data.get("limits", {}), robot_spec, chains),
@@ -291,6 +299,14 @@ def parse_study(data: Mapping[str, Any], file: str) -> StudySpec:
         max_steps=max_steps,
         max_stored_samples=max_stored,
     )
+
+
+def _replay_mode(r: TableReader) -> str:
+    """The study's ``replay`` value: a name of :data:`REPLAY_MODES` (true/false accepted)."""
+    value = r.table.get("replay", "comparison")
+    if isinstance(value, bool):
+        return "comparison" if value else "none"
+    return r.string("replay", "comparison", tuple(REPLAY_MODES))
 
 
 def load_study(path: str | Path) -> StudySpec:
