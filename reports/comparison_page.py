@@ -1,7 +1,10 @@
 """The standalone HTML page of a comparison replay: MeshCat's viewer bundle once, the scene's
 msgpack commands, one float32 block of every method's poses, a legend and a time slider.
 
-On load the page runs the commands (the meshes once, under the hidden
+The bundle, the commands (each msgpack command after its little-endian uint32 length) and
+the float32 block are each gzip-compressed and base64-encoded (a third of the plain page);
+the browser inflates them with its ``DecompressionStream`` (no request: the page loads
+nothing). On load the page runs the commands (the meshes once, under the hidden
 ``/meshcat/robot_meshes``), draws every mesh for each method as a ghost sharing the mesh's
 geometry, tinted with the method's colour, then builds one MeshCat animation from the poses
 and sets ``window.replay_ready = true``. The page keeps ``viewer`` and ``replay`` (the
@@ -12,8 +15,10 @@ globals. :func:`decode_scene` reads the embedded data back for tests.
 from __future__ import annotations
 
 import base64
+import gzip
 import html
 import json
+import struct
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -24,8 +29,11 @@ from cgactl.errors import InvalidInputError
 from reports.replay_page import pack_command
 
 #: ids of the ``<script type="application/json">`` elements holding the embedded data
+BUNDLE_ELEMENT_ID = "replay-bundle"
 COMMANDS_ELEMENT_ID = "replay-commands"
 TRACKS_ELEMENT_ID = "replay-tracks"
+#: gzip level of the embedded data (9: the smallest files; ~1 s for a replay)
+GZIP_LEVEL = 9
 #: how the ghosts are drawn: share of the method's colour in the tint, and their opacity
 TINT = 0.65
 OPACITY = 0.6
@@ -51,14 +59,14 @@ def comparison_html(scene: ComparisonScene, title: str = "") -> str:
 
     bundle = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     script = bundle.read_text(encoding="utf-8")
-    if "</script" in script.lower():
-        raise InvalidInputError(f"{bundle} contains '</script' and cannot be inlined")
-    encoded = [base64.b64encode(pack_command(c)).decode("ascii") for c in scene.commands]
+    packed = b"".join(
+        struct.pack("<I", len(command)) + command for command in map(pack_command, scene.commands)
+    )
     tracks = {
         "geometries": scene.geometries,
         "methods": scene.methods,
         "clips": scene.clips,
-        "data": base64.b64encode(scene.data.astype("<f4").tobytes()).decode("ascii"),
+        "data": _deflated(scene.data.astype("<f4").tobytes()),
         "tint": TINT,
         "opacity": OPACITY,
     }
@@ -67,13 +75,23 @@ def comparison_html(scene: ComparisonScene, title: str = "") -> str:
     return _PAGE.format(
         title=heading or "MeshCat comparison replay",
         heading=heading,
-        bundle=script,
+        bundle_id=BUNDLE_ELEMENT_ID,
+        bundle=json.dumps(_deflated(script.encode("utf-8"))),
         commands_id=COMMANDS_ELEMENT_ID,
-        commands=json.dumps(encoded),
+        commands=json.dumps(_deflated(packed)),
         tracks_id=TRACKS_ELEMENT_ID,
         tracks=json.dumps(tracks).replace("</", "<\\/"),
         target=json.dumps([x, z, -y]),  # three.js world: MeshCat's scene is turned -90 deg about x
     )
+
+
+def _deflated(data: bytes) -> str:
+    """``data`` gzip-compressed (fixed timestamp: the same page for the same scene), base64."""
+    return base64.b64encode(gzip.compress(data, GZIP_LEVEL, mtime=0)).decode("ascii")
+
+
+def _inflated(text: str) -> bytes:
+    return gzip.decompress(base64.b64decode(text))
 
 
 def decode_scene(page: str) -> tuple[list[dict[str, Any]], dict[str, Any], NDArray[np.float32]]:
@@ -88,10 +106,25 @@ def decode_scene(page: str) -> tuple[list[dict[str, Any]], dict[str, Any], NDArr
         start += len(marker)
         return json.loads(page[start : page.index("</script>", start)])
 
-    commands = [umsgpack.unpackb(base64.b64decode(c)) for c in element(COMMANDS_ELEMENT_ID)]
+    packed = _inflated(element(COMMANDS_ELEMENT_ID))
+    commands, at = [], 0
+    while at < len(packed):
+        (size,) = struct.unpack_from("<I", packed, at)
+        commands.append(umsgpack.unpackb(packed[at + 4 : at + 4 + size]))
+        at += 4 + size
     tracks = element(TRACKS_ELEMENT_ID)
-    data = np.frombuffer(base64.b64decode(tracks["data"]), dtype="<f4")
+    data = np.frombuffer(_inflated(tracks["data"]), dtype="<f4")
     return commands, tracks, data
+
+
+def decode_bundle(page: str) -> str:
+    """The MeshCat bundle embedded in a comparison page (JavaScript text)."""
+    marker = f'<script id="{BUNDLE_ELEMENT_ID}" type="application/json">'
+    start = page.find(marker)
+    if start < 0:
+        raise InvalidInputError(f"the page has no {BUNDLE_ELEMENT_ID!r} element")
+    start += len(marker)
+    return _inflated(json.loads(page[start : page.index("</script>", start)])).decode("utf-8")
 
 
 _PAGE = """<!DOCTYPE html>
@@ -122,26 +155,34 @@ body {{ margin: 0; font: 14px sans-serif; }}
 <div id="replay-timeline"><button id="replay-play" type="button">pause</button>
 <input id="replay-time" type="range" min="0" max="1" step="0.001" value="0">
 <span id="replay-clock">0.00 s</span></div>
-<script>
-{bundle}
-</script>
+<script id="{bundle_id}" type="application/json">{bundle}</script>
 <script id="{commands_id}" type="application/json">{commands}</script>
 <script id="{tracks_id}" type="application/json">{tracks}</script>
 <script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var viewer = null;
 var replay = {{}};
-(function () {{
-  function bytes(b64) {{
+(async function () {{
+  async function inflate(b64) {{
     var text = atob(b64);
-    var out = new Uint8Array(text.length);
-    for (var j = 0; j < text.length; j++) {{ out[j] = text.charCodeAt(j); }}
-    return out;
+    var packed = new Uint8Array(text.length);
+    for (var j = 0; j < text.length; j++) {{ packed[j] = text.charCodeAt(j); }}
+    var stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream("gzip"));
+    return new Uint8Array(await new Response(stream).arrayBuffer());
   }}
-  var encoded = JSON.parse(document.getElementById("{commands_id}").textContent);
-  for (var i = 0; i < encoded.length; i++) {{ viewer.handle_command_bytearray(bytes(encoded[i])); }}
-  var tracks = JSON.parse(document.getElementById("{tracks_id}").textContent);
-  var data = new Float32Array(bytes(tracks.data).buffer);
-  var G = tracks.geometries.length;
+  function embedded(id) {{ return JSON.parse(document.getElementById(id).textContent); }}
+  var code = document.createElement("script");
+  code.textContent = new TextDecoder().decode(await inflate(embedded("{bundle_id}")));
+  document.head.appendChild(code);  // defines MeshCat (run at once, no request)
+  viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+  var packed = await inflate(embedded("{commands_id}"));
+  var view = new DataView(packed.buffer);
+  for (var at = 0; at < packed.length; ) {{
+    var size = view.getUint32(at, true);
+    viewer.handle_command_bytearray(packed.slice(at + 4, at + 4 + size));
+    at += 4 + size;
+  }}
+  var tracks = embedded("{tracks_id}");
+  var data = new Float32Array((await inflate(tracks.data)).buffer);
   var animations = [];
   tracks.methods.forEach(function (m) {{
     var K = m.count;

@@ -1,9 +1,11 @@
 """The run's report: per-study tables, figures and replays, and one ``index.html`` linking them.
 
 ``write_report(out_dir, outcomes, invalid, jobs=2)`` builds each study's files in parallel
-(``jobs`` processes), then writes ``out_dir/index.html`` with the "paper vs reproduction"
-section, every study's conventions, its summary table, failed cases with their reasons, its
-figures and its replays. A problem while building one study's report is listed on the page;
+(``jobs`` processes), then writes ``out_dir/index.html``: the overview of every study ×
+method (:mod:`reports.overview`, figure and table first), the "paper vs reproduction"
+section, and per study its conventions, its comparison replay and figures, then its summary
+table, failed cases with their reasons and any per-method replays
+(:mod:`reports.replay_tasks`). A problem while building one study's report is listed on the page;
 it does not stop the others.
 """
 
@@ -13,23 +15,34 @@ import html
 import multiprocessing
 import os
 import time
-import traceback
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
-import numpy as np
-
 from reports.figures import write_figures
 from reports.ik_report import paper_section
+from reports.overview import write_overview
 from reports.paper_claims import paper_claims
 from reports.provenance import provenance_html
-from reports.tables import study_table, to_html, write_tables
+from reports.replay_tasks import (
+    COMPARISON_FILE,
+    comparison_cases,
+    comparison_task,
+    replay_cases,
+    replay_task,
+)
+from reports.tables import length_unit, study_table, to_html, write_tables
 from studies.paper_addons import AddonResult
 from studies.results import temporary_path
 from studies.runner import StudyOutcome
+
+__all__ = [
+    "COMPARISON_FILE", "FIGURE_COST", "REPLAY_COST", "StudyReport", "add_comparison",
+    "add_replay", "build_reports", "build_study_report", "comparison_cases", "comparison_task",
+    "figures_task", "replay_cases", "replay_task", "warm_imports", "write_report",
+]  # fmt: skip
 
 if TYPE_CHECKING:
     from reports.report_plan import ReportPlan
@@ -41,6 +54,8 @@ th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; vertical-a
 td.text, table.claims td { text-align: left; }
 .failed { color: #a00; } .note { color: #555; font-size: 0.9em; white-space: pre-wrap; }
 img { max-width: 48%; border: 1px solid #ddd; margin: 2px; }
+img.overview { max-width: 100%; }
+table.overview td a { color: inherit; text-decoration: none; display: block; }
 .table-box { overflow-x: auto; max-width: 100%; }
 dl.legend { font-size: 0.85em; color: #333; margin: 0.3em 0 1em; }
 dl.legend dt { font-family: monospace; float: left; clear: left; margin-right: 0.5em; }
@@ -53,8 +68,6 @@ dl.legend dd::before { content: "— "; }
 #: their order matters (the costliest tasks go first).
 FIGURE_COST = 0.25
 REPLAY_COST = 1.0
-#: the file name of a study's comparison replay, in the study's directory
-COMPARISON_FILE = "replay_comparison.html"
 
 #: The section renderer of each paper add-on, by the add-on's name.
 ADDON_SECTIONS = {"ik-benchmark": paper_section}
@@ -72,105 +85,6 @@ class StudyReport:
     seconds: float = 0.0
     table_html: str = ""  # the summary table's HTML fragment (the page's copy of summary.html)
     comparison: str = ""  # the comparison replay (every method in one scene), if any
-
-
-def _kept_run(outcome: StudyOutcome, case: str, entry: Any) -> dict[str, Any]:
-    """A case's arrays at the animation's kept frames: ``t`` [s], ``q``, ``roots``, and its
-    first chain's reference and tool paths [m] (all samples) and the reference at the frames."""
-    from reports.replay import MAX_FPS, frame_indices
-
-    record = outcome.records[case]
-    arrays = record.arrays()
-    chains = list(record.info["chains"])
-    # only the samples the animation keeps (it keeps every one of them again): the robot's
-    # configuration and root are built for those alone
-    kept = frame_indices(np.asarray(arrays["t"], dtype=float), MAX_FPS)
-    frames = [{c: arrays[f"{c}.q"][k] for c in chains} for k in kept]
-    return {
-        "t": arrays["t"][kept],
-        "q": np.array([entry.configuration(f) for f in frames]),
-        "roots": np.array([entry.root_in_world(f) for f in frames]),
-        "reference": arrays[f"{chains[0]}.ref_position"],
-        "trace": arrays[f"{chains[0]}.position"],
-        "target": arrays[f"{chains[0]}.ref_position"][kept],
-        "entities": record.info.get("tasks"),
-    }
-
-
-def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
-    from reports.replay import MAX_FPS, write_replay
-    from studies.robot_spec import load_robot
-
-    entry = load_robot(outcome.study)
-    run = _kept_run(outcome, case, entry)
-    write_replay(
-        path, entry.model, entry.visual_model, run["t"], run["q"],
-        root_placements=run["roots"],
-        reference_path=run["reference"],
-        ee_trace=run["trace"],
-        target=run["target"],
-        entities=run["entities"],
-        up_axis=entry.up_axis,
-        title=f"{outcome.study.title} — {case}",
-        fps=MAX_FPS,
-    )  # fmt: skip
-
-
-def _comparison(outcome: StudyOutcome, cases: list[str], path: Path) -> None:
-    from matplotlib.colors import to_rgb
-
-    from reports.comparison_replay import MethodTrack, write_comparison
-    from reports.figure_style import case_styles
-    from reports.meshcat_commands import hex_color
-    from studies.robot_spec import load_robot
-
-    entry = load_robot(outcome.study)
-    ok = [c for c, r in outcome.records.items() if r.status == "ok"]  # the figures' cases
-    styles = case_styles({c: outcome.records[c].info.get("variant") or {} for c in ok})
-    runs = {case: _kept_run(outcome, case, entry) for case in cases}
-    tracks = [
-        MethodTrack(case, hex_color(np.array(to_rgb(styles[case].colour))), run["t"], run["q"],
-                    roots=run["roots"], trace=run["trace"])
-        for case, run in runs.items()
-    ]  # fmt: skip
-    first = runs[cases[0]]
-    write_comparison(
-        path, entry.model, entry.visual_model, tracks,
-        reference_path=first["reference"], target_times=first["t"], target=first["target"],
-        entities=first["entities"], up_axis=entry.up_axis,
-        title=f"{outcome.study.title} — {', '.join(cases)}",
-    )  # fmt: skip
-
-
-def comparison_cases(outcome: StudyOutcome) -> list[str]:
-    """The cases in a study's comparison replay: every ok, un-swept case (none when the
-    study's ``replay`` is ``"none"``)."""
-    if outcome.study.replay == "none":
-        return []
-    return [c for c, r in outcome.records.items() if r.status == "ok" and not r.info.get("variant")]
-
-
-def replay_cases(outcome: StudyOutcome) -> list[str]:
-    """The cases that get their own replay: those of the comparison, when the study's
-    ``replay`` is ``"per-method"``."""
-    return comparison_cases(outcome) if outcome.study.replay == "per-method" else []
-
-
-def comparison_task(outcome: StudyOutcome, out_dir: Path) -> tuple[str | None, str, float]:
-    """The comparison replay of one study (a pool task): ``(relative path or None, problem,
-    seconds)``; ``(None, "", 0)`` for a study without one."""
-    start = time.perf_counter()
-    cases = comparison_cases(outcome)
-    if not cases:
-        return None, "", 0.0
-    path = outcome.study_dir / COMPARISON_FILE
-    try:
-        _comparison(outcome, cases, path)
-    except Exception as exc:
-        trace = traceback.format_exc(limit=3)
-        problem = f"comparison replay: {type(exc).__name__}: {exc}\n{trace}"
-        return None, problem, time.perf_counter() - start
-    return os.path.relpath(path, out_dir), "", time.perf_counter() - start
 
 
 def add_comparison(report: StudyReport, result: tuple[str | None, str, float]) -> None:
@@ -201,19 +115,6 @@ def figures_task(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
         report.problems.append(f"tables/figures: {type(exc).__name__}: {exc}")
     report.seconds = time.perf_counter() - start
     return report
-
-
-def replay_task(outcome: StudyOutcome, case: str, out_dir: Path) -> tuple[str | None, str, float]:
-    """The replay of one case (a pool task): ``(relative path or None, problem, seconds)``."""
-    start = time.perf_counter()
-    path = outcome.study_dir / f"replay_{case}.html"
-    try:
-        _replay(outcome, case, path)
-    except Exception as exc:
-        trace = traceback.format_exc(limit=3)
-        problem = f"replay {case}: {type(exc).__name__}: {exc}\n{trace}"
-        return None, problem, time.perf_counter() - start
-    return os.path.relpath(path, out_dir), "", time.perf_counter() - start
 
 
 def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
@@ -306,6 +207,13 @@ def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
         f"{_e(study.integrator)}, stored every {study.store_every} steps; file "
         f"{_e(os.path.basename(study.file))}</p>"
     )
+    if report.comparison:
+        parts.append(
+            f'<p><b><a href="{_href(report.comparison)}">3-D comparison replay</a></b> (MeshCat, '
+            "offline): every method in one scene, each shown, hidden or solo from its legend</p>"
+        )
+    for fig in report.figures:
+        parts.append(f'<a href="{_href(fig)}"><img src="{_href(fig)}" alt="{_e(fig)}"></a>')
     parts.append(report.table_html or to_html(*study_table(outcome)))
     parts.append(provenance_html(outcome.records))
     links = " · ".join(
@@ -317,18 +225,11 @@ def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
             parts.append(f'<p class="failed">case {_e(name)} failed: {_e(record.reason)}</p>')
     for name in outcome.missing:
         parts.append(f'<p class="failed">case {_e(name)} is missing: rerun the study</p>')
-    if report.comparison:
-        parts.append(
-            f'<p><b><a href="{_href(report.comparison)}">3-D comparison replay</a></b> (MeshCat, '
-            "offline): every method in one scene, each shown, hidden or solo from its legend</p>"
-        )
     if report.replays:
         replay_links = " · ".join(
             f'<a href="{_href(p)}">{_e(c)}</a>' for c, p in report.replays.items()
         )
         parts.append(f"<p>One replay per method (MeshCat, offline): {replay_links}</p>")
-    for fig in report.figures:
-        parts.append(f'<a href="{_href(fig)}"><img src="{_href(fig)}" alt="{_e(fig)}"></a>')
     for problem in report.problems:
         parts.append(f'<p class="failed note">report problem: {_e(problem)}</p>')
     return "\n".join(parts)
@@ -352,6 +253,14 @@ def write_report(
     start = time.perf_counter()
     reports = build_reports(outcomes, out_dir, jobs) if plan is None else plan.reports(outcomes)
     claims = paper_claims({o.study.name: o for o in outcomes})
+    try:
+        overview = write_overview(
+            [(o.study.name, o.study.title, length_unit(o), out_dir / r.tables["csv"])
+             for o, r in zip(outcomes, reports, strict=True) if "csv" in r.tables],
+            out_dir,
+        )  # fmt: skip
+    except Exception as exc:  # the overview's problem must not stop the page
+        overview = f'<p class="failed">overview: {_e(type(exc).__name__)}: {_e(exc)}</p>'
     report_time = time.perf_counter() - start
     computed = sum(len(o.computed) for o in outcomes)
     reused = sum(len(o.reused) for o in outcomes)
@@ -366,6 +275,7 @@ def write_report(
         "<h1>cgactl: the paper's experiments, reproduced beside the baselines</h1>",
         f"<p>{len(outcomes)} studies; {computed} cases computed in this run, {reused} reused "
         f"from earlier runs; {timing}{report}.</p>",
+        overview,
         "<ul>"
         + "".join(
             f'<li><a href="#{_anchor(o.study.name)}">{_e(o.study.title)}</a></li>' for o in outcomes

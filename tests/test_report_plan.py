@@ -11,6 +11,7 @@ from typing import Any
 
 import pytest
 
+from reports.comparison_page import decode_scene
 from reports.index import replay_task, write_report
 from reports.replay import MAX_FPS, decode_commands
 from reports.report_plan import ReportPlan
@@ -24,16 +25,17 @@ FAST, SLOW = 0.2, 2.4
 
 
 def _studies(directory: Path) -> list[StudySpec]:
-    """A fast and a slow stand-in study with replays (the paper arm), and a fast one without."""
+    """A fast stand-in study with its comparison replay and one replay per method (the paper
+    arm), a slow one with its comparison replay, and a fast one without replays."""
     specs = []
     for name, duration, replay in (
-        ("fast", FAST, True),
-        ("slow", SLOW, True),
-        ("plain", FAST, False),
+        ("fast", FAST, '"per-method"'),
+        ("slow", SLOW, '"comparison"'),
+        ("plain", FAST, ""),
     ):
         path = write_study(directory, name=name, duration=duration)
         if replay:
-            path.write_text(path.read_text().replace("replay = false", "replay = true"))
+            path.write_text(path.read_text().replace("replay = false", f"replay = {replay}"))
         specs.append(load_study(path))
     return specs
 
@@ -103,15 +105,23 @@ def test_pooled_report_equals_the_one_process_report(
     slow_cases = [c.name for c in expand_cases(studies[1])]
     fast_written = dict(called)["fast"]
     assert fast_written != sorted(slow_cases)  # the fast study's report began before
-    assert len(plan.figures) == 3 and len(plan.replays) == 2 * 3  # 3 ok cases each
+    assert len(plan.figures) == 3 and len(plan.replays) == 3  # the fast study's 3 ok cases
+    assert sorted(plan.comparisons) == ["fast", "slow"]
 
     pooled_files, single_files = _files(pooled_out), _files(single_out)
     assert sorted(pooled_files) == sorted(single_files)
     assert any(name.endswith(".png") for name in pooled_files)
-    assert sum(name.startswith(("fast/replay_", "slow/replay_")) for name in pooled_files) == 6
+    replays = sorted(name for name in pooled_files if "/replay_" in name)
+    assert replays == [
+        "fast/replay_cga.html", "fast/replay_comparison.html", "fast/replay_pinocchio.html",
+        "fast/replay_qp.html", "slow/replay_comparison.html",
+    ]  # fmt: skip
     for name, content in single_files.items():
         if name.endswith(".html") and "/replay_" in name:  # equal but for MeshCat's uuid4 ids
             assert _replay_text(pooled_files[name]) == _replay_text(content), name
+            if name.endswith("comparison.html"):
+                pooled_tracks = decode_scene(pooled_files[name].decode("utf-8"))[1]
+                assert pooled_tracks == decode_scene(content.decode("utf-8"))[1], name
         else:
             assert pooled_files[name] == content, name
     assert _sections(pooled_out / "index.html") == _sections(single_out / "index.html")

@@ -139,14 +139,24 @@ gains = [1.9, 1.9, 1.9, 3.2, 3.2, 3.2]
     assert result.info["chains"] == ["left_leg", "right_leg"]
 
 
-def test_replays_are_written_per_method(tmp_path: Path) -> None:
-    path = study_file(tmp_path, ARM.format(extra="").replace("duration = 1.0", "duration = 0.3")
+@pytest.mark.parametrize("mode", ["comparison", "per-method", "none"])
+def test_replays_follow_the_study_replay_key(tmp_path: Path, mode: str) -> None:
+    """The default writes one comparison replay with every method; "per-method" adds one file
+    per method; "none" writes no replay."""
+    extra = "" if mode == "comparison" else f'replay = "{mode}"'
+    path = study_file(tmp_path, ARM.format(extra=extra).replace("duration = 1.0", "duration = 0.3")
                       .replace("transient = 0.5", "transient = 0.1"))  # fmt: skip
     out = run_study(load_study(path), tmp_path / "out", case_fn=run_case, jobs=1, progress=False)
     report = build_study_report(out, tmp_path / "out")
     assert report.problems == []
-    assert sorted(report.replays) == ["cga", "pinocchio", "qp"]
-    for rel in report.replays.values():
+    assert sorted(report.replays) == (["cga", "pinocchio", "qp"] if mode == "per-method" else [])
+    written = sorted(p.name for p in (tmp_path / "out").rglob("replay_*.html"))
+    expected = [] if mode == "none" else ["replay_comparison.html"]
+    if mode == "per-method":
+        expected = sorted(expected + ["replay_cga.html", "replay_pinocchio.html", "replay_qp.html"])
+    assert written == expected
+    assert report.comparison == ("" if mode == "none" else "s/replay_comparison.html")
+    for rel in [*report.replays.values(), *([report.comparison] if report.comparison else [])]:
         replay = tmp_path / "out" / rel
         assert replay.stat().st_size < 10 * 2**20
         assert replay.read_text().lstrip().lower().startswith("<!doctype html")
