@@ -153,7 +153,7 @@ body {{ margin: 0; font: 14px sans-serif; }}
 <div id="replay-title">{heading}</div>
 <div id="replay-legend"></div>
 <div id="replay-timeline"><button id="replay-play" type="button">pause</button>
-<input id="replay-time" type="range" min="0" max="1" step="0.001" value="0">
+<input id="replay-time" type="range" min="0" max="1" step="any" value="0">
 <span id="replay-clock">0.00 s</span></div>
 <script id="{bundle_id}" type="application/json">{bundle}</script>
 <script id="{commands_id}" type="application/json">{commands}</script>

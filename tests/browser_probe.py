@@ -1,10 +1,13 @@
 """Open a replay page in headless Chromium and read its MeshCat scene back (test helper).
 
-Used by tests/test_replay_browser.py; not a test module itself.
+Used by tests/test_replay_browser.py and tests/test_comparison_browser.py; not a test module
+itself.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -106,6 +109,25 @@ class ReplayBrowser:
     def __exit__(self, *exc: object) -> None:
         self._browser.close()
         self._playwright.stop()
+
+    @contextmanager
+    def opened(self, page_file: Path, size: tuple[int, int] = (900, 700)) -> Iterator[Any]:
+        """``(page, report)`` of ``page_file`` loaded until ``window.replay_ready``; the
+        report collects console errors, page errors and request URLs while it is open."""
+        page = self._browser.new_page(viewport={"width": size[0], "height": size[1]})
+        try:
+            report = PageReport(scene={})
+            page.on(
+                "console",
+                lambda m: report.console_errors.append(m.text) if m.type == "error" else None,
+            )
+            page.on("pageerror", lambda e: report.page_errors.append(str(e)))
+            page.on("request", lambda r: report.request_urls.append(r.url))
+            page.goto(page_file.resolve().as_uri(), wait_until="load")
+            page.wait_for_function("window.replay_ready === true", timeout=60_000)
+            yield page, report
+        finally:
+            page.close()
 
     def probe(
         self,

@@ -151,9 +151,12 @@ def test_replays_follow_the_study_replay_key(tmp_path: Path, mode: str) -> None:
     assert report.problems == []
     assert sorted(report.replays) == (["cga", "pinocchio", "qp"] if mode == "per-method" else [])
     written = sorted(p.name for p in (tmp_path / "out").rglob("replay_*.html"))
-    expected = [] if mode == "none" else ["replay_comparison.html"]
-    if mode == "per-method":
-        expected = sorted(expected + ["replay_cga.html", "replay_pinocchio.html", "replay_qp.html"])
+    expected = {
+        "comparison": ["replay_comparison.html"],
+        "per-method": ["replay_cga.html", "replay_comparison.html", "replay_pinocchio.html",
+                       "replay_qp.html"],
+        "none": [],
+    }[mode]  # fmt: skip
     assert written == expected
     assert report.comparison == ("" if mode == "none" else "s/replay_comparison.html")
     for rel in [*report.replays.values(), *([report.comparison] if report.comparison else [])]:
