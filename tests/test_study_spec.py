@@ -12,7 +12,7 @@ from studies.errors import StudySpecError
 from studies.methods import METHODS, QP_SOLVERS
 from studies.metrics import METRICS
 from studies.references import REFERENCES
-from studies.spec import TOP_KEYS, expand_cases, load_study
+from studies.spec import REPLAY_MODES, TOP_KEYS, expand_cases, load_study
 
 BASE = """
 name = "s"
@@ -179,3 +179,21 @@ def test_reference_parameters_come_from_the_registry(tmp_path: Path) -> None:
     assert err.key == "reference.period"
     keys = {p.key for p in REFERENCES.get("circle").params}
     assert set(err.choices or []) == {"type", "frame", "check_reach", "reach_margin"} | keys
+
+
+def test_replay_key_takes_the_replay_modes(tmp_path: Path) -> None:
+    assert load_study(write(tmp_path)).replay == "comparison"  # the default
+    for text, mode in (('"per-method"', "per-method"), ('"none"', "none"),
+                       ('"comparison"', "comparison"), ("true", "comparison"),
+                       ("false", "none")):  # fmt: skip
+        assert load_study(write(tmp_path, top=f"replay = {text}")).replay == mode, text
+    err = error_of(write(tmp_path, top='replay = "all"'))
+    assert (err.key, err.choices) == ("replay", list(REPLAY_MODES))
+    assert "unknown value 'all'" in err.reason
+    assert "per-method" in str(err) and "comparison" in str(err)
+    err = error_of(write(tmp_path, top="replay = 3"))
+    assert err.key == "replay" and "must be a string" in err.reason
+    # what the report draws does not change a case's result
+    first = expand_cases(load_study(write(tmp_path)))[0].fingerprint()
+    per_method = write(tmp_path, top='replay = "per-method"')
+    assert expand_cases(load_study(per_method))[0].fingerprint() == first
