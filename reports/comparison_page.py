@@ -194,6 +194,7 @@ var replay = {{}};
       ghost.material.color.lerp(ghost.material.color.clone().set(m.colour), tracks.tint);
       ghost.material.transparent = true;
       ghost.material.opacity = tracks.opacity * template.material.opacity;
+      ghost.material.side = 0;  // THREE.FrontSide: no inner faces through the ghost
       var path = ["meshcat", "methods", m.name, "robot", g];
       viewer.set_object(path, ghost);
       var p = m.positions + gi * K * 3, q = m.quaternions + gi * K * 4;
