@@ -114,9 +114,10 @@ def test_replay_renders_and_animates(robot: str, browser: ReplayBrowser, tmp_pat
 def test_each_replay_of_a_study_opens_renders_and_animates(
     browser: ReplayBrowser, tmp_path: Path
 ) -> None:
-    """Run the shipped paper-arm circle study (shortened to 2 s) through the runner, then open
-    every replay it wrote from disk: all robot links are meshes, the clip lasts as long as the
-    run, the tool link moves, no error, no request but file:/data:/blob:."""
+    """Run the shipped paper-arm circle study (shortened to 2 s, with per-method replays)
+    through the runner, then open every replay it wrote from disk: all robot links are meshes,
+    the clip lasts as long as the run, the tool link moves, no error, no request but
+    file:/data:/blob:; its comparison replay holds every method, without error."""
     import robots
     from reports.index import build_study_report
     from studies.cases import run_case
@@ -125,7 +126,7 @@ def test_each_replay_of_a_study_opens_renders_and_animates(
 
     shipped = Path(__file__).parents[1] / "studies" / "paper_arm_circle.toml"
     text = shipped.read_text().replace("duration = 10.0", "duration = 2.0")
-    text = text.replace("transient = 5.0", "transient = 1.0")
+    text = 'replay = "per-method"\n' + text.replace("transient = 5.0", "transient = 1.0")
     study_file = tmp_path / "paper_arm_circle.toml"
     study_file.write_text(text)
     study = load_study(study_file)
@@ -144,6 +145,11 @@ def test_each_replay_of_a_study_opens_renders_and_animates(
     )
     replays = [tmp_path / "out" / rel for rel in report.replays.values()]
     assert sorted(report.replays) == sorted(m.name for m in study.methods)
+    with browser.opened(tmp_path / "out" / report.comparison) as (page, opened):
+        assert page.evaluate("replay.methods") == [m.name for m in study.methods]
+        assert page.evaluate("viewer.animator.duration") == pytest.approx(2.0, abs=FLOAT32_TIME)
+    assert opened.page_errors == [] and opened.console_errors == []
+    assert [u for u in opened.request_urls if not u.startswith(("file:", "data:", "blob:"))] == []
     for page_file in replays:
         report = browser.probe(
             page_file,
