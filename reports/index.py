@@ -1,9 +1,11 @@
 """The run's report: per-study tables, figures and replays, and one ``index.html`` linking them.
 
 ``write_report(out_dir, outcomes, invalid, jobs=2)`` builds each study's files in parallel
-(``jobs`` processes), then writes ``out_dir/index.html`` with the "paper vs reproduction"
-section, every study's conventions, its summary table, failed cases with their reasons, its
-figures and its replays. A problem while building one study's report is listed on the page;
+(``jobs`` processes), then writes ``out_dir/index.html``: the overview of every study ×
+method (:mod:`reports.overview`, figure and table first), the "paper vs reproduction"
+section, and per study its conventions, its comparison replay and figures, then its summary
+table, failed cases with their reasons and any per-method replays
+(:mod:`reports.replay_tasks`). A problem while building one study's report is listed on the page;
 it does not stop the others.
 """
 
@@ -13,23 +15,34 @@ import html
 import multiprocessing
 import os
 import time
-import traceback
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
-import numpy as np
-
 from reports.figures import write_figures
 from reports.ik_report import paper_section
+from reports.overview import write_overview
 from reports.paper_claims import paper_claims
 from reports.provenance import provenance_html
-from reports.tables import study_table, to_html, write_tables
+from reports.replay_tasks import (
+    COMPARISON_FILE,
+    comparison_cases,
+    comparison_task,
+    replay_cases,
+    replay_task,
+)
+from reports.tables import length_unit, study_table, to_html, write_tables
 from studies.paper_addons import AddonResult
 from studies.results import temporary_path
 from studies.runner import StudyOutcome
+
+__all__ = [
+    "COMPARISON_FILE", "FIGURE_COST", "REPLAY_COST", "StudyReport", "add_comparison",
+    "add_replay", "build_reports", "build_study_report", "comparison_cases", "comparison_task",
+    "figures_task", "replay_cases", "replay_task", "warm_imports", "write_report",
+]  # fmt: skip
 
 if TYPE_CHECKING:
     from reports.report_plan import ReportPlan
@@ -41,6 +54,8 @@ th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; vertical-a
 td.text, table.claims td { text-align: left; }
 .failed { color: #a00; } .note { color: #555; font-size: 0.9em; white-space: pre-wrap; }
 img { max-width: 48%; border: 1px solid #ddd; margin: 2px; }
+img.overview { max-width: 100%; }
+table.overview td a { color: inherit; text-decoration: none; display: block; }
 .table-box { overflow-x: auto; max-width: 100%; }
 dl.legend { font-size: 0.85em; color: #333; margin: 0.3em 0 1em; }
 dl.legend dt { font-family: monospace; float: left; clear: left; margin-right: 0.5em; }
@@ -69,40 +84,16 @@ class StudyReport:
     problems: list[str] = field(default_factory=list)
     seconds: float = 0.0
     table_html: str = ""  # the summary table's HTML fragment (the page's copy of summary.html)
+    comparison: str = ""  # the comparison replay (every method in one scene), if any
 
 
-def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
-    from reports.replay import MAX_FPS, frame_indices, write_replay
-    from studies.robot_spec import load_robot
-
-    record = outcome.records[case]
-    arrays = record.arrays()
-    entry = load_robot(outcome.study)
-    chains = list(record.info["chains"])
-    # only the samples the animation keeps (it keeps every one of them again): the robot's
-    # configuration and root are built for those alone
-    kept = frame_indices(np.asarray(arrays["t"], dtype=float), MAX_FPS)
-    frames = [{c: arrays[f"{c}.q"][k] for c in chains} for k in kept]
-    q = np.array([entry.configuration(f) for f in frames])
-    roots = np.array([entry.root_in_world(f) for f in frames])
-    write_replay(
-        path, entry.model, entry.visual_model, arrays["t"][kept], q,
-        root_placements=roots,
-        reference_path=arrays[f"{chains[0]}.ref_position"],
-        ee_trace=arrays[f"{chains[0]}.position"],
-        target=arrays[f"{chains[0]}.ref_position"][kept],
-        entities=record.info.get("tasks"),
-        up_axis=entry.up_axis,
-        title=f"{outcome.study.title} — {case}",
-        fps=MAX_FPS,
-    )  # fmt: skip
-
-
-def replay_cases(outcome: StudyOutcome) -> list[str]:
-    """The cases that get a replay: every ok, un-swept case of a study with replays."""
-    if not outcome.study.replay:
-        return []
-    return [c for c, r in outcome.records.items() if r.status == "ok" and not r.info.get("variant")]
+def add_comparison(report: StudyReport, result: tuple[str | None, str, float]) -> None:
+    """File a :func:`comparison_task` result in the study's report."""
+    path, problem, seconds = result
+    report.comparison = path or ""
+    if problem:
+        report.problems.append(problem)
+    report.seconds += seconds
 
 
 def figures_task(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
@@ -126,22 +117,11 @@ def figures_task(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
     return report
 
 
-def replay_task(outcome: StudyOutcome, case: str, out_dir: Path) -> tuple[str | None, str, float]:
-    """The replay of one case (a pool task): ``(relative path or None, problem, seconds)``."""
-    start = time.perf_counter()
-    path = outcome.study_dir / f"replay_{case}.html"
-    try:
-        _replay(outcome, case, path)
-    except Exception as exc:
-        trace = traceback.format_exc(limit=3)
-        problem = f"replay {case}: {type(exc).__name__}: {exc}\n{trace}"
-        return None, problem, time.perf_counter() - start
-    return os.path.relpath(path, out_dir), "", time.perf_counter() - start
-
-
 def build_study_report(outcome: StudyOutcome, out_dir: Path) -> StudyReport:
-    """Tables, figures and replays of one study (replays for every ok, un-swept case)."""
+    """Tables, figures and replays of one study (the comparison replay of every ok,
+    un-swept case, and their own replays for ``replay = "per-method"``)."""
     report = figures_task(outcome, out_dir)
+    add_comparison(report, comparison_task(outcome, out_dir))
     for case in replay_cases(outcome):
         add_replay(report, case, replay_task(outcome, case, out_dir))
     return report
@@ -171,14 +151,17 @@ def warm_imports() -> None:
 
 def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> list[StudyReport]:
     """Every study's :class:`StudyReport`: with ``jobs > 1`` on a pool of ``jobs`` processes,
-    one task per study's figures and one per replay, the costliest first (a task's rough cost:
-    its figures' curves, or a replay), so the pool ends together."""
+    one task per study's figures, one per comparison replay and one per replay, the costliest
+    first (a task's rough cost: its figures' curves, or a replay), so the pool ends together."""
     replays = [(i, c) for i, o in enumerate(outcomes) for c in replay_cases(o)]
-    if jobs <= 1 or len(outcomes) + len(replays) <= 1:
+    compared = [i for i, o in enumerate(outcomes) if comparison_cases(o)]
+    if jobs <= 1 or len(outcomes) + len(replays) + len(compared) <= 1:
         return [build_study_report(o, out_dir) for o in outcomes]
     warm_imports()
     figure_cost = {i: FIGURE_COST * (1 + len(o.records)) for i, o in enumerate(outcomes)}
+    # (cost, study, case): case None = the figures, "" = the comparison replay
     tasks: list[tuple[float, int, str | None]] = [(c, i, None) for i, c in figure_cost.items()]
+    tasks += [(REPLAY_COST * len(comparison_cases(outcomes[i])), i, "") for i in compared]
     tasks += [(REPLAY_COST, i, case) for i, case in replays]
     tasks.sort(key=lambda t: -t[0])
     context = multiprocessing.get_context("fork") if os.name == "posix" else None
@@ -188,9 +171,13 @@ def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> lis
         for _, i, case in tasks:
             if case is None:
                 figures[i] = pool.submit(figures_task, outcomes[i], out_dir)
+            elif case == "":
+                replayed[i, case] = pool.submit(comparison_task, outcomes[i], out_dir)
             else:
                 replayed[i, case] = pool.submit(replay_task, outcomes[i], case, out_dir)
         reports = [figures[i].result() for i in range(len(outcomes))]
+        for i in compared:
+            add_comparison(reports[i], replayed[i, ""].result())
         for i, case in replays:  # in the records' order, as in one process
             add_replay(reports[i], case, replayed[i, case].result())
     return reports
@@ -220,6 +207,13 @@ def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
         f"{_e(study.integrator)}, stored every {study.store_every} steps; file "
         f"{_e(os.path.basename(study.file))}</p>"
     )
+    if report.comparison:
+        parts.append(
+            f'<p><b><a href="{_href(report.comparison)}">3-D comparison replay</a></b> (MeshCat, '
+            "offline): every method in one scene, each shown, hidden or solo from its legend</p>"
+        )
+    for fig in report.figures:
+        parts.append(f'<a href="{_href(fig)}"><img src="{_href(fig)}" alt="{_e(fig)}"></a>')
     parts.append(report.table_html or to_html(*study_table(outcome)))
     parts.append(provenance_html(outcome.records))
     links = " · ".join(
@@ -235,9 +229,7 @@ def _study_section(outcome: StudyOutcome, report: StudyReport) -> str:
         replay_links = " · ".join(
             f'<a href="{_href(p)}">{_e(c)}</a>' for c, p in report.replays.items()
         )
-        parts.append(f"<p>3-D replays (MeshCat, offline): {replay_links}</p>")
-    for fig in report.figures:
-        parts.append(f'<a href="{_href(fig)}"><img src="{_href(fig)}" alt="{_e(fig)}"></a>')
+        parts.append(f"<p>One replay per method (MeshCat, offline): {replay_links}</p>")
     for problem in report.problems:
         parts.append(f'<p class="failed note">report problem: {_e(problem)}</p>')
     return "\n".join(parts)
@@ -261,6 +253,14 @@ def write_report(
     start = time.perf_counter()
     reports = build_reports(outcomes, out_dir, jobs) if plan is None else plan.reports(outcomes)
     claims = paper_claims({o.study.name: o for o in outcomes})
+    try:
+        overview = write_overview(
+            [(o.study.name, o.study.title, length_unit(o), out_dir / r.tables["csv"])
+             for o, r in zip(outcomes, reports, strict=True) if "csv" in r.tables],
+            out_dir,
+        )  # fmt: skip
+    except Exception as exc:  # the overview's problem must not stop the page
+        overview = f'<p class="failed">overview: {_e(type(exc).__name__)}: {_e(exc)}</p>'
     report_time = time.perf_counter() - start
     computed = sum(len(o.computed) for o in outcomes)
     reused = sum(len(o.reused) for o in outcomes)
@@ -275,6 +275,7 @@ def write_report(
         "<h1>cgactl: the paper's experiments, reproduced beside the baselines</h1>",
         f"<p>{len(outcomes)} studies; {computed} cases computed in this run, {reused} reused "
         f"from earlier runs; {timing}{report}.</p>",
+        overview,
         "<ul>"
         + "".join(
             f'<li><a href="#{_anchor(o.study.name)}">{_e(o.study.title)}</a></li>' for o in outcomes
