@@ -167,9 +167,38 @@ def _error_at(
 
 
 @njit(cache=True)
-def _clamp(q: FloatArray, lower: FloatArray, upper: FloatArray) -> None:  # pragma: no cover
+def clamp(q: FloatArray, lower: FloatArray, upper: FloatArray) -> None:  # pragma: no cover
+    """``q`` clipped into ``[lower, upper]`` in place."""
     for j in range(q.shape[0]):
         q[j] = min(upper[j], max(lower[j], q[j]))
+
+
+@njit(cache=True)
+def limited_step(
+    J: FloatArray, e: FloatArray, lam: float, max_step: float, q: FloatArray,
+    lower: FloatArray, upper: FloatArray, free: NDArray[np.bool_], A: FloatArray,
+    dq: FloatArray, q_trial: FloatArray,
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """One damped step from ``q`` towards ``J dq = e`` inside the limits: a joint on a limit
+    that the step pushes outwards is held (``free`` false) and the step re-solved on the
+    others; ``q_trial = clamp(q + dq)``. The step of every IK iteration (pose and tasks)."""
+    dof = q.shape[0]
+    for j in range(dof):
+        free[j] = True
+    for _ in range(dof):
+        damped_step(J, e, lam, max_step, free, A, dq)
+        pinned = False
+        for j in range(dof):
+            if free[j] and (
+                (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0)
+            ):
+                free[j] = False
+                pinned = True
+        if not pinned:
+            break
+    for j in range(dof):
+        q_trial[j] = q[j] + dq[j]
+    clamp(q_trial, lower, upper)
 
 
 @njit(cache=True, nogil=True)
@@ -220,29 +249,14 @@ def solve(
         start = seed if attempt == 0 else restarts[attempt - 1]
         for j in range(dof):
             q[j] = start[j]
-        _clamp(q, lower, upper)
+        clamp(q, lower, upper)
         err = _error_at(data, q, target, pose, point_line, J_L, J, e)
         lam = lam0
         for _ in range(iterations):
             if converged(e, tolerance):
                 break
             total_iterations += 1
-            for j in range(dof):
-                free[j] = True
-            for _ in range(dof):  # joints on a limit that the step pushes outwards stay put
-                damped_step(J, e, lam, max_step, free, A, dq)
-                pinned = False
-                for j in range(dof):
-                    if free[j] and (
-                        (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0)
-                    ):
-                        free[j] = False
-                        pinned = True
-                if not pinned:
-                    break
-            for j in range(dof):
-                q_trial[j] = q[j] + dq[j]
-            _clamp(q_trial, lower, upper)
+            limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
             err_trial = _error_at(data, q_trial, target, pose, point_line, J_L, J_trial, e_trial)
             if err_trial < err:
                 err = err_trial

@@ -29,7 +29,7 @@ from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.ik import kernels as ik
-from cgactl.ik.kernels import LAMBDA_DOWN, LAMBDA_UP, _clamp, damped_step
+from cgactl.ik.kernels import LAMBDA_DOWN, LAMBDA_UP, clamp, limited_step
 
 FloatArray = NDArray[np.float64]
 
@@ -136,7 +136,7 @@ def _entry_point(stamp: str) -> Any:
             start = seed if attempt == 0 else restarts[attempt - 1]
             for j in range(dof):
                 q[j] = start[j]
-            _clamp(q, lower, upper)
+            clamp(q, lower, upper)
             err = _stacked(data, rows, homes, q, r, J, work, jac, ind, bas)
             lam = lam0
             for _ in range(iterations):
@@ -145,22 +145,7 @@ def _entry_point(stamp: str) -> Any:
                 total_iterations += 1
                 for k in range(m):
                     e[k] = -r[k]
-                for j in range(dof):
-                    free[j] = True
-                for _ in range(dof):  # joints on a limit that the step pushes outwards stay put
-                    damped_step(J, e, lam, max_step, free, A, dq)
-                    pinned = False
-                    for j in range(dof):
-                        if free[j] and (
-                            (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0)
-                        ):
-                            free[j] = False
-                            pinned = True
-                    if not pinned:
-                        break
-                for j in range(dof):
-                    q_trial[j] = q[j] + dq[j]
-                _clamp(q_trial, lower, upper)
+                limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
                 err_trial = _stacked(data, rows, homes, q_trial, r_trial, J_trial, work, jac, ind,
                                      bas)  # fmt: skip
                 if err_trial < err:
