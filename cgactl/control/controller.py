@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -165,12 +165,20 @@ def control_output(
 
 
 class TrackingController:
-    """Closed-loop kinematic tracking controller over any kinematics provider."""
+    """Closed-loop kinematic tracking controller over any kinematics provider.
+
+    :meth:`step` runs the compiled step (:mod:`cgactl.control.compiled.outputs`) when the
+    controller has one (a ``TaskLaw`` over a ``SerialChain``; for a ``TaskController`` shipped
+    tasks over one) and the path in force (``use_path``, ``$CGACTL_PATH``) is not ``"python"``;
+    it is built at the first step and rebuilt when ``kinematics`` or ``law`` is replaced.
+    :meth:`python_step` is the readable reference path.
+    """
 
     def __init__(self, kinematics: KinematicsProvider, law: TaskLaw, name: str = "cga") -> None:
         self.kinematics = kinematics
         self.law = law
         self.name = name
+        self._fast: tuple[Any, Any, Any] | None = None  # (kinematics, law, compiled step)
 
     @property
     def dof(self) -> int:
@@ -197,9 +205,30 @@ class TrackingController:
         return qdot, kin, info
 
     def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
-        """Evaluate the law at time t [s], configuration q [rad] and reference sample ref."""
+        """Evaluate the law at time t [s], configuration q [rad] and reference sample ref: the
+        compiled step when there is one (class docstring), else (and for any step it hands
+        back: it raises nothing of its own) :meth:`python_step`."""
+        fast = self._fast
+        if fast is None or fast[0] is not self.kinematics or fast[1] is not self.law:
+            fast = self._fast = (self.kinematics, self.law, _compiled_step(self))
+        if fast[2] is not None:
+            out: ControlOutput | None = fast[2].step(t, q, ref)
+            if out is not None:
+                return out
+        return self.python_step(t, q, ref)
+
+    def python_step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
+        """:meth:`step` through the Python objects (the readable reference path)."""
         q_arr = self.check_q(q)
         start = time.perf_counter()
         qdot, kin, info = self.velocity(q_arr, ref)
         elapsed = time.perf_counter() - start
         return control_output(t, qdot, kin, info, self.law.h_measure, elapsed)
+
+
+def _compiled_step(controller: TrackingController) -> Any:
+    """The compiled public step of ``controller`` or None. Imported here, at a controller's
+    first step: the compiled package builds on this module (it recognises the controllers)."""
+    from cgactl.control.compiled.outputs import fast_step
+
+    return fast_step(controller)

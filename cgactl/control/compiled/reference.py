@@ -38,10 +38,8 @@ _PLANE_AXES = {"xy": (0, 1), "yz": (1, 2), "zx": (2, 0), "xz": (0, 2), "yx": (1,
 def load_sample(ref: ReferenceSample, out: FloatArray) -> FloatArray:
     """Copy a reference sample's position [m], velocity [m/s], direction and direction rate
     [1/s] into the buffer ``out`` ``(REF_SIZE,)`` (layout R_*); returns ``out``."""
-    out[lay.R_POS : lay.R_POS + 3] = ref.position
-    out[lay.R_VEL : lay.R_VEL + 3] = ref.velocity
-    out[lay.R_DIR : lay.R_DIR + 3] = ref.direction
-    out[lay.R_RATE : lay.R_RATE + 3] = ref.direction_rate
+    # one call (layout R_POS, R_VEL, R_DIR, R_RATE: consecutive (3,) blocks)
+    np.concatenate((ref.position, ref.velocity, ref.direction, ref.direction_rate), out=out)
     return out
 
 

@@ -25,8 +25,8 @@ class CompiledStep:
 
     After :meth:`__call__`, ``qdot`` ``(dof,)`` [rad/s] holds the command, ``diag`` the
     diagnostics (``layout.DIAG_NAMES``), ``pose`` the ``(4, 4)`` tool pose, ``point_line`` the
-    tool point and line (x', n, m) and ``errors`` (e_p, e_o). The buffers are overwritten by
-    the next call.
+    tool point and line (x', n, m) and ``errors`` (e_p, e_o), all views of the one buffer
+    ``work``. The buffers are overwritten by the next call.
 
     Raises:
         InvalidInputError: the controller has no compiled form.
@@ -44,6 +44,7 @@ class CompiledStep:
         extra = (form.chain, form.law, np.zeros(lay.REF_SIZE), np.zeros(form.dof),
                  np.zeros(lay.DIAG_SIZE))  # fmt: skip
         self._work, self._table = views.pack((*mats, *vecs, *extra))
+        self.work = self._work
         shared = views.unpack(self._work, self._table)
         n_m = len(mats)
         self.mats = tuple(shared[:n_m])

@@ -158,8 +158,9 @@ class TaskController(TrackingController):
         task = diagnostic_task(kin, ref, J, v, J_ind, e_p, e_o)
         return qdot, kin, solve_info(task, alpha, h, values)
 
-    def step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
-        """Evaluate the task list at time t [s], configuration q [rad] and reference sample."""
+    def python_step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
+        """:meth:`step` (the task list at time t [s], configuration q [rad] and reference
+        sample) through the Python objects: the readable reference path."""
         return task_step(self, self._names, t, q, ref)
 
 
