@@ -6,6 +6,7 @@ are held to their Python paths in test_qp_fast.py and test_task_qp_fast.py.)"""
 from __future__ import annotations
 
 import itertools
+import pickle
 from typing import Any
 
 import numpy as np
@@ -197,7 +198,7 @@ def test_bad_input_gives_the_same_errors_on_both_paths() -> None:
         assert_same(*_both(controller, 0.0, list(q0), sample))
 
 
-def test_outputs_do_not_share_memory() -> None:
+def test_outputs_do_not_share_memory_and_pickle() -> None:
     chain, q0 = UR5.chain, UR5.q[0]
     reference = _reference(chain, q0)
     for controller in (TrackingController(chain, TaskLaw()),
@@ -210,6 +211,10 @@ def test_outputs_do_not_share_memory() -> None:
         others += list(b.residuals.values())
         assert not any(np.shares_memory(x, y) for x in arrays for y in others)
         assert not np.allclose(a.qdot, b.qdot)
+        copy = pickle.loads(pickle.dumps(a))  # the info's task made on the way
+        assert type(copy.info).__name__ in ("SolveInfo", "TaskSolveInfo")
+        _close(copy.info.task.J, a.info.task.J, "pickled task")
+        _close(copy.qdot, a.qdot, "pickled qdot")
 
 
 def test_replacing_the_law_rebuilds_the_compiled_step() -> None:

@@ -10,8 +10,10 @@ that is not a plain ``ReferenceSample``, or a failure code: NaN q, NaN kinematic
 task, a non-converged SVD); the controller then takes the step on the Python path, which raises
 its specific error. A q that is not a contiguous float64 ``(dof,)`` array goes through the
 controller's ``check_q`` first (its ShapeError or InvalidInputError). Every array of an output
-is a fresh copy: the outputs of two calls never share memory, and none shares the compiled
-step's buffers (which the next call overwrites).
+is a view of one fresh copy of the step's buffers: the outputs of two calls never share memory,
+and none shares the compiled step's buffers (which the next call overwrites). The output's
+``info`` holds that copy and builds its ``Task`` (and a task list's values) when first read:
+most callers never read them.
 """
 
 from __future__ import annotations
@@ -39,7 +41,6 @@ from cgactl.control.tasks.controller import TaskSolveInfo
 FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)
 _new = object.__new__
-_tuple_new = tuple.__new__
 _clock = time.perf_counter
 
 
@@ -64,11 +65,55 @@ def _plain_q(q: Any, dof: int, check_q: Callable[[Any], FloatArray]) -> FloatArr
     return np.ascontiguousarray(check_q(q))
 
 
+def _offsets(work: FloatArray, parts: tuple[tuple[str, FloatArray, int], ...]) -> tuple[
+    NDArray[np.intp], dict[str, int]
+]:  # fmt: skip
+    """The indices into ``work`` of each part's first ``size`` entries (each part a row-major
+    view of ``work``), concatenated, and where each part starts in the gathered copy."""
+    index, at, offset = [], {}, 0
+    for name, view, size in parts:
+        first = (view.ctypes.data - work.ctypes.data) // work.itemsize
+        index.append(np.arange(first, first + size))
+        at[name] = offset
+        offset += size
+    return np.concatenate(index).astype(np.intp), at
+
+
+class CompiledSolveInfo(SolveInfo):
+    """A :class:`SolveInfo` of a compiled step: ``task`` is made from the step's copy when
+    first read (then kept). Pickles as a plain :class:`SolveInfo`."""
+
+    def __getattr__(self, name: str) -> Any:
+        d = self.__dict__
+        if name != "task" or "_copy" not in d:
+            raise AttributeError(name)
+        value = d["task"] = d["_maker"].task(d["_copy"])
+        return value
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return SolveInfo, (self.task, self.alpha, self.h)
+
+
+class CompiledTaskSolveInfo(TaskSolveInfo):
+    """A :class:`TaskSolveInfo` of a compiled task-list step: ``task`` and ``values`` are made
+    from the step's copy when first read (then kept). Pickles as a plain TaskSolveInfo."""
+
+    def __getattr__(self, name: str) -> Any:
+        d = self.__dict__
+        if name not in ("task", "values") or "_copy" not in d:
+            raise AttributeError(name)
+        value = d[name] = getattr(d["_maker"], name)(d["_copy"], d["_ref"])
+        return value
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return TaskSolveInfo, (self.task, self.alpha, self.h, self.values)
+
+
 class LawOutputStep:
     """``TrackingController.step`` (a TaskLaw over a SerialChain) on :class:`CompiledStep`.
 
-    The outputs' arrays are views of one gathered copy of the step's buffers (q̇, pose, tool
-    point and direction, e, v, [J_x; J_o], the independent rows, the diagnostics)."""
+    Each output's arrays are views of one gathered copy of the step's buffers (q̇, pose, tool
+    point and direction, e, the diagnostics, then v, [J_x; J_o] and the independent rows)."""
 
     def __init__(self, controller: Any) -> None:
         self.compiled = s = CompiledStep(controller)
@@ -83,22 +128,18 @@ class LawOutputStep:
             self.ni = 4 if n_o == 6 else 2
         else:
             self.ni = 5
-        parts = (
+        self._work = s.work
+        self._index, self._at = _offsets(s.work, (
             ("qdot", s.qdot, dof), ("pose", s.pose, 16), ("pl", s.point_line, 6),
-            ("e", s.errors, 3 + n_o), ("v", s.vecs[lay.V_V], 3 + n_o),
-            ("Jx", s.mats[lay.M_JXW], 3 * dof), ("Jo", s.mats[lay.M_JL], n_o * dof),
-            ("Jind", s.mats[lay.M_JIND], self.ni * dof), ("diag", s.diag, lay.DIAG_SIZE),
-        )  # fmt: skip
-        work = s.work
-        index, at, offset = [], {}, 0
-        for name, view, size in parts:  # each a row-major view of ``work``: its first entries
-            first = (view.ctypes.data - work.ctypes.data) // work.itemsize
-            index.append(np.arange(first, first + size))
-            at[name] = offset
-            offset += size
-        self._work = work
-        self._index = np.concatenate(index).astype(np.intp)
-        self._at = at
+            ("e", s.errors, 3 + n_o), ("diag", s.diag, lay.DIAG_SIZE),
+            ("v", s.vecs[lay.V_V], 3 + n_o), ("Jx", s.mats[lay.M_JXW], 3 * dof),
+            ("Jo", s.mats[lay.M_JL], n_o * dof), ("Jind", s.mats[lay.M_JIND], self.ni * dof),
+        ))  # fmt: skip
+        at = self._at
+        self._slices = (slice(0, dof), slice(at["pose"], at["pose"] + 16),
+                        slice(at["pl"], at["pl"] + 3), slice(at["pl"] + 3, at["pl"] + 6),
+                        slice(at["e"], at["e"] + 3), slice(at["e"] + 3, at["e"] + 3 + n_o),
+                        slice(at["diag"], at["diag"] + lay.DIAG_SIZE))  # fmt: skip
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
@@ -115,8 +156,19 @@ class LawOutputStep:
         if code != lay.OK:
             return None
         c = self._work.take(self._index)
-        at, dof, n_o = self._at, self.dof, self.n_o
-        a = at["pl"]
+        i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
+        V_p, V_o, alpha, h, manip, smin, cond = c[i_diag].tolist()
+        info = _record(CompiledSolveInfo, alpha=alpha, h=h, _copy=c, _maker=self)
+        return _record(  # type: ignore[no-any-return]
+            ControlOutput, qdot=c[i_q], pose=c[i_pose].reshape(4, 4), position=c[i_x],
+            direction=c[i_n], e_p=c[i_ep], e_o=c[i_eo], V_p=V_p, V_o=V_o, alpha=alpha, h=h,
+            manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
+            info=info, residuals={}, nullspace_dim=-1,
+        )  # fmt: skip
+
+    def task(self, c: FloatArray) -> Task:
+        """The :class:`Task` of the step copied into ``c`` (views of it)."""
+        at, dof, n_o, comb = self._at, self.dof, self.n_o, self.comb
         e, v = at["e"], at["v"]
         e_p, e_o = c[e : e + 3], c[e + 3 : e + 3 + n_o]
         v_p, v_o = c[v : v + 3], c[v + 3 : v + 3 + n_o]
@@ -124,43 +176,60 @@ class LawOutputStep:
         J_x, J_o = rows[:3], rows[3:]
         ind = at["Jind"]
         J_ind = c[ind : ind + self.ni * dof].reshape(self.ni, dof)
-        diag = c[at["diag"] : at["diag"] + lay.DIAG_SIZE].tolist()
-        comb = self.comb
         if comb == lay.POSITION:
             J, vel, J_ind = J_x, v_p, J_x
         elif comb == lay.ORIENTATION:
             J, vel = J_o, v_o
         else:
             J, vel = rows, c[v : v + 3 + n_o]
-        V_p, V_o, alpha, h = diag[lay.D_VP], diag[lay.D_VO], diag[lay.D_ALPHA], diag[lay.D_H]
-        task = _record(Task, J=J, v=vel, J_x=J_x, v_p=v_p, J_o=J_o, v_o=v_o, e_p=e_p, e_o=e_o,
-                       V_p=V_p, V_o=V_o, J_independent=J_ind)  # fmt: skip
-        info = _record(SolveInfo, task=task, alpha=alpha, h=h)
-        p = at["pose"]
-        return _record(  # type: ignore[no-any-return]
-            ControlOutput, qdot=c[:dof], pose=c[p : p + 16].reshape(4, 4),
-            position=c[a : a + 3], direction=c[a + 3 : a + 6], e_p=e_p, e_o=e_o, V_p=V_p,
-            V_o=V_o, alpha=alpha, h=h, manipulability=diag[lay.D_MANIP],
-            sigma_min=diag[lay.D_SMIN], condition=diag[lay.D_COND], compute_time=elapsed,
-            info=info, residuals={}, nullspace_dim=-1,
-        )  # fmt: skip
+        d = at["diag"]
+        return Task(J, vel, J_x, v_p, J_o, v_o, e_p, e_o, float(c[d + lay.D_VP]),
+                    float(c[d + lay.D_VO]), J_ind)  # fmt: skip
 
 
 class TaskOutputStep:
-    """``TaskController.step`` (shipped tasks over a SerialChain) on :class:`CompiledTaskStep`."""
+    """``TaskController.step`` (shipped tasks over a SerialChain) on :class:`CompiledTaskStep`.
+
+    Each output's arrays are views of one gathered copy of the step's buffers (q̇, pose, tool
+    point and direction, e, the diagnostics, the residuals, then the rows and task values)."""
 
     def __init__(self, controller: Any) -> None:
         self.compiled = s = CompiledTaskStep(controller)
         self.check_q = controller.check_q
         f = s.form
-        self.dof = f.dof
+        self.dof = dof = f.dof
         self.names = f.names
-        self.total = int(f.solve_rows)
-        self.ni = int(f.independent)
-        self._tasks = [
-            (i, int(row[tl.T_DIM]), int(row[tl.T_NIND]), row[tl.T_CODE] == tl.AXIS_THROUGH_POINT)
-            for i, row in enumerate(f.rows)
-        ]
+        total, ni = int(f.solve_rows), int(f.independent)
+        tasks = [(int(r[tl.T_DIM]), int(r[tl.T_NIND]), r[tl.T_CODE] == tl.AXIS_THROUGH_POINT)
+                 for r in f.rows]  # fmt: skip
+        mats, cubes, vecs = s.mats, s.cubes, s.vecs
+        parts: list[tuple[str, FloatArray, int]] = [
+            ("qdot", s.qdot, dof), ("pose", mats[tl.M_POSE], 16), ("pl", vecs[tl.V_PL], 6),
+            ("e", vecs[tl.V_E], 6), ("diag", s.diag, tl.DIAG_SIZE),
+        ]  # fmt: skip
+        parts += [(f"res{i}", mats[tl.M_RES][i], dim) for i, (dim, _, _) in enumerate(tasks)]
+        parts += [
+            ("J", mats[tl.M_JA], total * dof), ("v", vecs[tl.V_VA], total),
+            ("Jx", mats[tl.M_JXW], 3 * dof), ("Jo", mats[tl.M_JL], 3 * dof),
+            ("Jind", mats[tl.M_JI], ni * dof),
+        ]  # fmt: skip
+        for i, (dim, nind, based) in enumerate(tasks):
+            parts += [(f"jac{i}", cubes[tl.C_JAC][i], dim * dof), (f"ff{i}", mats[tl.M_FF][i], dim),
+                      (f"ind{i}", cubes[tl.C_IND][i], nind * dof)]  # fmt: skip
+            if based:
+                parts += [(f"bas{i}a", cubes[tl.C_BAS][i, 0], dim),
+                          (f"bas{i}b", cubes[tl.C_BAS][i, 1], dim)]  # fmt: skip
+        self._work = s.work
+        self._index, at = _offsets(s.work, tuple(parts))
+        self._at, self._tasks, self._total, self._ni = at, tasks, total, ni
+        self._slices = (slice(0, dof), slice(at["pose"], at["pose"] + 16),
+                        slice(at["pl"], at["pl"] + 3), slice(at["pl"] + 3, at["pl"] + 6),
+                        slice(at["e"], at["e"] + 3), slice(at["e"] + 3, at["e"] + 6),
+                        slice(at["diag"], at["diag"] + tl.DIAG_SIZE))  # fmt: skip
+        self._residuals = tuple(
+            (name, slice(at[f"res{i}"], at[f"res{i}"] + dim))
+            for i, (name, (dim, _, _)) in enumerate(zip(f.names, tasks, strict=True))
+        )
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
@@ -176,36 +245,43 @@ class TaskOutputStep:
         elapsed = _clock() - start
         if code != lay.OK:
             return None
-        mats, cubes, vecs = s.mats, s.cubes, s.vecs
-        res, ff = mats[tl.M_RES].copy(), mats[tl.M_FF].copy()
-        jac, ind, bas = cubes[tl.C_JAC].copy(), cubes[tl.C_IND].copy(), cubes[tl.C_BAS].copy()
-        values = []
-        residuals = {}
-        for (i, dim, nind, based), name in zip(self._tasks, self.names, strict=True):
-            r = res[i, :dim]
-            basis = bas[i, :, :dim] if based else None
-            values.append(_tuple_new(TaskValue, (r, jac[i, :dim], ff[i, :dim], ind[i, :nind],
-                                                 basis)))  # fmt: skip
-            residuals[name] = r
-        E = vecs[tl.V_E][:6].copy()
-        e_p, e_o = E[:3], E[3:]
-        diag = s.diag.tolist()
-        V_p, V_o, alpha, h = diag[lay.D_VP], diag[lay.D_VO], diag[lay.D_ALPHA], diag[lay.D_H]
-        task = _record(
-            Task, J=mats[tl.M_JA][: self.total].copy(), v=vecs[tl.V_VA][: self.total].copy(),
-            J_x=mats[tl.M_JXW][:3].copy(), v_p=ref.velocity, J_o=mats[tl.M_JL][:3].copy(),
-            v_o=ref.direction_rate, e_p=e_p, e_o=e_o, V_p=V_p, V_o=V_o,
-            J_independent=mats[tl.M_JI][: self.ni].copy(),
-        )  # fmt: skip
-        info = _record(TaskSolveInfo, task=task, alpha=alpha, h=h, values=values)
-        pl = vecs[tl.V_PL][:6].copy()
+        c = self._work.take(self._index)
+        i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
+        V_p, V_o, alpha, h, manip, smin, cond, null = c[i_diag].tolist()
+        info = _record(CompiledTaskSolveInfo, alpha=alpha, h=h, _copy=c, _ref=ref, _maker=self)
         return _record(  # type: ignore[no-any-return]
-            ControlOutput, qdot=s.qdot.copy(), pose=mats[tl.M_POSE].copy(), position=pl[:3],
-            direction=pl[3:], e_p=e_p, e_o=e_o, V_p=V_p, V_o=V_o, alpha=alpha, h=h,
-            manipulability=diag[lay.D_MANIP], sigma_min=diag[lay.D_SMIN],
-            condition=diag[lay.D_COND], compute_time=elapsed, info=info, residuals=residuals,
-            nullspace_dim=int(diag[tl.D_NULL]),
+            ControlOutput, qdot=c[i_q], pose=c[i_pose].reshape(4, 4), position=c[i_x],
+            direction=c[i_n], e_p=c[i_ep], e_o=c[i_eo], V_p=V_p, V_o=V_o, alpha=alpha, h=h,
+            manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
+            info=info, residuals={name: c[i] for name, i in self._residuals},
+            nullspace_dim=int(null),
         )  # fmt: skip
+
+    def task(self, c: FloatArray, ref: ReferenceSample) -> Task:
+        """The :class:`Task` record of the step copied into ``c`` (as ``diagnostic_task``)."""
+        at, dof, total, ni = self._at, self.dof, self._total, self._ni
+        e, d = at["e"], at["diag"]
+        return Task(
+            c[at["J"] : at["J"] + total * dof].reshape(total, dof), c[at["v"] : at["v"] + total],
+            c[at["Jx"] : at["Jx"] + 3 * dof].reshape(3, dof), ref.velocity,
+            c[at["Jo"] : at["Jo"] + 3 * dof].reshape(3, dof), ref.direction_rate,
+            c[e : e + 3], c[e + 3 : e + 6], float(c[d + lay.D_VP]), float(c[d + lay.D_VO]),
+            c[at["Jind"] : at["Jind"] + ni * dof].reshape(ni, dof),
+        )  # fmt: skip
+
+    def values(self, c: FloatArray, ref: ReferenceSample) -> list[TaskValue]:
+        """Every task's and monitor's :class:`TaskValue` of the step copied into ``c``."""
+        at, dof, out = self._at, self.dof, []
+        for i, (dim, nind, based) in enumerate(self._tasks):
+            r, f, j, k = at[f"res{i}"], at[f"ff{i}"], at[f"jac{i}"], at[f"ind{i}"]
+            basis = None
+            if based:
+                a, b = at[f"bas{i}a"], at[f"bas{i}b"]
+                basis = np.stack([c[a : a + dim], c[b : b + dim]])
+            out.append(TaskValue(c[r : r + dim], c[j : j + dim * dof].reshape(dim, dof),
+                                 c[f : f + dim], c[k : k + nind * dof].reshape(nind, dof),
+                                 basis))  # fmt: skip
+        return out
 
 
 def fast_step(controller: Any) -> LawOutputStep | TaskOutputStep | None:

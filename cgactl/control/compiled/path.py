@@ -29,7 +29,10 @@ def active_path() -> str:
     """The path in force: the innermost :func:`use_path`, else ``$CGACTL_PATH``, else auto."""
     if _override:
         return _override[-1]
-    return _check(os.environ.get(ENV, "auto").strip().lower() or "auto")
+    value = os.environ.get(ENV)  # read at every call: a step asks, so unset costs one lookup
+    if value is None:
+        return "auto"
+    return _check(value.strip().lower() or "auto")
 
 
 @contextmanager

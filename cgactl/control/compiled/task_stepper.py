@@ -24,7 +24,8 @@ class CompiledTaskStep:
     After :meth:`__call__`, ``qdot`` ``(dof,)`` [rad/s] holds the command, ``diag`` the
     diagnostics (``layout.DIAG_NAMES``, then the null-space dimension), ``errors`` (e_p, e_o)
     and :meth:`value` each task's residual, Jacobian, feed-forward and independent rows (tasks
-    then monitors, in the stack's order). The buffers are overwritten by the next call.
+    then monitors, in the stack's order), all views of the one buffer ``work``. The buffers are
+    overwritten by the next call.
 
     Raises:
         InvalidInputError: the controller has no compiled form (the message says why).
@@ -35,10 +36,23 @@ class CompiledTaskStep:
         if isinstance(form, str):
             raise InvalidInputError(f"{type(controller).__name__} has no compiled step: {form}")
         self.form = form
-        self.mats, self.cubes, self.vecs = form.workspace()
-        self.qdot = np.zeros(form.dof)
-        self.diag = np.zeros(tl.DIAG_SIZE)
-        self.ref = np.zeros(lay.REF_SIZE)
+        mats, cubes, vecs = form.workspace()
+        arrays = (*mats, *cubes, *vecs, np.zeros(form.dof), np.zeros(tl.DIAG_SIZE),
+                  np.zeros(lay.REF_SIZE))  # fmt: skip
+        # every array a C-contiguous view of one buffer, so a caller copies a step out at once
+        self.work = np.zeros(sum(a.size for a in arrays))
+        held: list[FloatArray] = []
+        start = 0
+        for a in arrays:
+            view = self.work[start : start + a.size].reshape(a.shape)
+            view[...] = a
+            held.append(view)
+            start += a.size
+        n_m, n_c, n_v = len(mats), len(cubes), len(vecs)
+        self.mats = tuple(held[:n_m])
+        self.cubes = tuple(held[n_m : n_m + n_c])
+        self.vecs = tuple(held[n_m + n_c : n_m + n_c + n_v])
+        self.qdot, self.diag, self.ref = held[-3:]
         self.errors = self.vecs[tl.V_E]
 
     def load_reference(self, ref: ReferenceSample) -> FloatArray:
