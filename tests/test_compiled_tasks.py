@@ -115,7 +115,8 @@ def test_whole_steps_equal_the_python_step(name: str) -> None:
         for t in TIMES:
             q = q0 + 0.05 * RNG.standard_normal(chain.dof)
             sample = reference.sample(t)
-            want = controller.step(t, q, sample)
+            with use_path("python"):
+                want = controller.step(t, q, sample)
             assert step(t, q, step.load_reference(sample)) == layout.OK
             scale = max(1.0, float(np.abs(want.qdot).max()))
             np.testing.assert_allclose(step.qdot, want.qdot, rtol=0, atol=TOL * scale)

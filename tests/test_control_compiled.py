@@ -110,7 +110,8 @@ def test_compiled_step_equals_the_python_step(law: TaskLaw) -> None:
             np.array([0.6, 0.1, 0.7]), np.array([0, 1.0, 0]), 0.2, 3.0,
             np.array([0.0, 0.6, -0.8]),
         ).sample(t)  # fmt: skip
-        want = controller.step(t, q, sample)
+        with use_path("python"):
+            want = controller.step(t, q, sample)
         assert step(q, step.load_reference(sample)) == layout.OK
         scale = max(1.0, float(np.abs(want.qdot).max()))
         np.testing.assert_allclose(step.qdot, want.qdot, rtol=0, atol=1e-12 * scale)
