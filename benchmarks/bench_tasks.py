@@ -1,10 +1,11 @@
 """Step-time ratios of task lists, all measured in this one run.
 
-    python benchmarks/bench_tasks.py [--steps 2000] [--sections 12345]
+    python benchmarks/bench_tasks.py [--steps 2000] [--sections 1234567]
 
 1. The paper's pair on the ur5: today's ``TrackingController(chain, TaskLaw(error_path="cga"))``
    step vs a ``TaskController`` over the same two tasks as objects (``TaskLaw.tasks()``, which
-   computes the same q̇ bit for bit). Goal: the task list ≤ 1.1× the TaskLaw step.
+   computes the same q̇ bit for bit), on the Python path (goal: the task list ≤ 1.1× the
+   TaskLaw step) and as the public (compiled) steps.
 2. Primitive task lists, the CGA path (residuals in the algebra, ``entity_jacobian``) vs the
    Euclidean twins on Pinocchio, and the task-list QP (OSQP cascade) vs the paper pair's
    QPController: the pen on a table (3 levels) and the keep-out obstacle (an inequality).
@@ -22,6 +23,9 @@
    (``ur5_keep_out/qp_pinocchio``): whole closed-loop runs on the compiled-step path (a Python
    loop around Pinocchio's fill with the compiled twins and the compiled solve calls, OSQP's
    for the QP) vs the Python loop, wall time per step, the runs alternated.
+7. The public ``TaskController.step`` on the ur5 with a point on a plane, an axis through a
+   point and a posture (the compiled step and its ``ControlOutput``) vs its Python path vs
+   pink's ``solve_ik`` step with daqp on the ur5 frame task of ``bench_control.py``.
 
 Ratios are measured with the methods interleaved step by step (the machine is shared, so the
 same load hits each); times are medians in µs.
@@ -78,12 +82,19 @@ def section_pair(steps: int) -> None:
     law = TaskLaw(k1=5.0, k2=5.0, error_path="cga")
     stack = TaskStack(law.tasks(), pinv=law.pinv_solver, exact_null=False)
     t = interleaved(
-        {"law": closed_loop(TrackingController(chain, law), reference, q0),
-         "list": closed_loop(TaskController(chain, stack), reference, q0)}, steps,
+        {"law": python_loop(TrackingController(chain, law), reference, q0),
+         "list": python_loop(TaskController(chain, stack), reference, q0),
+         "public law": closed_loop(TrackingController(chain, law), reference, q0),
+         "public list": closed_loop(TaskController(chain, stack), reference, q0)}, steps,
     )  # fmt: skip
     print(f"\n[1] the paper's pair on the ur5 (cga), {steps} interleaved closed-loop steps")
-    print(f"  TaskLaw step {t['law']:7.1f} µs   task list (same 2 tasks) {t['list']:7.1f} µs   "
-          f"ratio list/law = {t['list'] / t['law']:.3f}x   (goal ≤ 1.1x)")  # fmt: skip
+    print(
+        f"  Python paths: TaskLaw step {t['law']:7.1f} µs   task list (same 2 tasks) "
+        f"{t['list']:7.1f} µs   ratio list/law = {t['list'] / t['law']:.3f}x   (goal ≤ 1.1x)"
+    )
+    print(f"  public steps (compiled): TaskLaw {t['public law']:6.1f} µs   task list "
+          f"{t['public list']:6.1f} µs   ratio list/law = "
+          f"{t['public list'] / t['public law']:.3f}x")  # fmt: skip
 
 
 def _study_parts(file: str, case: str) -> tuple[Any, Any, np.ndarray]:
@@ -193,7 +204,7 @@ def section_compiled(steps: int) -> None:
           f"{t['list']:6.2f} µs   ratio list/law = {t['list'] / t['law']:.2f}x")  # fmt: skip
     for file in ("ur5_pen_on_plane.toml", "panda_look_at.toml", "panda_peg_approach.toml"):
         controller, ref, q_start = _study_parts(file, "cga")
-        call = closed_loop(controller, ref, q_start)
+        call = python_loop(controller, ref, q_start)
         n = max(steps // 4, 100)
         fast = compiled_loop(CompiledTaskStep(controller), ref, q_start, True, n)
         peer = compiled_loop(law_step, reference, q0, False, n)
@@ -280,10 +291,61 @@ def section_pinocchio_tasks(steps: int) -> None:
               f"ratio compiled/Python = {fast / slow:.3f}x")  # fmt: skip
 
 
+def section_public_task_step(steps: int) -> None:
+    """[7]: the public ``TaskController.step`` (point on a plane + axis through a point +
+    posture on the ur5) vs its Python path vs pink's ``solve_ik`` step with daqp, each timing
+    only its step (``bench_control``'s loops: dt 10 ms, the sample taken outside the timing)."""
+    from bench_control import controller_stepper, interleaved_median_us, pink_stepper
+    from compiled_control import BLOCK, blocked_median_us
+
+    import robots
+    from cgactl.control import CircleReference, use_path
+    from cgactl.control.tasks import (
+        AxisThroughPoint,
+        PointOnPlane,
+        PostureTask,
+        TaskController,
+        TaskStack,
+    )
+
+    entry = robots.load("ur5")
+    chain, q0 = entry.cga_chain("arm"), np.array(entry.chain("arm").q_nominal)
+    kin = chain.kinematics(q0)
+    x, n = kin.position, kin.direction
+    stack = TaskStack([
+        PointOnPlane(normal=[0.0, 0.0, 1.0], offset=float(x[2]), gain=5.0),
+        AxisThroughPoint(x + 0.3 * n + np.array([0.05, 0.0, 0.0]), gain=2.0),
+        PostureTask(q0, gain=0.5, priority=1),
+    ])  # fmt: skip
+    reference = CircleReference(centre=x - [0.05, 0.0, 0.0], radius=0.05, omega=np.pi,
+                                plane="xy", direction=n)  # fmt: skip
+    python = controller_stepper(TaskController(chain, stack), reference, q0)
+
+    def python_step(k: int) -> float:
+        with use_path("python"):
+            return python(k)
+
+    def loops() -> dict[str, Callable[[int], float]]:
+        return {"public": controller_stepper(TaskController(chain, stack), reference, q0),
+                "pink": pink_stepper("daqp")}  # fmt: skip
+
+    t = interleaved_median_us({**loops(), "python": python_step}, steps)
+    warm = blocked_median_us(loops(), steps)
+    print(f"\n[7] TaskController.step on the ur5, point on a plane + axis through a point + "
+          f"posture, {steps} closed-loop steps; pink: solve_ik (daqp) on the ur5 tool0 frame "
+          "task")  # fmt: skip
+    print(f"  interleaved: public step {t['public']:6.1f} µs   Python path {t['python']:7.1f} µs"
+          f"   pink daqp {t['pink']:6.1f} µs   public/pink = {t['public'] / t['pink']:.3f}x "
+          f"(goal ≤ 0.15x)   python/pink = {t['python'] / t['pink']:.3f}x")  # fmt: skip
+    print(f"  in blocks of {BLOCK} steps (warm caches): public step {warm['public']:6.1f} µs   "
+          f"pink daqp {warm['pink']:6.1f} µs   public/pink = {warm['public'] / warm['pink']:.3f}x"
+          )  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="closed-loop steps per method")
-    parser.add_argument("--sections", default="123456", help="which sections to run, e.g. 4")
+    parser.add_argument("--sections", default="1234567", help="which sections to run, e.g. 4")
     args = parser.parse_args()
     if "1" in args.sections:
         section_pair(args.steps)
@@ -297,6 +359,8 @@ def main() -> None:
         section_task_qp(max(args.steps // 4, 100))
     if "6" in args.sections:
         section_pinocchio_tasks(args.steps)
+    if "7" in args.sections:
+        section_public_task_step(max(args.steps // 4, 100))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,9 @@
 """The compiled control path's sections of ``bench_control.py`` (imported from there).
 
-[4] one ur5 step with diagnostics: ``TrackingController.step`` (Python objects) vs the
-    compiled step (``cgactl.control.compiled.CompiledStep``) vs the Pinocchio baseline's step
+[4] one ur5 step with diagnostics: ``TrackingController.step`` on the Python path (Python
+    objects, ``use_path("python")``) vs the public ``step`` (the compiled step and its
+    ``ControlOutput``) vs the bare compiled step (``cgactl.control.compiled.CompiledStep``,
+    buffers only) vs the Pinocchio baseline's step
     vs pink's ``solve_ik`` with daqp, interleaved in one closed loop each; then the Pinocchio
     baseline on the ``"compiled-step"`` path of ``simulate`` (Pinocchio's calls and one
     compiled call per step, ``cgactl.control.compiled.feed``) against those; the flop count
@@ -70,7 +72,7 @@ def section_compiled_step(
 ) -> None:
     """[4]: the compiled step against the Python step, Pinocchio's and pink's."""
     import robots
-    from cgactl.control import CircleReference, TaskLaw, TrackingController
+    from cgactl.control import CircleReference, TaskLaw, TrackingController, use_path
     from cgactl.control.compiled import CompiledStep, layout, linalg
 
     print(f"\n[4] one ur5 step with diagnostics, {steps} closed-loop steps each, dt = {dt} s")
@@ -87,14 +89,17 @@ def section_compiled_step(
     )  # fmt: skip
     compiled = CompiledStep(cga)
 
-    def python_loop(controller: Any) -> Callable[[int], float]:
+    def python_loop(controller: Any, path: str = "python") -> Callable[[int], float]:
+        """The public ``controller.step`` in a closed loop on ``path`` (``"auto"``: the
+        compiled step when the controller has one)."""
         state = {"q": q0.copy()}
 
         def step(k: int) -> float:
             sample = reference.sample(k * dt)
-            tic = time.perf_counter()
-            qdot = controller.step(k * dt, state["q"], sample).qdot
-            elapsed = time.perf_counter() - tic
+            with use_path(path):
+                tic = time.perf_counter()
+                qdot = controller.step(k * dt, state["q"], sample).qdot
+                elapsed = time.perf_counter() - tic
             state["q"] = state["q"] + dt * qdot
             return elapsed
 
@@ -123,17 +128,18 @@ def section_compiled_step(
     except ImportError as exc:
         solver, peers = f"(pink missing: {exc})", {}
     t = interleaved(
-        {"python": python_loop(cga), "compiled": compiled_loop(),
-         "pinocchio": python_loop(pin), **peers},
+        {"python": python_loop(cga), "public": python_loop(cga, "auto"),
+         "compiled": compiled_loop(), "pinocchio": python_loop(pin), **peers},
         steps,
     )  # fmt: skip
     # the same loops in blocks of BLOCK steps: each step follows its own loop's step, as in
     # a control loop, so its code and data are in the caches (interleaved, every step runs
     # after pink's and Pinocchio's, which evict them)
     warm = blocked_median_us(
-        {"compiled": compiled_loop(), **({"pink": pink_stepper(solver)} if peers else {})},
+        {"compiled": compiled_loop(), "public": python_loop(cga, "auto"),
+         **({"pink": pink_stepper(solver)} if peers else {})},
         steps,
-    )
+    )  # fmt: skip
     # the sweeps of one closed-loop step: Jacobi from the rotations of the step before
     q = q0.copy()
     compiled(q, compiled.load_reference(reference.sample(0.0)))
@@ -143,7 +149,8 @@ def section_compiled_step(
     W = np.ascontiguousarray(compiled.mats[layout.M_JIND][:5].T @ start)
     sweeps = linalg.jacobi(W, spec.dof, 5, start.copy(), True, np.zeros(9))
     flops = step_flops(spec.dof, 5, sweeps)
-    step_py = cga.step(dt, q, reference.sample(dt))
+    with use_path("python"):
+        step_py = cga.step(dt, q, reference.sample(dt))
     worst = float(np.abs(compiled.qdot - step_py.qdot).max())
     fed, fed_python = compiled_step_over_pinocchio(pin, reference, q0, dt, steps)
     print(
@@ -158,6 +165,13 @@ def section_compiled_step(
     if peers:
         ratios += f"   compiled/pink = {t['compiled'] / t['pink']:.3f}x (goal ≤ 0.15x)"
     print(ratios + "   (goal: compiled ≤ 10 µs)")
+    public = (
+        f"  public TrackingController.step (compiled, ControlOutput) {t['public']:6.2f} µs   "
+        f"public/python = {t['public'] / t['python']:.3f}x"
+    )
+    if peers:
+        public += f"   public/pink = {t['public'] / t['pink']:.3f}x (goal ≤ 0.1x)"
+    print(public)
     blocked = f"  in blocks of {BLOCK} steps (warm caches): compiled {warm['compiled']:6.2f} µs"
     if peers:
         blocked += (
@@ -165,6 +179,10 @@ def section_compiled_step(
             f"{warm['compiled'] / warm['pink']:.3f}x"
         )
     print(blocked + "   (goal: compiled ≤ 10 µs)")
+    blocked = f"  in blocks of {BLOCK} steps: public step {warm['public']:6.2f} µs"
+    if peers:
+        blocked += f"   public/pink = {warm['public'] / warm['pink']:.3f}x (goal ≤ 0.1x)"
+    print(blocked)
     print(
         f"  simulate, pinocchio: compiled-step {fed:6.2f} µs/step (Pinocchio's calls + one "
         f"compiled call)   python {fed_python:7.2f} µs/step   ratio compiled-step/python = "
