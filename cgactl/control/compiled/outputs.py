@@ -51,7 +51,8 @@ def _python() -> bool:
 
 def _record(cls: type, **fields: Any) -> Any:
     """An instance of the frozen dataclass ``cls`` with every field set, without its __init__
-    (which costs more than the rest of the output, as in ``tasks.controller.diagnostic_task``)."""
+    (which costs more than the rest of the output, as in ``tasks.controller.diagnostic_task``;
+    the law's step fills ``__dict__`` from a dict display, the same)."""
     obj: Any = _new(cls)
     obj.__dict__.update(fields)
     return obj
@@ -143,28 +144,29 @@ class LawOutputStep:
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
-        if _python():
-            return None
-        q = _plain_q(q, self.dof, self.check_q)
-        if type(ref) is not ReferenceSample:
+        if _python() or type(ref) is not ReferenceSample:
             return None
         s = self.compiled
         start = _clock()
         s.load_reference(ref)
-        code = s(q, s.ref)
+        code = s(q, s.ref)  # converts q as check_q does (the same errors), NaN: FAIL_Q
         elapsed = _clock() - start
         if code != lay.OK:
             return None
         c = self._work.take(self._index)
         i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
         V_p, V_o, alpha, h, manip, smin, cond = c[i_diag].tolist()
-        info = _record(CompiledSolveInfo, alpha=alpha, h=h, _copy=c, _maker=self)
-        return _record(  # type: ignore[no-any-return]
-            ControlOutput, qdot=c[i_q], pose=c[i_pose].reshape(4, 4), position=c[i_x],
-            direction=c[i_n], e_p=c[i_ep], e_o=c[i_eo], V_p=V_p, V_o=V_o, alpha=alpha, h=h,
-            manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
-            info=info, residuals={}, nullspace_dim=-1,
-        )  # fmt: skip
+        info = _new(CompiledSolveInfo)
+        info.__dict__.update({"alpha": alpha, "h": h, "_copy": c, "_maker": self})
+        out = _new(ControlOutput)
+        out.__dict__.update({
+            "qdot": c[i_q], "pose": c[i_pose].reshape(4, 4), "position": c[i_x],
+            "direction": c[i_n], "e_p": c[i_ep], "e_o": c[i_eo], "V_p": V_p, "V_o": V_o,
+            "alpha": alpha, "h": h, "manipulability": manip, "sigma_min": smin,
+            "condition": cond, "compute_time": elapsed, "info": info, "residuals": {},
+            "nullspace_dim": -1,
+        })  # fmt: skip
+        return out
 
     def task(self, c: FloatArray) -> Task:
         """The :class:`Task` of the step copied into ``c`` (views of it)."""
