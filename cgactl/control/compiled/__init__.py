@@ -5,8 +5,9 @@ when the controller (:func:`form.controller_form`, :func:`task_form.stack_form`)
 reference (:func:`reference.reference_params`) have compiled forms and the path in force
 (:func:`use_path`, ``$CGACTL_PATH``) allows it; over a kinematics provider numba cannot call
 (one with a ``kinematics_feed`` hook, e.g. Pinocchio) it runs :func:`feed.run`, the compiled
-step in a Python loop. The Python objects remain the readable reference path, held equal by
-the tests.
+step in a Python loop. The controllers' public ``step`` runs the compiled step too
+(:mod:`.outputs`: the same ``ControlOutput``). The Python objects remain the readable reference
+path, held equal by the tests.
 """
 
 from cgactl.control.compiled.form import ControllerForm, controller_form, law_params
