@@ -6,7 +6,10 @@ are held to their Python paths in test_qp_fast.py and test_task_qp_fast.py.)"""
 from __future__ import annotations
 
 import itertools
+import os
 import pickle
+import subprocess
+import sys
 from typing import Any
 
 import numpy as np
@@ -243,3 +246,16 @@ def test_a_controller_without_a_compiled_form_steps_in_python() -> None:
         want = controller.python_step(0.0, q0, sample)
         for name in ARRAYS:
             np.testing.assert_array_equal(getattr(out, name), getattr(want, name))
+
+
+def test_the_environment_selects_the_python_step() -> None:
+    code = (
+        "import numpy as np, robots; from cgactl.control import *;"
+        "c = TrackingController(robots.load('paper_arm').cga_chain('arm'), TaskLaw());"
+        "s = CircleReference().sample(0.0); c.step(0.0, np.zeros(6), s);"
+        "print(c._fast[2].step(0.0, np.zeros(6), s) is None)"
+    )
+    for value, python in (("python", "True"), ("auto", "False")):
+        env = {**os.environ, "CGACTL_PATH": value}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        assert out.stdout.strip() == python, out.stderr

@@ -3,7 +3,9 @@
 ``"auto"`` (default): the compiled loop when the controller and the reference have compiled
 forms, else the Python loop. ``"python"``: always the Python loop (the readable reference
 path). The environment variable ``CGACTL_PATH`` (``auto`` | ``python``) sets the default for a
-process and its workers; :func:`use_path` overrides it in a ``with`` block.
+process and its workers: it is read once, when this module is imported (every public step asks
+for the path, and a lookup of an unset variable costs ~1.5 µs); :func:`use_path` overrides it
+in a ``with`` block.
 """
 
 from __future__ import annotations
@@ -25,14 +27,29 @@ def _check(path: str) -> str:
     return path
 
 
+def _from_environment() -> str | UnknownNameError:
+    """``$CGACTL_PATH`` (auto when unset or empty), or the error naming a wrong value."""
+    try:
+        return _check(os.environ.get(ENV, "auto").strip().lower() or "auto")
+    except UnknownNameError as exc:
+        return exc
+
+
+_DEFAULT = _from_environment()  # the process's default (module docstring)
+
+
 def active_path() -> str:
-    """The path in force: the innermost :func:`use_path`, else ``$CGACTL_PATH``, else auto."""
+    """The path in force: the innermost :func:`use_path`, else ``$CGACTL_PATH`` as it was when
+    cgactl was imported, else auto.
+
+    Raises:
+        UnknownNameError: ``$CGACTL_PATH`` is neither ``auto`` nor ``python``.
+    """
     if _override:
         return _override[-1]
-    value = os.environ.get(ENV)  # read at every call: a step asks, so unset costs one lookup
-    if value is None:
-        return "auto"
-    return _check(value.strip().lower() or "auto")
+    if isinstance(_DEFAULT, UnknownNameError):
+        raise _DEFAULT
+    return _DEFAULT
 
 
 @contextmanager
