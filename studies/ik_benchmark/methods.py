@@ -60,6 +60,10 @@ class IKMethod:
             method cannot handle; their cells are "n/a" with the reason, no chunk runs.
         build_tasks: ``build_tasks(chain, options) -> TaskSolver`` for the primitive targets
             (``--targets primitives``), or None when the method solves full poses only.
+        full_pose_tasks: its task solver takes, instead of the tasks, the 4×4 base → tool
+            pose of :func:`studies.ik_benchmark.primitives.primitive_pose` (the free parameters
+            drawn at random: a full-pose method's workaround).
+        tasks_doc: the doc line of its task solver when it differs from ``doc``.
     """
 
     doc: str
@@ -69,6 +73,12 @@ class IKMethod:
     preflight: Callable[[], None] | None = None
     not_applicable: Callable[[str], str | None] | None = None
     build_tasks: Callable[[IKChain, Mapping[str, Any]], TaskSolver] | None = None
+    full_pose_tasks: bool = False
+    tasks_doc: str = ""
+
+    def doc_for(self, targets: str) -> str:
+        """The doc line for a run on ``targets`` (``pose`` or ``primitives``)."""
+        return self.tasks_doc if targets != "pose" and self.tasks_doc else self.doc
 
     def resolved(self, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """The defaults with ``overrides`` applied: InvalidInputError for an unknown key, a
@@ -177,6 +187,12 @@ def _nlp_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
     return NlpTaskIK(
         chain.chain, chain.lower, chain.upper, iterations=int(options["iterations"]), jit=jit == 1
     )
+
+
+def _tracik_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
+    from studies.ik_benchmark.peers import build_tracik_tasks
+
+    return build_tracik_tasks(chain, options)
 
 
 def _count(key: str, default: int, doc: str) -> Option:
@@ -318,6 +334,11 @@ METHODS.register(
         500,
         preflight=_require("tracik"),
         not_applicable=_not_applicable("tracik"),
+        build_tasks=_tracik_tasks,
+        full_pose_tasks=True,
+        tasks_doc="TRAC-IK on a random full pose completing the primitive: the rotation about "
+        "the tool axis (and so the free parameters) drawn uniform from the sample's generator, "
+        "then the pose solved as above and judged on the primitive (peer)",
     ),
 )
 METHODS.register(

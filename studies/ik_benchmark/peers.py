@@ -19,6 +19,7 @@ from numpy.random import PCG64, Generator
 
 from baselines.errors import ChainNotSupportedError, PeerKinematicsError
 from baselines.ik_peers import import_peer
+from cgactl.ik import IKResult
 from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain, arm_spec, load_chain
 
 #: The peers' methods, in table order.
@@ -132,3 +133,34 @@ def not_applicable(method: str, chain_name: str) -> str | None:
     except PeerKinematicsError as exc:
         return str(exc)
     return None
+
+
+class FullPoseTasks:
+    """A full-pose peer on the primitive targets (a TRAC-IK user's workaround): its task
+    solver takes the 4×4 base → tool pose that :func:`studies.ik_benchmark.primitives.
+    primitive_pose` filled in at random, maps it to the tip frame through the chain's tool
+    offset (the tool point ``ee_point`` [m] and the axis of ``ee_line`` as the tool's origin and
+    z axis) and solves that full pose; the judge is the primitive's."""
+
+    def __init__(self, chain: IKChain, solver: Any) -> None:
+        line = np.asarray(chain.chain.ee_line, dtype=np.float64)
+        d = line[:3] / np.linalg.norm(line[:3])
+        a = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        b1 = np.cross(d, a)
+        b1 /= np.linalg.norm(b1)
+        tool = np.eye(4)
+        tool[:3, :3] = np.column_stack([b1, np.cross(d, b1), d])
+        tool[:3, 3] = np.asarray(chain.chain.ee_point, dtype=np.float64)
+        self._tip_from_tool = np.linalg.inv(tool)
+        self._solver = solver
+
+    def solve_tasks(self, tasks: Any, seed: Any, restarts: Any) -> IKResult:
+        """Solve the full base → tool pose ``tasks`` (4×4) from ``seed`` with the peer."""
+        tip = np.asarray(tasks, dtype=np.float64) @ self._tip_from_tool
+        result: IKResult = self._solver.solve(tip, seed, restarts)
+        return result
+
+
+def build_tracik_tasks(chain: IKChain, options: Mapping[str, Any]) -> FullPoseTasks:
+    """TRAC-IK on a random full pose completing each primitive (:class:`FullPoseTasks`)."""
+    return FullPoseTasks(chain, build_tracik(chain, options))

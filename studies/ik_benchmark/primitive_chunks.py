@@ -3,7 +3,9 @@ target of the chunk's family solved by the method's task solver from each seed k
 :func:`studies.ik_benchmark.primitives.judge`, recorded in the benchmark's columns.
 
 The sample's own generator draws q, the families' free parameters, then the random seed and the
-restart rows (the same for every method). ``pos_err_max`` holds the largest length residual
+restart rows (the same for every method); a full-pose method's task solver
+(``IKMethod.full_pose_tasks``) then gets the pose of :func:`primitive_pose`, its free parameters
+drawn by the same generator after those rows. ``pos_err_max`` holds the largest length residual
 [m], ``rot_err_max`` the largest unitless (direction) residual.
 """
 
@@ -20,7 +22,7 @@ from cgactl.errors import InvalidInputError
 from studies.ik_benchmark.chains import IKChain, load_chain
 from studies.ik_benchmark.chunks import Chunk, columns
 from studies.ik_benchmark.methods import METHODS, TaskSolver
-from studies.ik_benchmark.primitives import judge, sample_targets
+from studies.ik_benchmark.primitives import judge, primitive_pose, sample_targets
 from studies.ik_benchmark.protocol import COLUMNS, SEED_KINDS
 
 
@@ -31,12 +33,14 @@ def warm_task_solver(
     """The method's task solver for the chain, built once per process and warmed up by one
     untimed solve of the family's first target."""
     chain = load_chain(chain_name)
-    build = METHODS.get(method).build_tasks
-    if build is None:
+    entry = METHODS.get(method)
+    if entry.build_tasks is None:
         raise InvalidInputError(f"method {method!r} has no task solver")
-    solver = build(chain, dict(options))
-    _, targets, _ = sample_targets(chain, 0, 0)
-    solver.solve_tasks(targets[family].tasks(), chain.mid, np.empty((0, chain.dof)))
+    solver = entry.build_tasks(chain, dict(options))
+    _, targets, rng = sample_targets(chain, 0, 0)
+    target = targets[family]
+    tasks = primitive_pose(target, rng) if entry.full_pose_tasks else target.tasks()
+    solver.solve_tasks(tasks, chain.mid, np.empty((0, chain.dof)))
     return solver
 
 
@@ -46,6 +50,7 @@ def run_primitive_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
     chain: IKChain = load_chain(chunk.chain)
     solver = warm_task_solver(chunk.chain, chunk.method, chunk.options, chunk.targets)
     restarts = int(dict(chunk.options)["restarts"])
+    full_pose = METHODS.get(chunk.method).full_pose_tasks
     per_solve = [
         c for c in COLUMNS if c not in ("robot", "chain", "dof", "method", "within_timeout")
     ]
@@ -56,7 +61,7 @@ def run_primitive_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
         _, targets, rng = sample_targets(chain, chunk.seed, sample)
         target = targets[chunk.targets]
         starts = chain.sample_lower + span * rng.random((1 + restarts, chain.dof))
-        tasks = target.tasks()
+        tasks = primitive_pose(target, rng) if full_pose else target.tasks()
         for kind, seed in zip(SEED_KINDS, (chain.mid, starts[0]), strict=True):
             begin = clock()
             result = solver.solve_tasks(tasks, seed, starts[1:])

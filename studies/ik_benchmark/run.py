@@ -273,7 +273,10 @@ def config_facts(config: BenchmarkConfig) -> dict[str, Any]:
         "samples": {m: config.samples_for(m) for m in config.methods},
         "chains": {m: list(config.robots_for(m)) for m in config.methods},
         "robots": [(r, arm_spec(r).description) for r in config.robots],
-        "methods": [(m, METHODS.get(m).doc, config.options_for(m)) for m in config.methods],
+        "methods": [
+            (m, METHODS.get(m).doc_for(config.targets), config.options_for(m))
+            for m in config.methods
+        ],
         "not_applicable": config.not_applicable(),
         "executor": EXECUTOR_TEXT.get(config.executor)
         or (config.scheduler or f"dask LocalCluster, {config.workers} workers"),

@@ -3,7 +3,8 @@ does not grow with the number of chains and methods: the per-group table of ``ik
 and the binned solve times and errors behind the report's figures.
 
 Besides the per-method columns, every row carries ``note`` (the reason of an "n/a" row: a
-method that cannot handle the chain, no solves) and, on ``cga``'s rows, ``cga_over_<peer>``:
+method that cannot handle the chain, no solves; on a primitive family's row, how the method
+solved it when its task solver differs from its pose solver) and, on ``cga``'s rows, ``cga_over_<peer>``:
 cga's mean time per solve over the peer's on the same chain and seed kind (NaN when the peer
 did not run there). A method that does not report its iterations or restarts records -1;
 their means are over the solves that report them (NaN if none)."""
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 
 from studies.ik_benchmark.chains import load_chain
 from studies.ik_benchmark.chunks import Chunk
+from studies.ik_benchmark.methods import METHODS
 from studies.ik_benchmark.peers import PEERS
 from studies.ik_benchmark.protocol import SEED_KINDS
 from studies.ik_benchmark.store import read_columns
@@ -164,7 +166,7 @@ def aggregate(
                     "rot_err_p98": _quantile(rot, 0.98),
                     "mean_iterations": _mean_reported(data["iterations"][pick]),
                     "mean_restarts": _mean_reported(data["restarts"][pick]),
-                    "note": "",
+                    "note": "" if targets == "pose" else METHODS.get(method).tasks_doc,
                     "targets": targets,
                 }
             )
