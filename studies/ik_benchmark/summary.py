@@ -4,10 +4,10 @@ and the binned solve times and errors behind the report's figures.
 
 Besides the per-method columns, every row carries ``note`` (the reason of an "n/a" row: a
 method that cannot handle the chain, no solves; on a primitive family's row, how the method
-solved it when its task solver differs from its pose solver) and, on ``cga``'s rows, ``cga_over_<peer>``:
-cga's mean time per solve over the peer's on the same chain and seed kind (NaN when the peer
-did not run there). A method that does not report its iterations or restarts records -1;
-their means are over the solves that report them (NaN if none)."""
+solved it when its task solver differs from its pose solver) and, on ``cga``'s rows,
+``cga_over_<peer>``: cga's mean time per solve over the peer's on the same chain and seed
+kind (NaN when the peer did not run there). A method that does not report its iterations or
+restarts records -1; their means are over the solves that report them (NaN if none)."""
 
 from __future__ import annotations
 
