@@ -43,18 +43,29 @@ def _ms(value: float) -> str:
     return "–" if math.isnan(value) else f"{value:.3f}"
 
 
+def _targets(row: Mapping[str, Any]) -> str:
+    return str(row.get("targets", "pose"))
+
+
+def _families(rows: list[dict[str, Any]]) -> bool:
+    """Whether the run has target families other than full poses (the table shows them)."""
+    return any(_targets(r) != "pose" for r in rows)
+
+
 def _table(rows: list[dict[str, Any]], methods: list[str], kind: str) -> str:
-    """Chains as rows; per method: solved %, within the timeout %, mean time [ms]."""
-    cells = {(r["chain"], r["method"]): r for r in rows if r["seed_kind"] == kind}
-    chains = list(dict.fromkeys(r["chain"] for r in rows))
+    """Chains (and target families) as rows; per method: solved %, within the timeout %, mean
+    time [ms]."""
+    cells = {(r["chain"], _targets(r), r["method"]): r for r in rows if r["seed_kind"] == kind}
+    keys = list(dict.fromkeys((r["chain"], _targets(r)) for r in rows))
+    family = _families(rows)
     head = "".join(f"<th colspan=3>{_e(m)}</th>" for m in methods)
     sub = "<th>solved %</th><th>≤ T %</th><th>mean ms</th>" * len(methods)
     body = []
-    for chain in chains:
+    for chain, targets in keys:
         dof = next(r["dof"] for r in rows if r["chain"] == chain)
         tds = []
         for m in methods:
-            r = cells.get((chain, m))
+            r = cells.get((chain, targets, m))
             if r is None:
                 tds.append("<td>–</td>" * 3)
                 continue
@@ -66,23 +77,28 @@ def _table(rows: list[dict[str, Any]], methods: list[str], kind: str) -> str:
                 f"<td>{_pct(r['solve_rate'])}</td><td{low}>"
                 f"{_pct(r['within_timeout_rate'])}</td><td>{_ms(r['mean_time_ms'])}</td>"
             )
-        body.append(f"<tr><td class=text>{_e(chain)}</td><td>{dof}</td>{''.join(tds)}</tr>")
+        what = f"<td class=text>{_e(targets)}</td>" if family else ""
+        body.append(f"<tr><td class=text>{_e(chain)}</td><td>{dof}</td>{what}{''.join(tds)}</tr>")
+    what_head = "<th class=text rowspan=2>targets</th>" if family else ""
     return (
-        f"<table><tr><th class=text rowspan=2>chain</th><th rowspan=2>dof</th>{head}</tr>"
-        f"<tr>{sub}</tr>{''.join(body)}</table>"
+        f"<table><tr><th class=text rowspan=2>chain</th><th rowspan=2>dof</th>{what_head}"
+        f"{head}</tr><tr>{sub}</tr>{''.join(body)}</table>"
     )
 
 
 def _ratio_table(rows: list[dict[str, Any]], kind: str) -> str:
-    """Chains as rows; per peer in the run: cga's mean time per solve over the peer's."""
+    """Chains (and target families) as rows; per peer in the run: cga's mean time per solve
+    over the peer's."""
     cga = [r for r in rows if r["method"] == "cga" and r["seed_kind"] == kind]
     present = {r["method"] for r in rows}
     peers = [p for p in PEERS if p in present]
     if not cga or not peers:
         return ""
+    family = _families(rows)
     head = "".join(f"<th>cga / {_e(p)}</th>" for p in peers)
     body = "".join(
         f"<tr><td class=text>{_e(r['chain'])}</td>"
+        + (f"<td class=text>{_e(_targets(r))}</td>" if family else "")
         + "".join(
             "<td>–</td>"
             if math.isnan(float(r.get(f"cga_over_{p}", math.nan)))
@@ -92,7 +108,8 @@ def _ratio_table(rows: list[dict[str, Any]], kind: str) -> str:
         + "</tr>"
         for r in cga
     )
-    return f"<table><tr><th class=text>chain</th>{head}</tr>{body}</table>"
+    what_head = "<th class=text>targets</th>" if family else ""
+    return f"<table><tr><th class=text>chain</th>{what_head}{head}</tr>{body}</table>"
 
 
 def _chain_cdfs(out: Path, aggregates: Aggregates, timeout_s: float) -> list[str]:
