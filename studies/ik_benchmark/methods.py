@@ -327,7 +327,8 @@ METHODS.register(
                 "number",
                 5e-6,
                 "TRAC-IK's ε [m, rad]; its test passes errors up to ~1.4 ε on an axis, so ½ of "
-                "the protocol's tolerance keeps its successes inside it",
+                "the protocol's tolerance keeps its successes inside it (on the primitive "
+                "targets: scaled by their tolerance over the pose protocol's)",
                 minimum=1e-12,
             ),
         ),
@@ -338,7 +339,8 @@ METHODS.register(
         full_pose_tasks=True,
         tasks_doc="TRAC-IK on a random full pose completing the primitive: the rotation about "
         "the tool axis (and so the free parameters) drawn uniform from the sample's generator, "
-        "then the pose solved as above and judged on the primitive (peer)",
+        "then the pose solved as above (ε scaled to the primitives' tolerance) and judged on "
+        "the primitive (peer)",
     ),
 )
 METHODS.register(

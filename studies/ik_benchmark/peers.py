@@ -162,5 +162,11 @@ class FullPoseTasks:
 
 
 def build_tracik_tasks(chain: IKChain, options: Mapping[str, Any]) -> FullPoseTasks:
-    """TRAC-IK on a random full pose completing each primitive (:class:`FullPoseTasks`)."""
-    return FullPoseTasks(chain, build_tracik(chain, options))
+    """TRAC-IK on a random full pose completing each primitive (:class:`FullPoseTasks`), its ε
+    scaled by the primitives' tolerance over the pose protocol's (the same fraction of the
+    tolerance its successes must meet: 5e-7 by default)."""
+    from cgactl.ik import TASK_TOLERANCE
+    from studies.ik_benchmark.protocol import TOLERANCE
+
+    scaled = {**options, "epsilon": float(options["epsilon"]) * TASK_TOLERANCE / TOLERANCE}
+    return FullPoseTasks(chain, build_tracik(chain, scaled))
