@@ -10,18 +10,24 @@ import dataclasses
 import sys
 
 import numpy as np
+import pandas as pd
 import pinocchio as pin
 import pytest
 from ik_fixtures import assert_reaches, pinocchio_pose, uniform
+from test_ik_tasks import closed_form
 
 from baselines.errors import MissingDependencyError, PeerKinematicsError
+from cgactl.ik import TASK_TOLERANCE
 from studies.ik_benchmark.chains import load_chain
 from studies.ik_benchmark.chunks import Chunk, run_chunk
 from studies.ik_benchmark.cli import main
 from studies.ik_benchmark.methods import METHODS
 from studies.ik_benchmark.peers import FK_TOLERANCE, PEERS, build_tracik
+from studies.ik_benchmark.primitives import FAMILIES, primitive_pose, sample_targets
+from studies.ik_benchmark.primitives import judge as primitive_judge
 from studies.ik_benchmark.protocol import COLUMNS, judge
 from studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
+from studies.ik_benchmark.store import results_dir
 
 CHAINS = ("ur5", "panda")
 #: (peer, chain) pairs a peer solves (EAIK: 6R arms; panda is redundant).
@@ -146,3 +152,48 @@ def test_eaiks_analytic_solutions_are_exact_by_pinocchio():
         reached = pinocchio_pose(chain, result.q)
         assert np.abs(reached[:3, 3] - target[:3, 3]).max() < 1e-12
         assert np.abs(pin.log3(target[:3, :3] @ reached[:3, :3].T)).max() < 1e-12
+
+
+def tracik_tasks(chain: str, **options):
+    entry = METHODS.get("tracik")
+    return entry.build_tasks(load_chain(chain), entry.resolved(options))
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_tracik_on_a_random_full_pose_completing_a_primitive_holds_by_pinocchio(family):
+    # TRAC-IK's budget is wall time: 200 ms keeps its success independent of a busy machine
+    ik, chain = tracik_tasks("ur5", timeout_ms=200.0), load_chain("ur5")
+    converged = 0
+    for sample in range(6):
+        _, targets, rng = sample_targets(chain, 0, sample)
+        target = targets[family]
+        pose = primitive_pose(target, rng)
+        result = ik.solve_tasks(pose, chain.mid, np.empty((0, chain.dof)))
+        verdict = primitive_judge(chain, target, result.q)
+        if result.converged:  # its own success meets the primitive (ε scaled to 1e-6)
+            converged += 1
+            assert verdict.success
+        if verdict.success:  # the full pose reached, and the primitive by the test's geometry
+            assert np.abs(closed_form(chain, target, result.q)).max() <= TASK_TOLERANCE
+            assert np.abs(pinocchio_pose(chain, result.q) - pose).max() <= 1e-5
+    assert converged >= 5
+
+
+def test_tracik_on_primitives_records_cgas_columns_and_the_report_lists_the_family(tmp_path):
+    out = tmp_path / "prim"
+    config = BenchmarkConfig(robots=("ur5",), methods=("cga", "tracik"), samples=2,
+                             executor="serial", out=out, targets="primitives")  # fmt: skip
+    outcome = run_benchmark(config, progress=False, report=True)
+    frame = pd.read_parquet(results_dir(out))
+    assert list(frame.columns) == list(COLUMNS)
+    ours, theirs = frame[frame["method"] == "cga"], frame[frame["method"] == "tracik"]
+    assert len(theirs) == len(ours) == 3 * 2 * 2  # families × samples × seed kinds
+    assert (theirs.dtypes == ours.dtypes).all()
+    rows = [r for r in outcome.aggregates.rows if r["method"] == "tracik"]
+    assert {r["targets"] for r in rows} == set(FAMILIES)
+    assert all(r["note"] == METHODS.get("tracik").tasks_doc for r in rows)
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "<th class=text rowspan=2>targets</th>" in page
+    for family in FAMILIES:
+        assert f"<td class=text>ur5</td><td>6</td><td class=text>{family}</td>" in page
+    assert "TRAC-IK on a random full pose completing the primitive" in page

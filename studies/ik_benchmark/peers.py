@@ -140,16 +140,20 @@ class FullPoseTasks:
     solver takes the 4×4 base → tool pose that :func:`studies.ik_benchmark.primitives.
     primitive_pose` filled in at random, maps it to the tip frame through the chain's tool
     offset (the tool point ``ee_point`` [m] and the axis of ``ee_line`` as the tool's origin and
-    z axis) and solves that full pose; the judge is the primitive's."""
+    z axis, the least rotation taking the tip's z to it: none on a chain whose tool is its tip
+    frame) and solves that full pose; the judge is the primitive's."""
 
     def __init__(self, chain: IKChain, solver: Any) -> None:
         line = np.asarray(chain.chain.ee_line, dtype=np.float64)
         d = line[:3] / np.linalg.norm(line[:3])
-        a = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        b1 = np.cross(d, a)
-        b1 /= np.linalg.norm(b1)
+        v, c = np.cross([0.0, 0.0, 1.0], d), float(d[2])  # the least rotation taking z to d
+        k = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
         tool = np.eye(4)
-        tool[:3, :3] = np.column_stack([b1, np.cross(d, b1), d])
+        tool[:3, :3] = (
+            np.diag([1.0, -1.0, -1.0])
+            if c < -0.5 and not v.any()
+            else (np.eye(3) + k + k @ k / (1.0 + c))
+        )
         tool[:3, 3] = np.asarray(chain.chain.ee_point, dtype=np.float64)
         self._tip_from_tool = np.linalg.inv(tool)
         self._solver = solver
