@@ -137,7 +137,8 @@ def _print_outcome(outcome: BenchmarkOutcome) -> None:
         ratios = {k: v for k, v in r.items() if k.startswith("cga_over_") and v == v}
         if r["method"] == "cga" and ratios:
             text = ", ".join(f"{k} = {v:.3f}" for k, v in ratios.items())
-            print(f"{r['chain']:18s} {r['seed_kind']:6s} {text}")
+            family = "" if r.get("targets", "pose") == "pose" else f" ({r['targets']})"
+            print(f"{r['chain']:18s} {r['seed_kind']:6s} {text}{family}")
     means: dict[str, list[float]] = {}
     for r in rows:
         means.setdefault(r["method"], []).append(r["mean_time_ms"])
