@@ -2,7 +2,7 @@
 
 Layout under a study's output directory ``<out>/<study>/``::
 
-    cases/<case>.npz    time series (subsampled), written first
+    cases/<case>.npz    time series (subsampled, deflate-compressed), written first
     cases/<case>.json   status, metrics, reason of a failure, fingerprint; written last
     run.log             one line per computed case ("computed <case> <status> <seconds>")
 
@@ -154,7 +154,9 @@ def write_case(
     record: dict[str, Any] = {"name": case_name, "fingerprint": fingerprint, "elapsed": elapsed}
     if result is not None:
         arrays = {k: np.ascontiguousarray(v) for k, v in result.arrays.items()}
-        _atomic(npz, lambda handle: np.savez(handle, **arrays))  # type: ignore[arg-type]
+        # compressed: the checksum is of the array content, so an older uncompressed .npz
+        # (np.load reads both) verifies against the same digest
+        _atomic(npz, lambda handle: np.savez_compressed(handle, **arrays))  # type: ignore[arg-type]
         record["arrays_sha256"] = arrays_digest(arrays)
         metrics = {k: clean_metric(v) for k, v in result.metrics.items()}
         not_applicable = sorted(

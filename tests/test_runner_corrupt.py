@@ -4,6 +4,7 @@ a case record) is recomputed on the next run, which says so, and the report buil
 from __future__ import annotations
 
 import json
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 from studies.cli import main
-from studies.results import arrays_digest, inspect_case, read_case
+from studies.results import CaseResult, arrays_digest, inspect_case, read_case, write_case
 from studies.spec import expand_cases, load_study
 from tests.runner_fixtures import CASE_FN
 from tests.study_fixtures import standin_arrays, write_study
@@ -95,3 +96,57 @@ def test_a_record_without_checksum_is_verified_by_loading_and_gets_one(tmp_path:
     log = (out / "standin" / "run.log").read_text().splitlines()
     assert [line.split()[1] for line in log if line.startswith("computed")][3:] == ["qp"]
     assert json.loads((cases / "cga.json").read_text())["arrays_sha256"] == digest
+
+
+def _arrays() -> dict[str, np.ndarray]:
+    t = np.arange(0.0, 2.0, 0.01)
+    return {
+        "t": t,
+        "arm.position": np.stack([np.cos(t), np.sin(t), t**2 / 3.0], axis=1),
+        "arm.q": np.sin(np.outer(t, np.arange(1.0, 8.0)) + 1.0 / 3.0),
+        "flag": (t > 1.0).astype(np.int8),
+    }
+
+
+def test_a_case_is_written_compressed_and_reads_back_bit_identical(tmp_path: Path) -> None:
+    arrays = _arrays()
+    write_case(tmp_path, "c", "fp", 0.1, CaseResult(arrays=arrays, metrics={"m": 1.0}))
+    with zipfile.ZipFile(tmp_path / "c.npz") as archive:
+        assert {m.compress_type for m in archive.infolist()} == {zipfile.ZIP_DEFLATED}
+    record, problem = inspect_case(tmp_path, "c")
+    assert problem is None and record is not None
+    assert record.digest == arrays_digest(arrays)
+    back = record.arrays()
+    assert sorted(back) == sorted(arrays)
+    for key, value in arrays.items():
+        assert back[key].dtype == value.dtype and back[key].tobytes() == value.tobytes()
+
+
+def test_an_uncompressed_case_of_an_older_version_still_verifies(tmp_path: Path) -> None:
+    arrays = _arrays()
+    write_case(tmp_path, "c", "fp", 0.1, CaseResult(arrays=arrays, metrics={}))
+    np.savez(tmp_path / "c.npz", **arrays)  # type: ignore[arg-type]  # as an older version: stored
+    with zipfile.ZipFile(tmp_path / "c.npz") as archive:
+        assert {m.compress_type for m in archive.infolist()} == {zipfile.ZIP_STORED}
+    record, problem = inspect_case(tmp_path, "c")
+    assert problem is None and record is not None
+    changed = {**arrays, "t": arrays["t"] + 1e-15}  # same shapes, other content
+    np.savez(tmp_path / "c.npz", **changed)
+    assert inspect_case(tmp_path, "c") == (
+        None,
+        "its arrays do not match the checksum in its record",
+    )
+
+
+def test_a_flipped_byte_in_a_compressed_case_is_detected(tmp_path: Path) -> None:
+    write_case(tmp_path, "c", "fp", 0.1, CaseResult(arrays=_arrays(), metrics={}))
+    npz = tmp_path / "c.npz"
+    data = bytearray(npz.read_bytes())
+    with zipfile.ZipFile(npz) as archive:
+        member = archive.infolist()[1]
+    # a byte in the middle of the member's deflate stream
+    middle = member.header_offset + 30 + len(member.filename) + member.compress_size // 2
+    data[middle] ^= 0xFF
+    npz.write_bytes(bytes(data))
+    record, problem = inspect_case(tmp_path, "c")
+    assert record is None and problem is not None and "cannot be read" in problem
