@@ -20,8 +20,10 @@ reference and the task entities). Each visual mesh is sent once, under :data:`ME
 (``/meshcat/methods/<method>/robot/<geometry>``); each method's tool trace is
 ``/meshcat/methods/<method>/trace``. The poses are stored as float32 at the kept frames
 (at most ``fps`` per second, :func:`reports.replay.frame_indices`) in one binary block and
-turned into a single MeshCat animation, one timeline for all methods. The page has a legend
-with a show checkbox and a solo button per method and a time slider
+turned into a single MeshCat animation, one timeline for all methods. The mesh vertices are
+rounded to a grid of :data:`VERTEX_GRID` (0.12 mm: well under a pixel at the replay's view);
+the zeroed low bits make the gzip-compressed meshes about a third smaller. The page has a
+legend with a show checkbox and a solo button per method and a time slider
 (:mod:`reports.comparison_page`).
 """
 
@@ -64,6 +66,13 @@ from reports.replay_entities import entity_commands
 
 MESHES_PATH = "/meshcat/robot_meshes"
 METHODS_PATH = "/meshcat/methods"
+#: Grid [m] the mesh vertices are rounded to (a power of two: exact in float32).
+VERTEX_GRID = 2.0**-13
+
+
+def quantised(vertices: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vertices`` [m] rounded to the nearest multiple of :data:`VERTEX_GRID`."""
+    return np.round(np.asarray(vertices, dtype=float) / VERTEX_GRID) * VERTEX_GRID
 
 
 @dataclass(frozen=True)
@@ -146,7 +155,7 @@ def comparison_scene(
                                            strict=True):  # fmt: skip
         rgba = np.clip(np.asarray(geometry_object.meshColor, dtype=float), 0.0, 1.0)
         material = mg.MeshPhongMaterial(color=hex_color(rgba[:3]), opacity=float(rgba[3]))
-        geometry = mg.TriangularMeshGeometry(mesh.vertices, mesh.faces)
+        geometry = mg.TriangularMeshGeometry(quantised(mesh.vertices), mesh.faces)
         commands.append(set_object(f"{MESHES_PATH}/{name}", mg.Mesh(geometry, material)))
 
     blocks: list[NDArray[np.float32]] = []

@@ -18,6 +18,7 @@ from reports.comparison_page import decode_bundle, decode_scene
 from reports.comparison_replay import (
     MESHES_PATH,
     METHODS_PATH,
+    VERTEX_GRID,
     MethodTrack,
     write_comparison,
 )
@@ -80,7 +81,14 @@ def test_each_mesh_is_sent_once_and_every_method_is_held(run: Run, page: tuple[P
     for command, geometry_object in zip(robot, run.visual_model.geometryObjects, strict=True):
         index = command["object"]["geometries"][0]["data"]["index"]["array"]
         faces = np.frombuffer(index.data, dtype=np.uint32)
-        assert faces.size == 3 * triangle_mesh(geometry_object).triangle_count
+        mesh = triangle_mesh(geometry_object)
+        assert faces.size == 3 * mesh.triangle_count
+        position = command["object"]["geometries"][0]["data"]["attributes"]["position"]["array"]
+        sent = np.frombuffer(position.data, dtype=np.float32).reshape(-1, 3).astype(float)
+        # on the grid, within half a grid step of the model's vertices (float32: 1e-7 relative)
+        np.testing.assert_array_equal(sent / VERTEX_GRID, np.round(sent / VERTEX_GRID))
+        error = np.abs(sent - mesh.vertices)
+        assert error.max() <= 0.5 * VERTEX_GRID + 1e-7 * np.abs(mesh.vertices).max()
     assert tracks["geometries"] == names
     assert [(m["name"], m["colour"]) for m in tracks["methods"]] == [
         (n, f"#{c:06x}") for n, c in METHODS
