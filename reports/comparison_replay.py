@@ -72,7 +72,8 @@ VERTEX_GRID = 2.0**-13
 
 def quantised(vertices: NDArray[np.float64]) -> NDArray[np.float64]:
     """``vertices`` [m] rounded to the nearest multiple of :data:`VERTEX_GRID`."""
-    return np.round(np.asarray(vertices, dtype=float) / VERTEX_GRID) * VERTEX_GRID
+    steps: NDArray[np.float64] = np.round(np.asarray(vertices, dtype=float) / VERTEX_GRID)
+    return steps * VERTEX_GRID
 
 
 @dataclass(frozen=True)
