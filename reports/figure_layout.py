@@ -9,7 +9,7 @@ text lies inside the canvas, the legend right of every axes, the rows apart.
 
 :func:`text_outside` is the check the tests run on every figure of the report: the texts whose
 rendered extent leaves the canvas, and the axes a legend overlaps. :func:`save_figure` lays a
-figure out and writes its PNG.
+figure out and writes its PNG (:func:`write_png`: 256 colours, a third of the full-colour file).
 """
 
 from __future__ import annotations
@@ -18,9 +18,12 @@ from typing import Any
 
 #: Resolution of the report's PNG figures [dots per inch].
 DPI = 90
-#: zlib level of the PNG files: 1 writes a plot ~3× faster than Pillow's default 6, for files
-#: ~1.3× larger (flat colours compress well at any level).
-PNG_COMPRESS_LEVEL = 1
+#: zlib level of the PNG files (palette images: small, quick to compress at any level).
+PNG_COMPRESS_LEVEL = 9
+#: Colours of a figure's PNG palette, chosen to cover the plot's colours (Pillow's maximum
+#: coverage): over the paper report's figures no channel of a pixel is off the full-colour
+#: plot by more than 17/255 (the antialiased edges), and the files are a third the size.
+PNG_COLOURS = 256
 #: Space [pt] kept between the canvas edge, the legend, the suptitle and the axes' decorations.
 PAD_PT = 5.0
 #: Measurements of the axes' decorations at most: place, check (and widen if the new axes
@@ -123,7 +126,23 @@ def save_figure(fig: Any, path: Any) -> None:
     """Lay ``fig`` out (:func:`fit_layout`) and write it to ``path`` as PNG at :data:`DPI`."""
     fig.set_dpi(DPI)
     fit_layout(fig)
-    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    write_png(fig, path, dpi=DPI)
+
+
+def write_png(fig: Any, path: Any, **savefig: Any) -> None:
+    """Write ``fig`` to ``path`` as a palette PNG of :data:`PNG_COLOURS` colours, no dither
+    (``savefig``: matplotlib's ``savefig`` arguments, e.g. ``dpi``, ``bbox_inches``)."""
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", pil_kwargs={"compress_level": 0}, **savefig)
+    buffer.seek(0)
+    with Image.open(buffer) as image:
+        rgb = image.convert("RGB")
+    palette = rgb.quantize(PNG_COLOURS, method=Image.Quantize.MAXCOVERAGE, dither=Image.Dither.NONE)
+    palette.save(path, format="PNG", compress_level=PNG_COMPRESS_LEVEL)
 
 
 def text_outside(fig: Any, tolerance_px: float = 0.5) -> list[str]:

@@ -165,7 +165,7 @@ def overview_figure(rows: Sequence[OverviewRow], path: Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.colors import to_rgb
 
-    from reports.figure_layout import DPI, PNG_COMPRESS_LEVEL
+    from reports.figure_layout import DPI, write_png
 
     unit = _units(rows)
     count = max(len(rows), 1)
@@ -184,7 +184,7 @@ def overview_figure(rows: Sequence[OverviewRow], path: Path) -> Path:
         if rows[i].study != rows[i - 1].study:
             ax.axhline(i - 0.5, color="white", lw=2)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    write_png(fig, path, bbox_inches="tight")
     plt.close(fig)
     return path
 

@@ -16,7 +16,7 @@ import pytest
 import reports.figures
 import reports.ik_report
 import reports.task_figures
-from reports.figure_layout import fit_layout, save_figure, text_outside
+from reports.figure_layout import DPI, fit_layout, save_figure, text_outside, write_png
 from studies import STUDIES_DIR
 from studies.cases import run_case
 from studies.runner import StudyOutcome, run_study
@@ -101,3 +101,28 @@ def test_the_check_sees_a_label_that_leaves_the_canvas() -> None:
     fit_layout(fig)
     assert text_outside(fig) == []
     plt.close(fig)
+
+
+def test_a_figure_png_is_a_palette_image_close_to_the_full_colour_plot(tmp_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    fig, ax = plt.subplots(figsize=(6.0, 3.0), dpi=DPI)
+    t = np.linspace(0.0, 10.0, 500)
+    for j in range(8):  # the default colour cycle, antialiased lines, a legend
+        ax.plot(t, np.sin(t + j), label=f"q{j}")
+    ax.legend()
+    fig.canvas.draw()
+    drawn = fig.canvas.buffer_rgba()  # type: ignore[attr-defined]  # what matplotlib drew
+    full = np.asarray(drawn)[..., :3].astype(int)
+    write_png(fig, tmp_path / "f.png", dpi=DPI)
+    plt.close(fig)
+    with Image.open(tmp_path / "f.png") as image:
+        assert image.mode == "P" and image.size == (full.shape[1], full.shape[0])
+        written = np.asarray(image.convert("RGB")).astype(int)
+    assert np.abs(written - full).max() <= 24  # of 255
+    error = np.abs(written - full).max(axis=2)  # per pixel, of 255
+    assert np.mean(error > 8) < 0.03  # a few antialiased edge pixels, none far off
