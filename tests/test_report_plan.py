@@ -67,7 +67,9 @@ def _plain(value: Any) -> Any:
 
 def _replay_text(page: bytes) -> str:
     """A replay's commands with MeshCat's random object ids numbered by first appearance."""
-    text = repr(_plain(decode_commands(page.decode("utf-8"))))
+    html = page.decode("utf-8")
+    commands = decode_scene(html)[0] if "replay-tracks" in html else decode_commands(html)
+    text = repr(_plain(commands))
     ids: dict[str, str] = {}
     return UUID.sub(lambda m: ids.setdefault(m.group(0), f"id{len(ids)}"), text)
 
