@@ -21,8 +21,9 @@ reference and the task entities). Each visual mesh is sent once, under :data:`ME
 ``/meshcat/methods/<method>/trace``. The poses are stored as float32 at the kept frames
 (at most ``fps`` per second, :func:`reports.replay.frame_indices`) in one binary block and
 turned into a single MeshCat animation, one timeline for all methods. The mesh vertices are
-rounded to a grid of :data:`VERTEX_GRID` (0.12 mm: well under a pixel at the replay's view);
-the zeroed low bits make the gzip-compressed meshes about a third smaller. The page has a
+rounded to a grid of :data:`VERTEX_GRID` (0.12 mm: well under a pixel at the replay's view),
+so are the poses' positions, and their quaternions to :data:`QUATERNION_GRID`; the zeroed low
+bits make the gzip-compressed meshes a third and the poses half smaller. The page has a
 legend with a show checkbox and a solo button per method and a time slider
 (:mod:`reports.comparison_page`).
 """
@@ -66,14 +67,17 @@ from reports.replay_entities import entity_commands
 
 MESHES_PATH = "/meshcat/robot_meshes"
 METHODS_PATH = "/meshcat/methods"
-#: Grid [m] the mesh vertices are rounded to (a power of two: exact in float32).
+#: Grid [m] the mesh vertices and the poses' positions are rounded to (a power of two: exact
+#: in float32).
 VERTEX_GRID = 2.0**-13
+#: Grid the poses' unit quaternions are rounded to (a rotation off by ~3e-5 rad at most).
+QUATERNION_GRID = 2.0**-15
 
 
-def quantised(vertices: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``vertices`` [m] rounded to the nearest multiple of :data:`VERTEX_GRID`."""
-    steps: NDArray[np.float64] = np.round(np.asarray(vertices, dtype=float) / VERTEX_GRID)
-    return steps * VERTEX_GRID
+def quantised(values: ArrayLike, grid: float = VERTEX_GRID) -> NDArray[np.float64]:
+    """``values`` rounded to the nearest multiple of ``grid`` (:data:`VERTEX_GRID` [m])."""
+    steps: NDArray[np.float64] = np.round(np.asarray(values, dtype=float) / grid)
+    return steps * grid
 
 
 @dataclass(frozen=True)
@@ -200,8 +204,8 @@ def comparison_scene(
             "colour": f"#{method.colour:06x}",
             "count": int(count),
             "times": block(t[kept] - start_time),
-            "positions": block(positions),
-            "quaternions": block(quaternions),
+            "positions": block(quantised(positions)),
+            "quaternions": block(quantised(quaternions, QUATERNION_GRID)),
         }
         legend.append(entry)
         if method.trace is not None:

@@ -18,6 +18,7 @@ from reports.comparison_page import decode_bundle, decode_scene
 from reports.comparison_replay import (
     MESHES_PATH,
     METHODS_PATH,
+    QUATERNION_GRID,
     VERTEX_GRID,
     MethodTrack,
     write_comparison,
@@ -118,11 +119,16 @@ def test_poses_are_pinocchio_placements_at_the_kept_frames(
             pin.updateGeometryPlacements(run.model, model_data, run.visual_model, geometry_data)
             for g in range(G):
                 placement = geometry_data.oMg[g]
-                np.testing.assert_allclose(positions[g, k], placement.translation, atol=FLOAT32)
+                # on the grids: within half a step (and float32's rounding) of Pinocchio's
+                np.testing.assert_allclose(
+                    positions[g, k], placement.translation, rtol=0, atol=VERTEX_GRID / 2 + FLOAT32
+                )
                 expected = pin.Quaternion(placement.rotation).coeffs()  # x, y, z, w
                 got = quaternions[g, k]
                 sign = 1.0 if float(np.dot(got, expected)) >= 0.0 else -1.0
-                np.testing.assert_allclose(got, sign * expected, atol=FLOAT32)
+                np.testing.assert_allclose(
+                    got, sign * expected, rtol=0, atol=QUATERNION_GRID / 2 + FLOAT32
+                )
 
 
 def test_page_is_the_same_for_the_same_scene(run: Run, tmp_path: Path) -> None:
