@@ -19,12 +19,14 @@ import pytest
 from browser_probe import CHROMIUM, ReplayBrowser
 from replay_fixtures import Run, ee_positions, synthetic_run
 
-from reports.comparison_replay import MethodTrack, write_comparison
+from reports.comparison_replay import VERTEX_GRID, MethodTrack, write_comparison
 from reports.replay import MAX_FPS, frame_indices, node_names
 
 pytestmark = pytest.mark.browser
 
-FLOAT32_POSITION = 1e-5  # [m]: the browser keeps coordinates in float32
+#: [m] the poses are sent on grids (half a VERTEX_GRID step per coordinate, a rotation off
+#: by ~3e-5 rad for a tool ~0.1 m from its frame) and the browser keeps float32 coordinates
+FLOAT32_POSITION = VERTEX_GRID / 2 + 1e-5
 METHODS = (("cga", 0x1F77B4), ("pinocchio", 0xFF7F0E), ("qp", 0x2CA02C))
 
 _SCENE_JS = """
