@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from PIL import Image
 from replay_fixtures import synthetic_run
 from test_study_tasks import OBSTACLE, TIP_PLANE, write
 
@@ -95,8 +96,11 @@ kind = "qp"
     monkeypatch.setattr(task_figures, "save_figure", lambda fig, path: (
         drawn.append([ax.get_ylabel() for ax in fig.axes]), save_figure(fig, path)))  # fmt: skip
     (figure,) = write_task_figures(outcome, tmp_path / "figures")
-    assert figure.name == "residuals.png" and figure.stat().st_size > 10_000
+    assert figure.name == "residuals.png"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with Image.open(figure) as image:  # curves drawn: coloured pixels, not only the greys
+        rgb = np.asarray(image.convert("RGB")).astype(int)
+    assert (rgb.max(axis=2) - rgb.min(axis=2) > 100).sum() > 200
     assert drawn == [["table\nmax |e| [m]", "ball\nh [m]"]]
 
 
