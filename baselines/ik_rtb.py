@@ -36,6 +36,19 @@ def _first_link(robot: Any, base_link: str, tip_link: str) -> Any:
     return link
 
 
+def _indexed_from_zero(rtb: Any, ets: Any) -> Any:
+    """``ets`` with its joints are numbered 0..n-1 along it. ``Robot.ets`` keeps the
+    robot's own joint numbers (``jindex`` 5..11 for an arm in a tree): ``eval`` maps q through
+    them, but ``ik_LM`` then searches the wrong coordinates and never converges."""
+    elements = list(ets)  # the robot is local to the solver: renumbering in place is safe
+    index = 0
+    for et in elements:
+        if et.isjoint:
+            et.jindex = index
+            index += 1
+    return rtb.ETS(elements)
+
+
 class RtbIK:
     """``ik_LM(method="chan")`` from ``base_link`` to ``tip_link`` of a URDF file.
 
@@ -63,7 +76,9 @@ class RtbIK:
         with kinematic_urdf(urdf) as path:
             links, name, _ = URDF_read(str(path))
         robot = rtb.Robot(links, name=name)
-        self.ets = robot.ets(start=_first_link(robot, base_link, tip_link), end=tip_link)
+        self.ets = _indexed_from_zero(
+            rtb, robot.ets(start=_first_link(robot, base_link, tip_link), end=tip_link)
+        )
         self.dof = int(self.ets.n)
         self.lower = np.asarray(lower, dtype=np.float64)
         self.upper = np.asarray(upper, dtype=np.float64)

@@ -32,6 +32,8 @@ from studies.ik_benchmark.store import results_dir
 CHAINS = ("ur5", "panda")
 #: (peer, chain) pairs a peer solves (EAIK: 6R arms; panda is redundant).
 SOLVED = [(m, c) for m in PEERS for c in CHAINS if (m, c) != ("eaik", "panda")]
+#: and the toolbox on an arm inside a tree (its joints are not the robot's first ones).
+SOLVED += [("rtb", "tiago_arm")]
 
 
 def solver(method: str, chain: str, **options):
