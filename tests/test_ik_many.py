@@ -1,4 +1,4 @@
-"""CgaIK.solve_many: one parallel compiled call equal, row by row and bit for bit, to a loop of
+"""CgaIK.solve_many: GIL-free threads over the compiled solve, equal, row by row and bit for bit, to a loop of
 CgaIK.solve (the reference), whatever the number of threads; and its input checks."""
 
 from __future__ import annotations
@@ -71,4 +71,24 @@ def test_bad_input_is_refused_with_the_reason():
     with pytest.raises(InvalidInputError, match="threads"):
         solver.solve_many(targets, seeds, threads=0)
     with pytest.raises(InvalidInputError, match="threads"):
-        solver.solve_many(targets, seeds, threads=10_000)
+        solver.solve_many(targets, seeds, threads=100_000)
+
+
+def _solve_many_in_a_forked_child(args: tuple) -> bytes:
+    name, n, seed = args
+    _, solver, targets, seeds, restarts = _case(name, n, seed)
+    return solver.solve_many(targets, seeds, restarts, threads=2).q.tobytes()
+
+
+@pytest.mark.timeout(300)  # a child that aborts leaves the pool waiting
+def test_a_process_that_used_solve_many_can_fork_workers_that_use_it():
+    # The study runner forks its workers; numba's prange on GNU OpenMP aborts a forked child
+    # of a process that ran a parallel kernel ("fork() called from a process already using
+    # GNU OpenMP"), which is why solve_many runs its own GIL-free threads.
+    import multiprocessing
+
+    _, solver, targets, seeds, restarts = _case("ur5", 16, 5)
+    here = solver.solve_many(targets, seeds, restarts, threads=2).q.tobytes()
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        there = pool.apply(_solve_many_in_a_forked_child, (("ur5", 16, 5),))
+    assert there == here

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy.typing import NDArray
 
 from cgactl.chain.kernels import kinematics_one
@@ -283,19 +283,21 @@ def solve(
     return success
 
 
-@njit(cache=True, nogil=True, parallel=True)
-def solve_many(
+@njit(cache=True, nogil=True)
+def solve_rows(
     data: FloatArray, targets: FloatArray, seeds: FloatArray, restarts: FloatArray,
     lower: FloatArray, upper: FloatArray, settings: FloatArray, q_out: FloatArray,
-    error_out: FloatArray, counts: NDArray[np.int64], ok: NDArray[np.bool_],
+    error_out: FloatArray, counts: NDArray[np.int64], ok: NDArray[np.bool_], first: int,
+    last: int,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
-    """:func:`solve` for every row ``i`` of ``targets (n, 4, 4)`` and ``seeds (n, dof)`` in
-    parallel (numba ``prange``), each row by the same kernel with its own work arrays, so row
-    i equals ``solve`` of row i bit for bit whatever the number of threads. ``restarts``
+    """:func:`solve` for rows ``first..last-1`` of ``targets (n, 4, 4)`` and ``seeds (n,
+    dof)``, each row by the same kernel with its own work arrays, so row i equals ``solve`` of
+    row i bit for bit whichever thread runs it. Releases the GIL: threads run disjoint row
+    ranges at once (no OpenMP, so a process that used it can still fork). ``restarts``
     ``(1, R, dof)`` (the same rows for every target) or ``(n, R, dof)``; outputs ``q_out (n,
     dof)``, ``error_out (n, 6)``, ``counts (n, 2)`` and ``ok (n,)``."""
     shared = restarts.shape[0] == 1
-    for i in prange(targets.shape[0]):
+    for i in range(first, last):
         rows = restarts[0] if shared else restarts[i]
         ok[i] = solve(
             data,

@@ -4,21 +4,23 @@
 :mod:`cgactl.ik.kernels` from ``seed``, then from each row of ``restarts`` in turn, until the
 pose error is within ``tolerance`` on every position axis [m] and every rotation axis [rad].
 The whole solve, restarts included, is one compiled call (a few µs per iteration) that
-releases the GIL. ``solve_many`` solves many targets in one parallel compiled call (every
-core by default), row by row equal to ``solve``; ``solve_tasks`` solves for a list of
-geometric tasks of :mod:`cgactl.control.tasks` instead of a full pose
-(:mod:`cgactl.ik.task_kernels`).
+releases the GIL. ``solve_many`` solves many targets on threads that run the compiled kernel
+without the GIL (every core by default; no OpenMP, so the process can still fork), row by row
+equal to ``solve``; ``solve_tasks`` solves for a list of geometric tasks of
+:mod:`cgactl.control.tasks` instead of a full pose (:mod:`cgactl.ik.task_kernels`).
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import os
+import threading
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -38,6 +40,8 @@ DEFAULT_TOLERANCE = 1e-5
 #: busy to the end whatever the spread of the solves' costs (a solve that needs many restarts
 #: takes 100× one that needs none) or the load of the machine.
 PARALLEL_CHUNK = 4
+#: The most threads :meth:`CgaIK.solve_many` accepts.
+MAX_THREADS = 256
 #: Tolerance of :meth:`CgaIK.solve_tasks`: every task residual row within 1e-6 in its unit.
 TASK_TOLERANCE = 1e-6
 
@@ -48,7 +52,8 @@ _SIG_SOLVE = (
 _SIG_ERROR = "void(float64[:, ::1], float64[:, ::1], float64[::1])"
 _SIG_MANY = (
     "void(float64[::1], float64[:, :, ::1], float64[:, ::1], float64[:, :, ::1], float64[::1],"
-    " float64[::1], float64[::1], float64[:, ::1], float64[:, ::1], int64[:, ::1], boolean[::1])"
+    " float64[::1], float64[::1], float64[:, ::1], float64[:, ::1], int64[:, ::1], boolean[::1],"
+    " int64, int64)"
 )
 _SIG_TASKS = (
     "boolean(float64[::1], float64[:, ::1], float64[:, ::1], float64[::1], float64[:, ::1],"
@@ -67,8 +72,8 @@ def _compiled() -> dict[str, Any]:
 
 @functools.cache
 def _compiled_many() -> Any:
-    """The parallel kernel (compiled on first use: its compile takes longer)."""
-    return entry_point(ik.solve_many, _SIG_MANY)
+    """The row-range kernel of :meth:`CgaIK.solve_many` (compiled on first use)."""
+    return entry_point(ik.solve_rows, _SIG_MANY)
 
 
 @functools.cache
@@ -246,11 +251,12 @@ class CgaIK:
     def solve_many(
         self, targets: Any, seeds: Any, restarts: Any = None, *, threads: int | None = None
     ) -> BatchResult:
-        """:meth:`solve` for each of ``targets (n, 4, 4)`` from ``seeds (n, dof)`` in one
-        parallel compiled call, row i equal bit for bit to ``solve(targets[i], seeds[i],
-        restarts[i])``. ``restarts``: None, ``(R, dof)`` (the same rows for every target) or
-        ``(n, R, dof)``. ``threads``: worker threads (default every core numba may use;
-        1 runs on this thread only); the results do not depend on it."""
+        """:meth:`solve` for each of ``targets (n, 4, 4)`` from ``seeds (n, dof)`` on threads
+        that run the compiled kernel without the GIL, row i equal bit for bit to
+        ``solve(targets[i], seeds[i], restarts[i])``. ``restarts``: None, ``(R, dof)`` (the
+        same rows for every target) or ``(n, R, dof)``. ``threads``: worker threads (default
+        every core this process may use; 1 runs on this thread only); the results do not
+        depend on it."""
         ts = np.ascontiguousarray(real_array(targets, "targets"))
         if ts.ndim != 3 or ts.shape[1:] != (4, 4):
             raise ShapeError("targets", "(n, 4, 4)", tuple(ts.shape))
@@ -274,17 +280,9 @@ class CgaIK:
         counts = np.zeros((n, 2), dtype=np.int64)
         ok = np.zeros(n, dtype=np.bool_)
         kernel = _compiled_many()
-        before = numba.get_num_threads()
-        numba.set_num_threads(count)
-        chunk = numba.set_parallel_chunksize(PARALLEL_CHUNK)
-        try:
-            kernel(
-                self.chain._data, ts, q0, starts, self.lower, self.upper, self._settings, q,
-                error, counts, ok,
-            )  # fmt: skip
-        finally:
-            numba.set_parallel_chunksize(chunk)
-            numba.set_num_threads(before)
+        data = (self.chain._data, ts, q0, starts, self.lower, self.upper, self._settings, q,
+                error, counts, ok)  # fmt: skip
+        _run_rows(kernel, data, n, count)
         if self.continuous.any():
             q[:, self.continuous] = wrap_angles(q.T, self.continuous).T[:, self.continuous]
         return BatchResult(q, ok, counts[:, 0].copy(), counts[:, 1].copy())
@@ -335,13 +333,40 @@ class CgaIK:
         return starts
 
 
+def _cores() -> int:
+    """The cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
 def _threads(threads: int | None) -> int:
-    """The number of worker threads: None → every thread numba may use."""
-    most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    """The number of worker threads: None → every core this process may run on."""
     if threads is None:
-        return most
+        return _cores()
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise InvalidInputError(f"threads must be a whole number >= 1, got {threads!r}")
-    if threads > most:
-        raise InvalidInputError(f"threads must be at most {most} (numba's threads), got {threads}")
+    if threads > MAX_THREADS:
+        raise InvalidInputError(f"threads must be at most {MAX_THREADS}, got {threads}")
     return int(threads)
+
+
+def _run_rows(kernel: Any, data: tuple[Any, ...], n: int, count: int) -> None:
+    """``kernel(*data, first, last)`` over rows 0..n-1 in items of :data:`PARALLEL_CHUNK`
+    rows, taken in turn by ``count`` threads (the kernel releases the GIL); the rows are
+    independent, so the result does not depend on ``count`` or on which thread ran a row."""
+    if count == 1 or n <= PARALLEL_CHUNK:
+        kernel(*data, 0, n)
+        return
+    starts = iter(range(0, n, PARALLEL_CHUNK))
+    lock = threading.Lock()
+
+    def work() -> None:
+        while True:
+            with lock:
+                first = next(starts, None)
+            if first is None:
+                return
+            kernel(*data, first, min(first + PARALLEL_CHUNK, n))
+
+    with ThreadPoolExecutor(count, thread_name_prefix="cgactl-ik") as pool:
+        for future in [pool.submit(work) for _ in range(count)]:
+            future.result()
