@@ -1,5 +1,6 @@
-"""CgaIK.solve_many: GIL-free threads over the compiled solve, equal, row by row and bit for bit, to a loop of
-CgaIK.solve (the reference), whatever the number of threads; and its input checks."""
+"""CgaIK.solve_many: GIL-free threads over the compiled solve, equal, row by row and bit for
+bit, to a loop of CgaIK.solve (the reference), whatever the number of threads; a process that
+used it can fork; and its input checks."""
 
 from __future__ import annotations
 
