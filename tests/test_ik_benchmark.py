@@ -233,13 +233,18 @@ def test_sigkill_then_rerun_computes_only_the_missing_chunks(tmp_path: Path) -> 
         time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    first = computed_log(out)
+    logged = computed_log(out)
     config = BenchmarkConfig(robots=("ur5",), methods=("cga",), samples=8000, executor="serial")
-    plan = [c.name for c in config.chunks()]
+    chunks = config.chunks()
+    plan = [c.name for c in chunks]
+    # what is on disk is what a rerun keeps (the log line follows its partition, so a kill
+    # between the two leaves a partition the log does not name yet)
+    first = [c.name for c in chunks if partition_path(out, c).exists()]
     assert 1 <= len(first) < len(plan) == 4
+    assert set(logged) <= set(first)
     finished = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, timeout=300)
     assert finished.returncode == 0, finished.stderr.decode()
-    second = computed_log(out)[len(first) :]
+    second = computed_log(out)[len(logged) :]
     assert sorted(second) == sorted(set(plan) - set(first))  # only the missing chunks ran
     assert not list(results_dir(out).glob(".*"))  # no temporary file left
     uninterrupted = tmp_path / "whole"
