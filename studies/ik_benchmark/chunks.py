@@ -155,10 +155,7 @@ def run_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
     targets = target_configurations(chain, chunk.seed, chunk.start, chunk.stop)
     poses = np.array([chain.reference_pose(q) for q in targets]).reshape(-1, 4, 4)
     batch = _batched(solver, chain, chunk, poses, restarts)
-    per_solve = [
-        c for c in COLUMNS if c not in ("robot", "chain", "dof", "method", "within_timeout")
-    ]
-    rows: dict[str, list[Any]] = {k: [] for k in per_solve}
+    rows = empty_rows()
     clock = time.perf_counter
     for offset in range(targets.shape[0]):
         sample = chunk.start + offset
@@ -171,18 +168,8 @@ def run_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
             if batch is not None:  # the results of the batched call; this solve times one
                 result = _same(batch[kind].result(offset), result, chunk.name)
             verdict = judge(chain, target, result.q)
-            for key, value in (
-                ("seed_kind", kind),
-                ("sample", sample),
-                ("success", verdict.success),
-                ("iterations", result.iterations),
-                ("restarts", result.restarts),
-                ("time_s", elapsed),
-                ("pos_err_max", verdict.pos_err_max),
-                ("rot_err_max", verdict.rot_err_max),
-                ("within_limits", verdict.within_limits),
-            ):
-                rows[key].append(value)
+            record(rows, kind, sample, result, elapsed, verdict.success, verdict.pos_err_max,
+                   verdict.rot_err_max, verdict.within_limits)  # fmt: skip
     return columns(chain, chunk, rows)
 
 
@@ -192,6 +179,31 @@ def _same(batched: IKResult, single: IKResult, where: str) -> IKResult:
     if batched.q.tobytes() != single.q.tobytes() or batched.converged != single.converged:
         raise SolverError("solve_many", "differs from solve on a row", detail=where)
     return batched
+
+
+def empty_rows() -> dict[str, list[Any]]:
+    """One empty list per column a solve fills (the others are the chunk's own)."""
+    own = ("robot", "chain", "dof", "method", "within_timeout")
+    return {c: [] for c in COLUMNS if c not in own}
+
+
+def record(
+    rows: dict[str, list[Any]], kind: str, sample: int, result: IKResult, elapsed: float,
+    success: bool, pos_err_max: float, rot_err_max: float, within_limits: bool,
+) -> None:  # fmt: skip
+    """Append one solve's row: the judge's verdict, the solver's counts, its time [s]."""
+    for key, value in (
+        ("seed_kind", kind),
+        ("sample", sample),
+        ("success", success),
+        ("iterations", result.iterations),
+        ("restarts", result.restarts),
+        ("time_s", elapsed),
+        ("pos_err_max", pos_err_max),
+        ("rot_err_max", rot_err_max),
+        ("within_limits", within_limits),
+    ):
+        rows[key].append(value)
 
 
 def columns(chain: IKChain, chunk: Chunk, rows: dict[str, list[Any]]) -> dict[str, NDArray[Any]]:

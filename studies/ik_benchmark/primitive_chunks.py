@@ -20,10 +20,10 @@ from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError
 from studies.ik_benchmark.chains import IKChain, load_chain
-from studies.ik_benchmark.chunks import Chunk, columns
+from studies.ik_benchmark.chunks import Chunk, columns, empty_rows, record
 from studies.ik_benchmark.methods import METHODS, TaskSolver
 from studies.ik_benchmark.primitives import judge, primitive_pose, sample_targets
-from studies.ik_benchmark.protocol import COLUMNS, SEED_KINDS
+from studies.ik_benchmark.protocol import SEED_KINDS
 
 
 @functools.cache
@@ -51,10 +51,7 @@ def run_primitive_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
     solver = warm_task_solver(chunk.chain, chunk.method, chunk.options, chunk.targets)
     restarts = int(dict(chunk.options)["restarts"])
     full_pose = METHODS.get(chunk.method).full_pose_tasks
-    per_solve = [
-        c for c in COLUMNS if c not in ("robot", "chain", "dof", "method", "within_timeout")
-    ]
-    rows: dict[str, list[Any]] = {k: [] for k in per_solve}
+    rows = empty_rows()
     clock = time.perf_counter
     span = chain.sample_upper - chain.sample_lower
     for sample in range(chunk.start, chunk.stop):
@@ -67,16 +64,6 @@ def run_primitive_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
             result = solver.solve_tasks(tasks, seed, starts[1:])
             elapsed = clock() - begin
             verdict = judge(chain, target, result.q)
-            for key, value in (
-                ("seed_kind", kind),
-                ("sample", sample),
-                ("success", verdict.success),
-                ("iterations", result.iterations),
-                ("restarts", result.restarts),
-                ("time_s", elapsed),
-                ("pos_err_max", verdict.metres_max),
-                ("rot_err_max", verdict.unitless_max),
-                ("within_limits", verdict.within_limits),
-            ):
-                rows[key].append(value)
+            record(rows, kind, sample, result, elapsed, verdict.success, verdict.metres_max,
+                   verdict.unitless_max, verdict.within_limits)  # fmt: skip
     return columns(chain, chunk, rows)
