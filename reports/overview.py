@@ -143,8 +143,9 @@ def overview_html(rows: Sequence[OverviewRow], figure: str | None = None) -> str
         '<h2 id="overview">Overview: every study × method</h2>\n'
         '<p class="note">Each cell is coloured by the ratio of its value to the best of its '
         f"study (green: the best; red: {WORST_RATIO:g}× worse or more; grey: not measured); "
-        "smaller is better except for min_h. A click on a row opens its study. Lengths in "
-        f"each robot's unit ({e(unit)}).</p>\n{image}\n"
+        "smaller is better except for min_h. A click on a row opens its study. Columns in "
+        f"[{e(unit)}] are in each robot's length unit (m, or the paper biped's scene units)."
+        f"</p>\n{image}\n"
         '<div class="table-box"><table class="overview"><tr><th>study</th><th>case</th>'
         f"{head}<th>{PATH}</th></tr>\n" + "\n".join(body) + "</table></div>"
     )
