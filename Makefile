@@ -46,7 +46,7 @@ paper: setup
 # The README's results section, docs/results/*.csv and docs/img/ from the full run in $(OUT)
 # (finished cases are reused, so after `make paper` this only rebuilds the report).
 readme: paper
-	$(BIN)/python -m reports.readme_results --out $(OUT)
+	$(BIN)/python -m cgactl.reports.readme_results --out $(OUT)
 
 bench: setup
 	$(BIN)/pip install --quiet -e '.[bench]'

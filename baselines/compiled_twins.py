@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from baselines import euclidean_tasks as et
+from cgactl.baselines import euclidean_tasks as et
 from cgactl.control import tasks as ct
 from cgactl.control.compiled import layout as lay
 from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL

@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.errors import ChainNotSupportedError
-from baselines.ik_peers import import_peer
+from cgactl.baselines.errors import ChainNotSupportedError
+from cgactl.baselines.ik_peers import import_peer
 from cgactl.chain.from_pinocchio import chain_path, frame_id
 from cgactl.ik import IKResult
 

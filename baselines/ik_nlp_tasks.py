@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.ik_nlp import c_compiler
+from cgactl.baselines.ik_nlp import c_compiler
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up
 from cgactl.entities.line import _M4, _M5, _N_INDEX, _N_SIGN, plucker_multivector

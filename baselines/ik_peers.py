@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from types import ModuleType
 
-from baselines.errors import MissingDependencyError
+from cgactl.baselines.errors import MissingDependencyError
 
 #: The cgactl extra that brings every peer package.
 PEER_EXTRA = "ik-peers"

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.errors import MissingDependencyError
+from cgactl.baselines.errors import MissingDependencyError
 from cgactl.chain.from_pinocchio import PinocchioMap, chain_path, frame_id
 from cgactl.ik import DEFAULT_TOLERANCE, IKResult, pose_error, wrap_angles
 

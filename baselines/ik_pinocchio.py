@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.ik_loop import LoopSettings, pinned_damped_step, solve_with_restarts
+from cgactl.baselines.ik_loop import LoopSettings, pinned_damped_step, solve_with_restarts
 from cgactl.chain.from_pinocchio import PinocchioMap, chain_path, frame_id
 from cgactl.errors import InvalidInputError
 from cgactl.ik import IKResult, pose_error_kernel, wrap_angles

@@ -15,10 +15,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.errors import QPSolveError
-from baselines.ik_loop import LoopSettings
-from baselines.ik_pinocchio import PinocchioIK
-from baselines.qp_solver import QPDifferentialIK
+from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.ik_loop import LoopSettings
+from cgactl.baselines.ik_pinocchio import PinocchioIK
+from cgactl.baselines.qp_solver import QPDifferentialIK
 
 FloatArray = NDArray[np.float64]
 

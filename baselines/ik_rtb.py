@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.ik_peers import import_peer, kinematic_urdf
+from cgactl.baselines.ik_peers import import_peer, kinematic_urdf
 from cgactl.errors import InvalidInputError
 from cgactl.ik import IKResult
 

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.euclidean_tasks import evaluate_twin
-from baselines.ik_loop import LoopSettings, pinned_damped_step, solve_with_restarts
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl.baselines.euclidean_tasks import evaluate_twin
+from cgactl.baselines.ik_loop import LoopSettings, pinned_damped_step, solve_with_restarts
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.control.tasks import TaskInput, ToolSource
 from cgactl.ik import TASK_TOLERANCE, IKResult, wrap_angles
 

@@ -245,7 +245,7 @@ class PinocchioKinematics:
         at time t [s] and the reference sample in ``ref`` into ``values``; or why it cannot."""
         if type(self).evaluate_task is not PinocchioKinematics.evaluate_task:
             return f"{type(self).__name__} overrides evaluate_task"
-        from baselines.compiled_twins import evaluate_twins, twin_rows
+        from cgactl.baselines.compiled_twins import evaluate_twins, twin_rows
 
         rows = twin_rows(tasks, self.dof)
         if isinstance(rows, str):
@@ -264,7 +264,7 @@ class PinocchioKinematics:
         """The controllers' hook for tasks on this provider: the Euclidean twin of ``task``
         (:mod:`baselines.euclidean_tasks`, no cgactl algebra) at a
         :class:`cgactl.control.tasks.TaskInput` built from :meth:`kinematics`."""
-        from baselines.euclidean_tasks import evaluate_twin
+        from cgactl.baselines.euclidean_tasks import evaluate_twin
 
         return evaluate_twin(task, state)
 

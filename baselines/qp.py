@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.qp_common import controller_limits
-from baselines.qp_fast import fast_path
-from baselines.qp_solver import SOLVER_INFINITY, QPDifferentialIK, box_into, velocity_bounds
+from cgactl.baselines.qp_common import controller_limits
+from cgactl.baselines.qp_fast import fast_path
+from cgactl.baselines.qp_solver import SOLVER_INFINITY, QPDifferentialIK, box_into, velocity_bounds
 from cgactl.control import ControlOutput, SolveInfo, manipulability
 from cgactl.control.compiled import active_path
 from cgactl.control.controller import control_output

@@ -26,8 +26,8 @@ import qpsolvers
 import scipy.sparse as sparse
 from numpy.typing import NDArray
 
-from baselines.errors import QPSolveError
-from baselines.qp_common import SOLVER_INFINITY, QPBackend
+from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_common import SOLVER_INFINITY, QPBackend
 from cgactl.errors import InvalidInputError, ShapeError
 
 FloatArray = NDArray[np.float64]

@@ -20,8 +20,8 @@ import numpy as np
 import scipy.sparse as sparse
 from numpy.typing import NDArray
 
-from baselines import qp_rows as rows
-from baselines.errors import QPSolveError
+from cgactl.baselines import qp_rows as rows
+from cgactl.baselines.errors import QPSolveError
 from cgactl.chain.result import ChainKinematics, PackedKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput, SolveInfo
@@ -34,7 +34,7 @@ from cgactl.control.references import ReferenceSample
 from cgactl.errors import CgaError, SimulationError
 
 if TYPE_CHECKING:
-    from baselines.qp import QPController
+    from cgactl.baselines.qp import QPController
 
 FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from baselines.qp_common import SOLVER_INFINITY
+from cgactl.baselines.qp_common import SOLVER_INFINITY
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.linalg import manipulability, singular_values

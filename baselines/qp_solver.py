@@ -29,8 +29,8 @@ import scipy.sparse as sparse
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.errors import JointLimitError, QPSolveError
-from baselines.qp_common import SOLVER_INFINITY, QPBackend, controller_limits
+from cgactl.baselines.errors import JointLimitError, QPSolveError
+from cgactl.baselines.qp_common import SOLVER_INFINITY, QPBackend, controller_limits
 from cgactl.errors import ShapeError
 from cgactl.validation import bounds, real_array
 

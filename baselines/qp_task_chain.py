@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from baselines import qp_task_rows as kern
+from cgactl.baselines import qp_task_rows as kern
 from cgactl.chain.kernels import kinematics_one
 from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
@@ -27,7 +27,7 @@ from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.compiled.task_form import StackForm
 
 if TYPE_CHECKING:
-    from baselines.qp_task_fast import TaskQPFastPath
+    from cgactl.baselines.qp_task_fast import TaskQPFastPath
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -25,10 +25,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines import qp_task_rows as kern
-from baselines.errors import QPSolveError
-from baselines.qp_task_chain import ChainTasks
-from baselines.qp_task_feed import FedTasks, fed_tasks
+from cgactl.baselines import qp_task_rows as kern
+from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_task_chain import ChainTasks
+from cgactl.baselines.qp_task_feed import FedTasks, fed_tasks
 from cgactl.chain.result import PackedKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput
@@ -44,7 +44,7 @@ from cgactl.control.tasks.controller import diagnostic_task, solve_info
 from cgactl.errors import CgaError, SimulationError
 
 if TYPE_CHECKING:
-    from baselines.qp_tasks import TaskQPController
+    from cgactl.baselines.qp_tasks import TaskQPController
     from cgactl.control import SolveInfo
 
 FloatArray = NDArray[np.float64]

@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines import qp_task_rows as kern
+from cgactl.baselines import qp_task_rows as kern
 from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.task_form import StackForm
 
 if TYPE_CHECKING:
-    from baselines.qp_task_fast import TaskQPFastPath
+    from cgactl.baselines.qp_task_fast import TaskQPFastPath
 
 FloatArray = NDArray[np.float64]
 Fill = Callable[[FloatArray, float], None]

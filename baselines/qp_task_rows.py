@@ -31,8 +31,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from baselines.qp_common import SOLVER_INFINITY
-from baselines.qp_rows import FAIL_LIMIT
+from cgactl.baselines.qp_common import SOLVER_INFINITY
+from cgactl.baselines.qp_rows import FAIL_LIMIT
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.linalg import manipulability, singular_values

@@ -38,12 +38,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.errors import QPSolveError
-from baselines.qp_common import controller_limits
-from baselines.qp_constrained import ConstrainedQP
-from baselines.qp_solver import velocity_bounds
-from baselines.qp_task_fast import TaskQPFastPath, fast_path
-from baselines.qp_task_rows import EXACT_TOLERANCE, HELD_RTOL, MAX_CORRECTIONS
+from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_common import controller_limits
+from cgactl.baselines.qp_constrained import ConstrainedQP
+from cgactl.baselines.qp_solver import velocity_bounds
+from cgactl.baselines.qp_task_fast import TaskQPFastPath, fast_path
+from cgactl.baselines.qp_task_rows import EXACT_TOLERANCE, HELD_RTOL, MAX_CORRECTIONS
 from cgactl.control import ControlOutput, manipulability
 from cgactl.control.compiled import active_path
 from cgactl.control.controller import check_kinematics

@@ -116,7 +116,7 @@ def record_closed_loop(steps: int) -> dict[str, Any]:
 def section_solver_timing(record: dict[str, Any]) -> None:
     import qpsolvers
 
-    from baselines.qp import QPDifferentialIK
+    from cgactl.baselines.qp import QPDifferentialIK
 
     J, v, lb, ub = record["J"], record["v"], record["lb"], record["ub"]
     count, n = J.shape[0], J.shape[2]
@@ -233,7 +233,7 @@ def pink_stepper(
 def section_vs_pink(steps: int) -> None:
     from pink import solve_ik
 
-    from baselines.qp import QPDifferentialIK
+    from cgactl.baselines.qp import QPDifferentialIK
 
     print(
         f"\n[2] baselines.qp vs pink solve_ik: ur5 tool0 frame task, {steps} closed-loop steps,"
@@ -285,8 +285,8 @@ def section_controllers(steps: int) -> None:
         f"\n[3] controllers on the ur5 arm chain, one law, {steps} closed-loop steps, dt = {DT} s"
     )
     try:
-        import robots
-        from baselines.qp import QPController
+        from cgactl import robots
+        from cgactl.baselines.qp import QPController
         from cgactl.control import CircleReference, TaskLaw, TrackingController
 
         entry = robots.load("ur5")

@@ -21,10 +21,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere
 
-from studies.ik_benchmark.chains import load_chain
-from studies.ik_benchmark.chunks import warm_solver
-from studies.ik_benchmark.methods import METHODS
-from studies.ik_benchmark.protocol import judge, sample_starts, target_configurations
+from cgactl.studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chunks import warm_solver
+from cgactl.studies.ik_benchmark.methods import METHODS
+from cgactl.studies.ik_benchmark.protocol import judge, sample_starts, target_configurations
 
 METHODS_TIMED = ("cga", "pink", "pinocchio")
 

@@ -26,8 +26,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere
 
 from cgactl.ik import CgaIK
-from studies.ik_benchmark.chains import load_chain
-from studies.ik_benchmark.protocol import sample_starts, target_configurations
+from cgactl.studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.protocol import sample_starts, target_configurations
 
 
 def _best(fn, repeat: int) -> tuple[float, float]:  # type: ignore[no-untyped-def]

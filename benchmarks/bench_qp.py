@@ -80,8 +80,8 @@ def pink_loop(solver: str) -> Callable[[int], Any]:
 
 def ur5_controller(solver: str) -> tuple[Any, Any, np.ndarray]:
     """QPController over the CGA ur5 arm chain, its circle reference and start q."""
-    import robots
-    from baselines.qp import QPController
+    from cgactl import robots
+    from cgactl.baselines.qp import QPController
     from cgactl.control import CircleReference, TaskLaw
 
     entry = robots.load("ur5")
@@ -135,7 +135,7 @@ def cyclic(parts: dict[str, Callable[[int], Any]], steps: int) -> dict[str, Call
 
 def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
     """CPU µs of each part of QPController.step on the Python path, on recorded states."""
-    from baselines.qp_solver import box_into
+    from cgactl.baselines.qp_solver import box_into
     from cgactl.control import SolveInfo, manipulability, use_path
     from cgactl.control.controller import control_output
 
@@ -169,7 +169,7 @@ def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
 
 def profile_fast(solver: str, steps: int, rounds: int) -> dict[str, float]:
     """CPU µs of each part of QPController.step on the fast path, on recorded states."""
-    from baselines.qp_rows import qp_rows
+    from cgactl.baselines.qp_rows import qp_rows
     from cgactl.control.compiled import layout
 
     c, samples, qs = _replay(solver, steps)

@@ -70,7 +70,7 @@ def closed_loop(controller: Any, reference: Any, q0: np.ndarray) -> Callable[[in
 
 
 def section_pair(steps: int) -> None:
-    import robots
+    from cgactl import robots
     from cgactl.control import CircleReference, TaskLaw, TrackingController
     from cgactl.control.tasks import TaskController, TaskStack
 
@@ -99,13 +99,13 @@ def section_pair(steps: int) -> None:
 
 def _study_parts(file: str, case: str) -> tuple[Any, Any, np.ndarray]:
     """The controller, the reference (in the chain's base frame) and q0 of a study case."""
-    import robots
+    from cgactl import robots
     from cgactl.control import in_base_frame
-    from studies import STUDIES_DIR
-    from studies.methods import METHODS, MethodContext, make_controller
-    from studies.spec import expand_cases, load_study
-    from studies.task_world import task_stack
-    from studies.world import build_reference, chain_limits, initial_configuration
+    from cgactl.studies import STUDIES_DIR
+    from cgactl.studies.methods import METHODS, MethodContext, make_controller
+    from cgactl.studies.spec import expand_cases, load_study
+    from cgactl.studies.task_world import task_stack
+    from cgactl.studies.world import build_reference, chain_limits, initial_configuration
 
     study = load_study(STUDIES_DIR / file)
     spec_case = next(c for c in expand_cases(study) if c.name == case)
@@ -144,7 +144,7 @@ def section_primitives(steps: int) -> None:
 
 
 def section_entity_jacobian(steps: int) -> None:
-    import robots
+    from cgactl import robots
     from cgactl.conformal import up_coefficients
     from cgactl.entities.line import plucker_to_blades
 
@@ -180,7 +180,7 @@ def compiled_loop(
 
 
 def section_compiled(steps: int) -> None:
-    import robots
+    from cgactl import robots
     from cgactl.control import CircleReference, TaskLaw, TrackingController
     from cgactl.control.compiled import CompiledStep, CompiledTaskStep
     from cgactl.control.tasks import TaskController, TaskStack
@@ -298,7 +298,7 @@ def section_public_task_step(steps: int) -> None:
     from bench_control import controller_stepper, interleaved_median_us, pink_stepper
     from compiled_control import BLOCK, blocked_median_us
 
-    import robots
+    from cgactl import robots
     from cgactl.control import CircleReference, use_path
     from cgactl.control.tasks import (
         AxisThroughPoint,

@@ -71,7 +71,7 @@ def section_compiled_step(
     dt: float,
 ) -> None:
     """[4]: the compiled step against the Python step, Pinocchio's and pink's."""
-    import robots
+    from cgactl import robots
     from cgactl.control import CircleReference, TaskLaw, TrackingController, use_path
     from cgactl.control.compiled import CompiledStep, layout, linalg
 
@@ -219,7 +219,7 @@ def compiled_step_over_pinocchio(
 
 def section_compiled_simulate() -> None:
     """[5]: the compiled loop of the paper arm's eq. 46 run, against the Python loop."""
-    import robots
+    from cgactl import robots
     from cgactl.control import CircleReference, TaskLaw, TrackingController, simulate, use_path
 
     print("\n[5] simulate: paper arm, eq. 46 circle, k1 = 1, k2 = 2, 10 s at 1 ms (10,001 steps)")

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError
-from reports.replay_page import pack_command
+from cgactl.reports.replay_page import pack_command
 
 #: ids of the ``<script type="application/json">`` elements holding the embedded data
 BUNDLE_ELEMENT_ID = "replay-bundle"

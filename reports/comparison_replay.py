@@ -2,7 +2,7 @@
 
 Usage::
 
-    from reports.comparison_replay import MethodTrack, write_comparison
+    from cgactl.reports.comparison_replay import MethodTrack, write_comparison
 
     write_comparison(
         "out/paper_arm_circle/replay_comparison.html", model, visual_model,
@@ -39,8 +39,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cgactl.errors import InvalidInputError, UnknownNameError
-from reports.comparison_page import ComparisonScene, comparison_html
-from reports.meshcat_commands import (
+from cgactl.reports.comparison_page import ComparisonScene, comparison_html
+from cgactl.reports.meshcat_commands import (
     hex_color,
     rotation_quaternions,
     set_object,
@@ -48,7 +48,7 @@ from reports.meshcat_commands import (
     translation,
     view_commands,
 )
-from reports.replay import (
+from cgactl.reports.replay import (
     MAX_FPS,
     MAX_TRIANGLES,
     REFERENCE_COLOR,
@@ -63,7 +63,7 @@ from reports.replay import (
     robot_meshes,
     swept_box,
 )
-from reports.replay_entities import entity_commands
+from cgactl.reports.replay_entities import entity_commands
 
 MESHES_PATH = "/meshcat/robot_meshes"
 METHODS_PATH = "/meshcat/methods"

@@ -26,10 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from reports.figure_layout import save_figure
-from reports.figure_style import CaseStyle, case_styles, legend_outside, round_off_axis
-from reports.task_figures import write_task_figures
-from studies.runner import StudyOutcome
+from cgactl.reports.figure_layout import save_figure
+from cgactl.reports.figure_style import CaseStyle, case_styles, legend_outside, round_off_axis
+from cgactl.reports.task_figures import write_task_figures
+from cgactl.studies.runner import StudyOutcome
 
 MAX_CONTROL_PANELS = 6
 LOG_FLOOR = 1e-16

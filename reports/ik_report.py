@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from reports.figure_layout import save_figure
-from studies.ik_benchmark.peers import PEERS
-from studies.ik_benchmark.protocol import SEED_KINDS, TOLERANCE, protocol_text
-from studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
-from studies.paper_addons import AddonResult
+from cgactl.reports.figure_layout import save_figure
+from cgactl.studies.ik_benchmark.peers import PEERS
+from cgactl.studies.ik_benchmark.protocol import SEED_KINDS, TOLERANCE, protocol_text
+from cgactl.studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
+from cgactl.studies.paper_addons import AddonResult
 
 CSS = """
 body { font-family: sans-serif; max-width: 1400px; margin: 1em auto; padding: 0 1em; }

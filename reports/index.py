@@ -21,22 +21,22 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
-from reports.figures import write_figures
-from reports.ik_report import paper_section
-from reports.overview import write_overview
-from reports.paper_claims import paper_claims
-from reports.provenance import provenance_html
-from reports.replay_tasks import (
+from cgactl.reports.figures import write_figures
+from cgactl.reports.ik_report import paper_section
+from cgactl.reports.overview import write_overview
+from cgactl.reports.paper_claims import paper_claims
+from cgactl.reports.provenance import provenance_html
+from cgactl.reports.replay_tasks import (
     COMPARISON_FILE,
     comparison_cases,
     comparison_task,
     replay_cases,
     replay_task,
 )
-from reports.tables import length_unit, study_table, to_html, write_tables
-from studies.paper_addons import AddonResult
-from studies.results import temporary_path
-from studies.runner import StudyOutcome
+from cgactl.reports.tables import length_unit, study_table, to_html, write_tables
+from cgactl.studies.paper_addons import AddonResult
+from cgactl.studies.results import temporary_path
+from cgactl.studies.runner import StudyOutcome
 
 __all__ = [
     "COMPARISON_FILE", "FIGURE_COST", "REPLAY_COST", "StudyReport", "add_comparison",
@@ -45,7 +45,7 @@ __all__ = [
 ]  # fmt: skip
 
 if TYPE_CHECKING:
-    from reports.report_plan import ReportPlan
+    from cgactl.reports.report_plan import ReportPlan
 
 CSS = """
 body { font-family: sans-serif; max-width: 1200px; margin: 1em auto; padding: 0 1em; }
@@ -146,7 +146,7 @@ def warm_imports() -> None:
     import meshcat.geometry  # noqa: F401
     import pinocchio  # noqa: F401
 
-    import reports.replay  # noqa: F401
+    import cgactl.reports.replay  # noqa: F401
 
 
 def build_reports(outcomes: list[StudyOutcome], out_dir: Path, jobs: int) -> list[StudyReport]:

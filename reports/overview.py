@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
-from reports.tables import PATH, format_value
-from studies.metrics import unit_label
+from cgactl.reports.tables import PATH, format_value
+from cgactl.studies.metrics import unit_label
 
 #: The overview's metrics and which way is better ("low": smaller is better).
 KEY_METRICS: tuple[tuple[str, str], ...] = (
@@ -166,7 +166,7 @@ def overview_figure(rows: Sequence[OverviewRow], path: Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.colors import to_rgb
 
-    from reports.figure_layout import DPI, write_png
+    from cgactl.reports.figure_layout import DPI, write_png
 
     unit = _units(rows)
     count = max(len(rows), 1)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from studies.runner import StudyOutcome
+from cgactl.studies.runner import StudyOutcome
 
 
 @dataclass(frozen=True)
@@ -222,7 +222,7 @@ def _rank(look: _Look) -> Claim:
     record = look.record("paper_arm_circle", "cga")
     if record is None:
         return Claim(source, paper, NOT_RUN, NOT_RUN)
-    import robots
+    from cgactl import robots
     from cgactl.control import manipulability
 
     chain = robots.load("paper_arm").cga_chain("arm")

@@ -20,7 +20,7 @@ import textwrap
 from pathlib import Path
 
 from cgactl.errors import CgaError
-from reports.tables import Q_DIFF, column_label, format_value
+from cgactl.reports.tables import Q_DIFF, column_label, format_value
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS_DIR = ROOT / "docs" / "results"

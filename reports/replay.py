@@ -3,7 +3,7 @@
 Usage::
 
     import pinocchio as pin
-    from reports.replay import write_replay
+    from cgactl.reports.replay import write_replay
 
     model = pin.buildModelFromUrdf(urdf)
     visual_model = pin.buildGeomFromUrdf(
@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
-from reports.meshcat_commands import (
+from cgactl.reports.meshcat_commands import (
     hex_color,
     pose_clip,
     position_clip,
@@ -49,9 +49,14 @@ from reports.meshcat_commands import (
     translation,
     view_commands,
 )
-from reports.meshes import TriangleMesh, decimate, triangle_mesh
-from reports.replay_entities import entity_commands
-from reports.replay_page import COMMANDS_ELEMENT_ID, ReplayScene, decode_commands, replay_html
+from cgactl.reports.meshes import TriangleMesh, decimate, triangle_mesh
+from cgactl.reports.replay_entities import entity_commands
+from cgactl.reports.replay_page import (
+    COMMANDS_ELEMENT_ID,
+    ReplayScene,
+    decode_commands,
+    replay_html,
+)
 
 __all__ = [
     "COMMANDS_ELEMENT_ID",

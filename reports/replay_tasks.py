@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from studies.runner import StudyOutcome
+from cgactl.studies.runner import StudyOutcome
 
 #: the file name of a study's comparison replay, in the study's directory
 COMPARISON_FILE = "replay_comparison.html"
@@ -22,7 +22,7 @@ COMPARISON_FILE = "replay_comparison.html"
 def _kept_run(outcome: StudyOutcome, case: str, entry: Any) -> dict[str, Any]:
     """A case's arrays at the animation's kept frames: ``t`` [s], ``q``, ``roots``, and its
     first chain's reference and tool paths [m] (all samples) and the reference at the frames."""
-    from reports.replay import MAX_FPS, frame_indices
+    from cgactl.reports.replay import MAX_FPS, frame_indices
 
     record = outcome.records[case]
     arrays = record.arrays()
@@ -43,8 +43,8 @@ def _kept_run(outcome: StudyOutcome, case: str, entry: Any) -> dict[str, Any]:
 
 
 def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
-    from reports.replay import MAX_FPS, write_replay
-    from studies.robot_spec import load_robot
+    from cgactl.reports.replay import MAX_FPS, write_replay
+    from cgactl.studies.robot_spec import load_robot
 
     entry = load_robot(outcome.study)
     run = _kept_run(outcome, case, entry)
@@ -64,10 +64,10 @@ def _replay(outcome: StudyOutcome, case: str, path: Path) -> None:
 def _comparison(outcome: StudyOutcome, cases: list[str], path: Path) -> None:
     from matplotlib.colors import to_rgb
 
-    from reports.comparison_replay import MethodTrack, write_comparison
-    from reports.figure_style import case_styles
-    from reports.meshcat_commands import hex_color
-    from studies.robot_spec import load_robot
+    from cgactl.reports.comparison_replay import MethodTrack, write_comparison
+    from cgactl.reports.figure_style import case_styles
+    from cgactl.reports.meshcat_commands import hex_color
+    from cgactl.studies.robot_spec import load_robot
 
     entry = load_robot(outcome.study)
     ok = [c for c, r in outcome.records.items() if r.status == "ok"]  # the figures' cases

@@ -15,7 +15,7 @@ from __future__ import annotations
 import functools
 from pathlib import Path
 
-from reports.index import (
+from cgactl.reports.index import (
     FIGURE_COST,
     REPLAY_COST,
     StudyReport,
@@ -29,7 +29,7 @@ from reports.index import (
     replay_task,
     warm_imports,
 )
-from studies.runner import SideTask, StudyOutcome
+from cgactl.studies.runner import SideTask, StudyOutcome
 
 ReplayResult = tuple[str | None, str, float]
 

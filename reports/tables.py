@@ -25,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from studies.methods import METHODS, PinvSpec
-from studies.metrics import METRICS, unit_label
-from studies.runner import StudyOutcome
-from studies.spec import expand_cases
+from cgactl.studies.methods import METHODS, PinvSpec
+from cgactl.studies.metrics import METRICS, unit_label
+from cgactl.studies.runner import StudyOutcome
+from cgactl.studies.spec import expand_cases
 
 Q_DIFF = "max_q_diff_vs_cga"
 #: the definition of the report's own column (the others are in :data:`studies.metrics.METRICS`)

@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from reports.figure_layout import save_figure
-from reports.figure_style import legend_outside
-from studies.runner import StudyOutcome
+from cgactl.reports.figure_layout import save_figure
+from cgactl.reports.figure_style import legend_outside
+from cgactl.studies.runner import StudyOutcome
 
 LOG_FLOOR = 1e-16
 RESIDUAL = ".residual:"

@@ -6,7 +6,7 @@ see robots/README.md) and the plugins of the entry-point group ``cgactl.robots``
 Needs Pinocchio and example-robot-data (the ``study`` extra).
 """
 
-from robots.entry import ChainSpec, RobotEntry
-from robots.registry import ROBOTS, RobotFile, load, names
+from cgactl.robots.entry import ChainSpec, RobotEntry
+from cgactl.robots.registry import ROBOTS, RobotFile, load, names
 
 __all__ = ["ROBOTS", "ChainSpec", "RobotEntry", "RobotFile", "load", "names"]

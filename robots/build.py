@@ -25,12 +25,13 @@ from cgactl.errors import (
     ModelLoadError,
     UnsupportedJointError,
 )
-from robots import erd
-from robots.chains import Overrides, chain_map, make_chain_spec
-from robots.entry import ChainSpec, RobotEntry
-from robots.errors import RobotSpecError
-from robots.spec import ChainTable, PerJoint, RobotSpec
-from robots.tree import leaf_frames
+from cgactl.robots import erd
+from cgactl.robots.chains import Overrides, chain_map, make_chain_spec
+from cgactl.robots.entry import ChainSpec, RobotEntry
+from cgactl.robots.errors import RobotSpecError
+from cgactl.robots.moved import moved_hint
+from cgactl.robots.spec import ChainTable, PerJoint, RobotSpec
+from cgactl.robots.tree import leaf_frames
 
 FloatArray = NDArray[np.float64]
 _UP_INDEX = {"x": 0, "y": 1, "z": 2}
@@ -134,7 +135,9 @@ def _hook(spec: RobotSpec) -> Callable[[Any, RobotSpec], Any]:
     try:
         fn: Callable[[Any, RobotSpec], Any] = getattr(importlib.import_module(module), name)
     except (ImportError, AttributeError) as exc:
-        raise spec.error("posture_hook", f"cannot import {spec.posture_hook!r}: {exc}") from exc
+        raise spec.error(
+            "posture_hook", f"cannot import {spec.posture_hook!r}: {exc}{moved_hint(module)}"
+        ) from exc
     return fn
 
 

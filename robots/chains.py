@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cgactl.chain.from_pinocchio import ChainPath, PinocchioMap, chain_path, frame_id
-from robots.entry import ChainSpec, FloatArray
+from cgactl.robots.entry import ChainSpec, FloatArray
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     import pinocchio as pin

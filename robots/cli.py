@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from cgactl.errors import CgaError
-from robots.joint_table import joint_lines
-from robots.tree import candidates
+from cgactl.robots.joint_table import joint_lines
+from cgactl.robots.tree import candidates
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -62,12 +62,12 @@ class Loaded:
 def load_target(target: str, free_flyer: bool = False, mimic: bool = True) -> Loaded:
     """The model of a URDF path, a robot file, a shipped robot or an example-robot-data name
     (CgaError with the valid names otherwise)."""
-    import robots
+    from cgactl import robots
     from cgactl.errors import UnknownNameError
+    from cgactl.robots import erd
+    from cgactl.robots.build import build_robot
+    from cgactl.robots.spec import read_robot_file
     from cgactl.urdf import load_urdf
-    from robots import erd
-    from robots.build import build_robot
-    from robots.spec import read_robot_file
 
     path = Path(target)
     if path.suffix == ".toml" and path.is_file():

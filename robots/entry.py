@@ -195,7 +195,7 @@ class RobotEntry:
     def pinocchio_kinematics(self, chain_name: str) -> Any:
         """The Pinocchio kinematics provider of ``chain_name`` (base-frame coordinates)."""
         spec = self.chain(chain_name)
-        from baselines.pinocchio_kinematics import PinocchioKinematics
+        from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 
         return PinocchioKinematics(
             self.model, spec.tip_frame, spec.base_frame, tip_type=spec.tip_type,

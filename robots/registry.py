@@ -25,9 +25,9 @@ from pathlib import Path
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
-from robots.build import build_robot
-from robots.entry import RobotEntry
-from robots.spec import RobotSpec, read_robot_file
+from cgactl.robots.build import build_robot
+from cgactl.robots.entry import RobotEntry
+from cgactl.robots.spec import RobotSpec, read_robot_file
 
 ROBOTS_DIR = Path(__file__).resolve().parent
 URDF_DIR = ROBOTS_DIR / "urdf"

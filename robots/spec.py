@@ -41,8 +41,8 @@ from pathlib import Path
 from typing import Any
 
 from cgactl.chain.from_pinocchio import FRAME_TYPES
-from robots.errors import RobotSpecError
-from robots.table_reader import TableReader, read_toml, type_name
+from cgactl.robots.errors import RobotSpecError
+from cgactl.robots.table_reader import TableReader, read_toml, type_name
 
 ROBOT_KEYS = (
     "name",
@@ -236,7 +236,7 @@ def parse_robot(table: Any, file: str, prefix: str = "", name: str | None = None
 
     Raises RobotSpecError naming the file, the key and the valid choices.
     """
-    from robots import erd
+    from cgactl.robots import erd
 
     r = TableReader(file, table, prefix, ROBOT_KEYS)
     base = Path(file).resolve().parent

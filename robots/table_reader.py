@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
-from robots.errors import RobotSpecError, TableError
+from cgactl.robots.errors import RobotSpecError, TableError
 
 Number = float | tuple[float, ...]
 

@@ -20,15 +20,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.errors import JointLimitError
-from studies.methods import METHODS, MethodContext, make_controller
-from studies.metrics import combine, plugin_metrics
-from studies.results import CaseResult
-from studies.robot_spec import chain_provenance, load_robot
-from studies.spec import CaseSpec, StudySpec
-from studies.task_world import task_stack
-from studies.tasks import TASKS
-from studies.world import (
+from cgactl.baselines.errors import JointLimitError
+from cgactl.studies.methods import METHODS, MethodContext, make_controller
+from cgactl.studies.metrics import combine, plugin_metrics
+from cgactl.studies.results import CaseResult
+from cgactl.studies.robot_spec import chain_provenance, load_robot
+from cgactl.studies.spec import CaseSpec, StudySpec
+from cgactl.studies.task_world import task_stack
+from cgactl.studies.tasks import TASKS
+from cgactl.studies.world import (
     build_reference,
     chain_limits,
     initial_configuration,

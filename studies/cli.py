@@ -41,19 +41,20 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 from cgactl.errors import CgaError  # noqa: E402
 from cgactl.registry import Registry  # noqa: E402
-from studies import shipped_study_files  # noqa: E402
-from studies.errors import CaseFunctionError, OutputDirError, StudySpecError  # noqa: E402
-from studies.executors import (  # noqa: E402
+from cgactl.robots.moved import moved_hint  # noqa: E402
+from cgactl.studies import shipped_study_files  # noqa: E402
+from cgactl.studies.errors import CaseFunctionError, OutputDirError, StudySpecError  # noqa: E402
+from cgactl.studies.executors import (  # noqa: E402
     EXECUTORS,
     ExecutorOptions,
     executor_session,
     make_executor,
     unused_options,
 )
-from studies.paper_addons import PAPER_ADDONS, AddonContext, AddonResult, AddonWork  # noqa: E402
-from studies.run_lock import output_lock, prepare_output_dir  # noqa: E402
-from studies.runner import CaseFn, SideTask, StudyOutcome, run_studies  # noqa: E402
-from studies.spec import StudySpec, load_study, study_name_key  # noqa: E402
+from cgactl.studies.paper_addons import PAPER_ADDONS, AddonContext, AddonResult, AddonWork  # noqa: E402
+from cgactl.studies.run_lock import output_lock, prepare_output_dir  # noqa: E402
+from cgactl.studies.runner import CaseFn, SideTask, StudyOutcome, run_studies  # noqa: E402
+from cgactl.studies.spec import StudySpec, load_study, study_name_key  # noqa: E402
 
 DEFAULT_OUT = Path("reports") / "out"
 EXIT_OK, EXIT_CASES, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -111,7 +112,7 @@ def _parser() -> argparse.ArgumentParser:
                          default=[], help=f"paper: skip {addon.doc}")  # fmt: skip
     run.add_argument(
         "--case-fn",
-        default="studies.cases:run_case",
+        default="cgactl.studies.cases:run_case",
         help="module:function that runs one case (for tests and extensions)",
     )
     defaults = ", ".join(
@@ -140,7 +141,9 @@ def case_function(spec: str) -> CaseFn:
     try:
         fn = getattr(importlib.import_module(module), name)
     except ImportError as exc:
-        raise CaseFunctionError(spec, f"cannot import {module!r} ({exc})") from exc
+        raise CaseFunctionError(
+            spec, f"cannot import {module!r} ({exc}{moved_hint(module)})"
+        ) from exc
     except AttributeError:
         raise CaseFunctionError(spec, f"module {module!r} has no {name!r}") from None
     if not callable(fn):
@@ -231,7 +234,7 @@ def main(argv: list[str] | None = None) -> int:
         args_list = args_list[1:]
     args = _parser().parse_args(args_list)
     if args.command in ("list", "show"):
-        from studies.study_commands import list_main, show_main
+        from cgactl.studies.study_commands import list_main, show_main
 
         return list_main(args.folders) if args.command == "list" else show_main(args.study)
     if args.jobs < 1 or (args.workers is not None and args.workers < 1):

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from cgactl.errors import InvalidInputError
-from studies.errors import SchedulerLostError, SchedulerUnreachableError
+from cgactl.studies.errors import SchedulerLostError, SchedulerUnreachableError
 
 #: Environment of every local worker: one BLAS/OpenMP thread, so results and timings do not
 #: depend on how many workers share the machine.

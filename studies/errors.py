@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from cgactl.errors import CgaError
-from robots.errors import TableError
+from cgactl.robots.errors import TableError
 
 
 class UnreachableReferenceError(CgaError, ValueError):

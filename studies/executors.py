@@ -26,10 +26,10 @@ from typing import Any
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
-from studies.errors import SchedulerLostError
-from studies.results import CaseResult, append_log, write_case
-from studies.runner import CaseExecutor, CaseFn, PendingCase, case_info, run_local
-from studies.spec import CaseSpec
+from cgactl.studies.errors import SchedulerLostError
+from cgactl.studies.results import CaseResult, append_log, write_case
+from cgactl.studies.runner import CaseExecutor, CaseFn, PendingCase, case_info, run_local
+from cgactl.studies.spec import CaseSpec
 
 #: Seconds to wait for a remote scheduler (the command answers well within 10 s).
 SCHEDULER_TIMEOUT = 5.0
@@ -87,7 +87,7 @@ def executor_session(name: str, options: ExecutorOptions) -> Iterator[ExecutorOp
     if name != "dask" or options.scheduler is not None:
         yield options
         return
-    from studies.dask_cluster import dask_client
+    from cgactl.studies.dask_cluster import dask_client
 
     workers = options.jobs if options.workers is None else options.workers
     with dask_client(None, workers, SCHEDULER_TIMEOUT, options.log_file) as client:
@@ -122,7 +122,7 @@ def run_dask(client: Any, todo: list[PendingCase], case_fn: CaseFn, bars: Any) -
     SchedulerLostError when the scheduler goes away (the unfinished cases are not written)."""
     from distributed import as_completed
 
-    from studies.dask_cluster import scheduler_lost
+    from cgactl.studies.dask_cluster import scheduler_lost
 
     futures = {
         client.submit(_compute, case, case_fn, key=f"case-{case.study.name}-{case.name}",
@@ -154,7 +154,7 @@ def _dask(options: ExecutorOptions) -> CaseExecutor:
         raise InvalidInputError(f"workers must be a whole number >= 1, got {workers!r}")
 
     def run(todo: list[PendingCase], case_fn: CaseFn, bars: Any) -> None:
-        from studies.dask_cluster import dask_client
+        from cgactl.studies.dask_cluster import dask_client
 
         log = options.log_file
         with dask_client(options.scheduler, workers, SCHEDULER_TIMEOUT, log) as client:

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from studies.errors import StudySpecError
-from studies.toml_reader import TableReader
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.toml_reader import TableReader
 
 SIDES = ("lower", "upper")
 Limits = Mapping[str, Mapping[str, float]]

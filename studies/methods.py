@@ -26,8 +26,8 @@ from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
-from studies import task_methods
-from studies.toml_reader import TableReader
+from cgactl.studies import task_methods
+from cgactl.studies.toml_reader import TableReader
 
 FloatArray = NDArray[np.float64]
 Number = float | tuple[float, ...]
@@ -189,7 +189,7 @@ def qp_kinematics(method: MethodSpec, ctx: MethodContext) -> Any:
 
 
 def _build_qp(method: MethodSpec, ctx: MethodContext) -> Any:
-    from baselines.qp import QPController
+    from cgactl.baselines.qp import QPController
 
     kin = qp_kinematics(method, ctx)
     spec = ctx.entry.chain(ctx.chain)

@@ -79,13 +79,13 @@ PAPER_ADDONS: Registry[PaperAddon] = Registry("paper add-on", "cgactl.paper_addo
 
 
 def _ik_short_run(context: AddonContext) -> AddonResult:
-    from studies.ik_benchmark.paper import paper_short_run
+    from cgactl.studies.ik_benchmark.paper import paper_short_run
 
     return paper_short_run(context)
 
 
 def _ik_short_work(context: AddonContext) -> AddonWork:
-    from studies.ik_benchmark.paper import paper_short_work
+    from cgactl.studies.ik_benchmark.paper import paper_short_work
 
     return paper_short_work(context)
 

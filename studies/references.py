@@ -19,8 +19,8 @@ import numpy as np
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
-from studies.errors import StudySpecError
-from studies.toml_reader import TableReader
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.toml_reader import TableReader
 
 COMMON_KEYS = ("type", "frame", "check_reach", "reach_margin")
 FRAMES = ("world", "base")

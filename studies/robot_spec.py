@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from robots.errors import RobotSpecError
-from robots.spec import RobotSpec
-from studies.errors import StudySpecError
+from cgactl.robots.errors import RobotSpecError
+from cgactl.robots.spec import RobotSpec
+from cgactl.studies.errors import StudySpecError
 
 
 def _study_error(exc: RobotSpecError) -> StudySpecError:
@@ -31,7 +31,7 @@ def _study_error(exc: RobotSpecError) -> StudySpecError:
 def kinematic_robot(spec: RobotSpec) -> Any:
     """The robot of a table without meshes, built once per process (RobotSpecError on any
     problem): its chains' joint names and limits, for checks."""
-    from robots.build import build_robot
+    from cgactl.robots.build import build_robot
 
     return build_robot(spec, geometry=False)
 
@@ -43,9 +43,9 @@ def _check(spec: RobotSpec) -> None:
 
 def parse_study_robot(file: str, value: Any) -> tuple[str, RobotSpec]:
     """``(name, spec)`` of a study's ``robot`` value (StudySpecError naming file and key)."""
-    import robots
-    from robots.registry import spec as shipped
-    from robots.spec import parse_robot, read_robot_file
+    from cgactl import robots
+    from cgactl.robots.registry import spec as shipped
+    from cgactl.robots.spec import parse_robot, read_robot_file
 
     try:
         if isinstance(value, str) and value.endswith(".toml"):
@@ -82,8 +82,8 @@ def parse_study_robot(file: str, value: Any) -> tuple[str, RobotSpec]:
 
 def load_robot(study: Any) -> Any:
     """The :class:`robots.RobotEntry` of a study (built once per process, then cached)."""
-    import robots
-    from robots.registry import load_spec
+    from cgactl import robots
+    from cgactl.robots.registry import load_spec
 
     spec = getattr(study, "robot_spec", None)
     if spec is None:  # a StudySpec built by hand with a robot name only

@@ -10,7 +10,7 @@ running for hours.
 
 from __future__ import annotations
 
-from studies.errors import RunTooLargeError
+from cgactl.studies.errors import RunTooLargeError
 
 DEFAULT_MAX_STEPS = 1_000_000
 DEFAULT_MAX_STORED_SAMPLES = 100_000

@@ -19,7 +19,7 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
-from studies.errors import OutputDirError
+from cgactl.studies.errors import OutputDirError
 
 LOCK_NAME = ".cgactl-run.lock"
 _held: dict[Path, tuple[int, int]] = {}  # resolved directory -> (fd, depth)

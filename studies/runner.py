@@ -37,9 +37,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from studies.local_pool import LocalPool, progress_channel
-from studies.progress_display import ProgressDisplay
-from studies.results import (
+from cgactl.studies.local_pool import LocalPool, progress_channel
+from cgactl.studies.progress_display import ProgressDisplay
+from cgactl.studies.results import (
     ENVIRONMENT_ERRORS,
     CaseRecord,
     CaseResult,
@@ -49,10 +49,10 @@ from studies.results import (
     remove_stale_temporaries,
     write_case,
 )
-from studies.run_lock import output_lock
-from studies.side_tasks import SideTask as SideTask  # the runner's public name for it
-from studies.side_tasks import StudiesReady, run_side_serially, side_failed, submit_side
-from studies.spec import CaseSpec, StudySpec, expand_cases
+from cgactl.studies.run_lock import output_lock
+from cgactl.studies.side_tasks import SideTask as SideTask  # the runner's public name for it
+from cgactl.studies.side_tasks import StudiesReady, run_side_serially, side_failed, submit_side
+from cgactl.studies.spec import CaseSpec, StudySpec, expand_cases
 
 ProgressFn = Callable[[float], None]
 CaseFn = Callable[[CaseSpec, ProgressFn], CaseResult]

@@ -11,10 +11,10 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from studies.local_pool import LocalPool
+from cgactl.studies.local_pool import LocalPool
 
 if TYPE_CHECKING:
-    from studies.runner import PendingCase, StudyHook, StudyOutcome
+    from cgactl.studies.runner import PendingCase, StudyHook, StudyOutcome
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class StudiesReady:
     def _ready(self, outcome: StudyOutcome) -> list[SideTask]:
         if self.hook is None:
             return []
-        from studies.runner import collect_records
+        from cgactl.studies.runner import collect_records
 
         collect_records(outcome)
         return list(self.hook(outcome))

@@ -50,21 +50,21 @@ from pathlib import Path
 from typing import Any
 
 from cgactl.errors import CgaError
-from studies.errors import StudySpecError
-from studies.joint_limits import parse_limits
-from studies.methods import METHODS, MethodSpec, parse_method
-from studies.metrics import DEFAULT_METRICS, METRICS
-from studies.references import REFERENCES, parse_reference
-from studies.robot_spec import kinematic_robot, parse_study_robot
-from studies.run_budget import DEFAULT_MAX_STEPS, DEFAULT_MAX_STORED_SAMPLES, check_run_size
-from studies.task_spec import (
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.joint_limits import parse_limits
+from cgactl.studies.methods import METHODS, MethodSpec, parse_method
+from cgactl.studies.metrics import DEFAULT_METRICS, METRICS
+from cgactl.studies.references import REFERENCES, parse_reference
+from cgactl.studies.robot_spec import kinematic_robot, parse_study_robot
+from cgactl.studies.run_budget import DEFAULT_MAX_STEPS, DEFAULT_MAX_STORED_SAMPLES, check_run_size
+from cgactl.studies.task_spec import (
     START_POSE_REFERENCE,
     TaskSpec,
     check_method_tasks,
     parse_tasks,
     task_metric_known,
 )
-from studies.toml_reader import TableReader, read_toml
+from cgactl.studies.toml_reader import TableReader, read_toml
 
 INTEGRATORS = ("zoh", "rk4")
 SWEEP_PARAMETERS = ("k1", "k2", "alpha0", "h_s")

@@ -27,10 +27,10 @@ from typing import Any, TextIO
 import numpy as np
 
 from cgactl.errors import CgaError
-from studies import shipped_study_files
-from studies.errors import StudySpecError
-from studies.spec import StudySpec, expand_cases, load_study
-from studies.toml_reader import read_toml
+from cgactl.studies import shipped_study_files
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.spec import StudySpec, expand_cases, load_study
+from cgactl.studies.toml_reader import read_toml
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
 
@@ -110,7 +110,7 @@ def _table(values: Mapping[str, Any], given: Any) -> Iterator[str]:
 
 
 def _method_table(method: Any) -> dict[str, Any]:
-    from studies.methods import METHODS
+    from cgactl.studies.methods import METHODS
 
     values = asdict(method)
     options = dict(method.options)
@@ -124,7 +124,7 @@ def _method_table(method: Any) -> dict[str, Any]:
 
 def _reference(study: StudySpec) -> dict[str, Any]:
     """The [reference] table with the defaults of its type's parameters filled in."""
-    from studies.references import REFERENCES
+    from cgactl.studies.references import REFERENCES
 
     kind = REFERENCES.get(study.reference["type"])
     given = study.reference
@@ -189,8 +189,8 @@ def resolved_lines(study: StudySpec, chains: list[str], raw: Mapping[str, Any]) 
 
 def provenance_lines(study: StudySpec, entry: Any, chains: list[str]) -> Iterator[str]:
     """Per chain, every coordinate's numbers and where each came from."""
-    from studies.robot_spec import chain_provenance
-    from studies.world import chain_limits, initial_configuration
+    from cgactl.studies.robot_spec import chain_provenance
+    from cgactl.studies.world import chain_limits, initial_configuration
 
     source = dict(entry.source)
     yield (
@@ -239,7 +239,7 @@ def find_study(target: str) -> Path:
 
 def show_study(target: str, out: TextIO) -> None:
     """Print the resolved study of ``target`` (a file or a shipped study's name)."""
-    from studies.robot_spec import kinematic_robot
+    from cgactl.studies.robot_spec import kinematic_robot
 
     file = find_study(target)
     study = load_study(file)

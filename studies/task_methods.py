@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from studies.methods import MethodContext, MethodSpec
+    from cgactl.studies.methods import MethodContext, MethodSpec
 
 
 def build_cga(method: MethodSpec, ctx: MethodContext, stack: Any) -> Any:
@@ -30,8 +30,8 @@ def build_pinocchio(method: MethodSpec, ctx: MethodContext, stack: Any) -> Any:
 
 
 def build_qp(method: MethodSpec, ctx: MethodContext, stack: Any) -> Any:
-    from baselines.qp_tasks import TaskQPController
-    from studies.methods import qp_kinematics
+    from cgactl.baselines.qp_tasks import TaskQPController
+    from cgactl.studies.methods import qp_kinematics
 
     kin = qp_kinematics(method, ctx)
     spec = ctx.entry.chain(ctx.chain)

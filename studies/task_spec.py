@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from cgactl.errors import CgaError
-from studies.errors import StudySpecError
-from studies.tasks import (
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.tasks import (
     COMMON_KEYS,
     EQUALITY_KEYS,
     FRAMES,
@@ -33,7 +33,7 @@ from studies.tasks import (
     TASKS,
     TaskKind,
 )
-from studies.toml_reader import TableReader
+from cgactl.studies.toml_reader import TableReader
 
 #: The tasks a [reference] implies, in this order.
 IMPLICIT_TASKS = ("position", "orientation")
@@ -166,7 +166,7 @@ def check_method_tasks(
     file: str, methods: Sequence[Any], tasks: Sequence[TaskSpec], reference: bool
 ) -> None:
     """Each method's ``tasks`` list against the study's tasks and the method's kind."""
-    from studies.methods import METHODS
+    from cgactl.studies.methods import METHODS
 
     names = study_task_names(tasks, reference)
     by_name = {t.name: t for t in tasks}

@@ -14,11 +14,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from studies.errors import UnreachableReferenceError
-from studies.spec import StudySpec
-from studies.task_spec import TaskSpec
-from studies.tasks import TASKS
-from studies.world import REACH_SAMPLES, chain_reach, tip_in_world
+from cgactl.studies.errors import UnreachableReferenceError
+from cgactl.studies.spec import StudySpec
+from cgactl.studies.task_spec import TaskSpec
+from cgactl.studies.tasks import TASKS
+from cgactl.studies.world import REACH_SAMPLES, chain_reach, tip_in_world
 
 FloatArray = NDArray[np.float64]
 

@@ -3,9 +3,9 @@
 
 from __future__ import annotations
 
-from robots.table_reader import TableReader as _Reader
-from robots.table_reader import read_toml, type_name
-from studies.errors import StudySpecError
+from cgactl.robots.table_reader import TableReader as _Reader
+from cgactl.robots.table_reader import read_toml, type_name
+from cgactl.studies.errors import StudySpecError
 
 __all__ = ["TableReader", "read_toml", "type_name"]
 

@@ -15,10 +15,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
-from studies.errors import UnreachableReferenceError
-from studies.joint_limits import apply_limits
-from studies.references import build_reference as build_kind
-from studies.spec import StudySpec
+from cgactl.studies.errors import UnreachableReferenceError
+from cgactl.studies.joint_limits import apply_limits
+from cgactl.studies.references import build_reference as build_kind
+from cgactl.studies.spec import StudySpec
 
 FloatArray = NDArray[np.float64]
 REACH_SAMPLES = 400

@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from cgactl.ik import DEFAULT_TOLERANCE
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain
 
 
 def pinocchio_pose(chain: IKChain, q: Any) -> Any:

@@ -10,8 +10,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from studies.results import CaseResult
-from studies.spec import CaseSpec
+from cgactl.studies.results import CaseResult
+from cgactl.studies.spec import CaseSpec
 from tests.study_fixtures import standin_case
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -20,7 +20,7 @@ CASE_FN = "tests.study_fixtures:standin_case"
 
 def cli_command(*args: str) -> list[str]:
     """``python -m studies.cli run <args>`` (the first run-level words are the caller's)."""
-    return [sys.executable, "-m", "studies.cli", "run", *args]
+    return [sys.executable, "-m", "cgactl.studies.cli", "run", *args]
 
 
 def cli_env() -> dict[str, str]:

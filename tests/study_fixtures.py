@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from cgactl.errors import SimulationError
-from studies.results import CaseResult
-from studies.spec import CaseSpec
+from cgactl.studies.results import CaseResult
+from cgactl.studies.spec import CaseSpec
 
 STUDY_TOML = """
 name = "{name}"

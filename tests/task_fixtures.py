@@ -12,8 +12,8 @@ import numpy as np
 import pinocchio as pin
 from test_chain_from_pinocchio import JOINTS, urdf_text
 
-import robots
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl import robots
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control.tasks import (
     AbovePlane,

@@ -15,8 +15,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import robots
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl import robots
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import einf, up
 from cgactl.multivector import Multivector

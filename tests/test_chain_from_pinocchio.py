@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.errors import (
     FrameNotFoundError,

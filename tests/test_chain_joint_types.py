@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.coupled import CoupledChain
 from cgactl.chain.from_pinocchio import chain_path
 from cgactl.chain.joint_types import euler_xyz_to_quaternion, quaternion_to_euler_xyz

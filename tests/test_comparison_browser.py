@@ -1,4 +1,4 @@
-"""reports.comparison_replay in a real browser: headless Chromium opens a comparison replay
+"""cgactl.reports.comparison_replay in a real browser: headless Chromium opens a comparison replay
 from file:// and works its legend and timeline.
 
 Checks that every method's robot is drawn (one THREE.Mesh per visual geometry, the methods
@@ -19,8 +19,8 @@ import pytest
 from browser_probe import CHROMIUM, ReplayBrowser
 from replay_fixtures import Run, ee_positions, synthetic_run
 
-from reports.comparison_replay import VERTEX_GRID, MethodTrack, write_comparison
-from reports.replay import MAX_FPS, frame_indices, node_names
+from cgactl.reports.comparison_replay import VERTEX_GRID, MethodTrack, write_comparison
+from cgactl.reports.replay import MAX_FPS, frame_indices, node_names
 
 pytestmark = pytest.mark.browser
 

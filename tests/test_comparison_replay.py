@@ -14,8 +14,8 @@ import pytest
 from replay_fixtures import Run, ee_positions, synthetic_run
 
 from cgactl.errors import InvalidInputError
-from reports.comparison_page import decode_bundle, decode_scene
-from reports.comparison_replay import (
+from cgactl.reports.comparison_page import decode_bundle, decode_scene
+from cgactl.reports.comparison_replay import (
     MESHES_PATH,
     METHODS_PATH,
     QUATERNION_GRID,
@@ -23,8 +23,8 @@ from reports.comparison_replay import (
     MethodTrack,
     write_comparison,
 )
-from reports.meshes import triangle_mesh
-from reports.replay import MAX_FPS, REFERENCE_PATH, TARGET_PATH, frame_indices, node_names
+from cgactl.reports.meshes import triangle_mesh
+from cgactl.reports.replay import MAX_FPS, REFERENCE_PATH, TARGET_PATH, frame_indices, node_names
 
 METHODS = (("cga", 0x1F77B4), ("pinocchio", 0xFF7F0E), ("qp", 0x2CA02C))
 FLOAT32 = 2e-6  # [m] and quaternion components: float32 rounding of values up to ~1

@@ -13,8 +13,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import robots
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl import robots
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.kernels import packed_size
 from cgactl.control import (
     CallableReference,

@@ -18,9 +18,9 @@ import pytest
 from test_compiled_studies import CAP, TOL, _departure, _same_metric
 from test_compiled_task_studies import _rank_deficient
 
-import robots
-from baselines.euclidean_tasks import evaluate_twin
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl import robots
+from cgactl.baselines.euclidean_tasks import evaluate_twin
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.kernels import packed_size
 from cgactl.control import CircleReference, PlainPinv, SetPoint, simulate, use_path
 from cgactl.control.compiled import layout as lay
@@ -47,9 +47,9 @@ from cgactl.control.tasks import (
     ToolSource,
 )
 from cgactl.errors import CgaError, ShapeError, SimulationError
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import CaseSpec, expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import CaseSpec, expand_cases, load_study
 
 TWIN_TOL = 1e-12  # [task units] compiled twin vs Python twin (the same operations)
 RANK_CUT_TOL = 1e-10  # [rad/s, m, rad] commands of a list with a rank cut (see its test)

@@ -24,9 +24,9 @@ import pytest
 
 import cgactl.control
 from cgactl.control import use_path
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import CaseSpec, expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import CaseSpec, expand_cases, load_study
 
 CAP = 2.5  # [s] longest simulated run here
 TOL = 1e-12  # [rad]

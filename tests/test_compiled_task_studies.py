@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from test_compiled_studies import CAP, TOL, _departure, _same_metric
 
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import CaseSpec, expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import CaseSpec, expand_cases, load_study
 
 #: [m] σ_min below this is a rank deficiency: the condition number is a ratio of noise.
 RANK_DEFICIENT = 1e-10

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import robots
+from cgactl import robots
 from cgactl.control import (
     BipedHipReference,
     Leg,

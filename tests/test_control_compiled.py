@@ -13,8 +13,7 @@ import sys
 import numpy as np
 import pytest
 
-import robots
-from cgactl import SerialChain
+from cgactl import SerialChain, robots
 from cgactl.control import (
     BipedHipReference,
     CallableReference,

@@ -55,7 +55,7 @@ def test_bad_state_is_rejected() -> None:
 
 def test_pinocchio_and_cga_controllers_give_the_same_arm_trajectory() -> None:
     """10 s of the eq. 46 circle at dt = 1 ms from q = 0 (a 0.45 m initial error)."""
-    import robots
+    from cgactl import robots
 
     entry = robots.load("paper_arm")
     # the CGA controller as the studies run it: CGA kinematics and errors evaluated in the

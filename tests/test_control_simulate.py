@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from test_control_fixtures import paper_arm_poe
 
-import robots
+from cgactl import robots
 from cgactl.control import (
     CallableReference,
     CircleReference,

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from studies.dask_cluster import dask_log
-from studies.errors import SchedulerUnreachableError
+from cgactl.studies.dask_cluster import dask_log
+from cgactl.studies.errors import SchedulerUnreachableError
 from tests.runner_fixtures import ROOT
 from tests.test_study_dask import STUDY
 
@@ -80,7 +80,7 @@ def test_study_run_when_the_scheduler_dies(tmp_path, doomed_scheduler):
     study.write_text(STUDY)
     out = tmp_path / "out"
     done = _run(
-        "studies.cli", "study", "run", str(study), "--executor", "dask", "--scheduler",
+        "cgactl.studies.cli", "study", "run", str(study), "--executor", "dask", "--scheduler",
         doomed_scheduler, "--out", str(out), "--no-report", "--quiet",
         "--case-fn", "tests.runner_fixtures:started_then_asleep", tmp_path=tmp_path,
     )  # fmt: skip
@@ -93,7 +93,7 @@ def test_study_run_when_the_scheduler_dies(tmp_path, doomed_scheduler):
 def test_ik_benchmark_when_the_scheduler_dies(tmp_path, doomed_scheduler):
     out = tmp_path / "ik"
     done = _run(
-        "studies.ik_benchmark", "--robots", "so100", "--methods", "cga", "--samples", "50",
+        "cgactl.studies.ik_benchmark", "--robots", "so100", "--methods", "cga", "--samples", "50",
         "--executor", "dask", "--scheduler", doomed_scheduler, "--out", str(out), "--quiet",
         tmp_path=tmp_path,
     )  # fmt: skip

@@ -17,15 +17,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.from_pinocchio import frame_type_name
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.check import main as check_main
 from cgactl.check import random_configurations
 from cgactl.errors import CgaError, ModelLoadError
+from cgactl.robots import erd
+from cgactl.robots.tree import leaf_frames, root_body
 from cgactl.urdf import load_urdf
-from robots import erd
-from robots.tree import leaf_frames, root_body
 
 SAMPLES = 3
 POSE_TOL, J_TOL = 1e-12, 1e-11

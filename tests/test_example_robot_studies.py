@@ -11,9 +11,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import expand_cases, load_study
 
 
 def _run(job: tuple[str, int]) -> tuple[str, dict[str, Any], np.ndarray]:

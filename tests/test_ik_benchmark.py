@@ -19,12 +19,12 @@ import pytest
 from numpy.random import PCG64, Generator
 
 from cgactl.errors import InvalidInputError, UnknownNameError
-from studies.ik_benchmark.chains import arm_names, load_chain
-from studies.ik_benchmark.cli import main
-from studies.ik_benchmark.methods import METHODS
-from studies.ik_benchmark.protocol import COLUMNS, sample_starts, target_configurations
-from studies.ik_benchmark.run import BenchmarkConfig, run_benchmark, run_short_benchmark
-from studies.ik_benchmark.store import computed_log, partition_path, results_dir
+from cgactl.studies.ik_benchmark.chains import arm_names, load_chain
+from cgactl.studies.ik_benchmark.cli import main
+from cgactl.studies.ik_benchmark.methods import METHODS
+from cgactl.studies.ik_benchmark.protocol import COLUMNS, sample_starts, target_configurations
+from cgactl.studies.ik_benchmark.run import BenchmarkConfig, run_benchmark, run_short_benchmark
+from cgactl.studies.ik_benchmark.store import computed_log, partition_path, results_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 EXACT = [c for c in COLUMNS if c not in ("time_s", "within_timeout")]
@@ -98,7 +98,7 @@ def test_the_method_registry_holds_the_methods_with_their_budgets():
 
 
 def test_a_runs_option_overrides_reach_its_chunks_and_report(tmp_path: Path) -> None:
-    from studies.ik_benchmark.run import config_facts
+    from cgactl.studies.ik_benchmark.run import config_facts
 
     config = BenchmarkConfig(
         robots=("ur5",), methods=("cga", "nlp"), samples=3, out=tmp_path,
@@ -204,7 +204,7 @@ def test_sigkill_then_rerun_computes_only_the_missing_chunks(tmp_path: Path) -> 
     command = [
         sys.executable,
         "-m",
-        "studies.ik_benchmark",
+        "cgactl.studies.ik_benchmark",
         "--robots",
         "ur5",
         "--methods",
@@ -333,8 +333,8 @@ def test_an_unreachable_scheduler_is_reported_within_10_s(tmp_path, capsys):
 
 
 def test_a_failing_method_ends_the_run_with_the_chunk_named_and_keeps_the_rest(tmp_path, capsys):
-    from studies.ik_benchmark.methods import IKMethod
-    from studies.methods import Option
+    from cgactl.studies.ik_benchmark.methods import IKMethod
+    from cgactl.studies.methods import Option
 
     def broken(chain: Any, options: Any) -> Any:
         raise RuntimeError("solver exploded")

@@ -14,18 +14,18 @@ from test_ik_tasks import closed_form
 
 from cgactl.errors import InvalidInputError
 from cgactl.ik import TASK_TOLERANCE, CgaIK
-from studies.ik_benchmark.chains import load_chain
-from studies.ik_benchmark.chunks import Chunk, plan_chunks
-from studies.ik_benchmark.primitives import (
+from cgactl.studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chunks import Chunk, plan_chunks
+from cgactl.studies.ik_benchmark.primitives import (
     FAMILIES,
     judge,
     primitive_pose,
     residuals,
     sample_targets,
 )
-from studies.ik_benchmark.protocol import COLUMNS
-from studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
-from studies.ik_benchmark.store import read_columns, results_dir
+from cgactl.studies.ik_benchmark.protocol import COLUMNS
+from cgactl.studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
+from cgactl.studies.ik_benchmark.store import read_columns, results_dir
 
 
 def test_pose_chunks_keep_their_names_and_primitive_chunks_name_their_family():

@@ -10,7 +10,7 @@ from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
 from cgactl.ik import CgaIK, pose_error, wrap_angles
-from studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chains import load_chain
 
 CHAINS = ["ur5", "panda", "kinova", "so100", "pr2_left_arm"]
 

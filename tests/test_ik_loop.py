@@ -1,11 +1,11 @@
-"""baselines.ik_loop: the damped step against the closed-form least-squares solution of the
+"""cgactl.baselines.ik_loop: the damped step against the closed-form least-squares solution of the
 augmented system, and limit pinning."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from baselines.ik_loop import pinned_damped_step
+from cgactl.baselines.ik_loop import pinned_damped_step
 
 
 def test_free_step_is_the_augmented_least_squares_solution():

@@ -10,7 +10,7 @@ from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
 from cgactl.ik import CgaIK
-from studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chains import load_chain
 
 # pr2_left_arm has continuous joints (their angles are wrapped after the solve)
 CHAINS = ["ur5", "panda", "pr2_left_arm"]

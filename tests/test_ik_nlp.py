@@ -9,9 +9,9 @@ import numpy as np
 import pinocchio as pin
 from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 
-from baselines.ik_nlp import NlpIK, motor_residual
+from cgactl.baselines.ik_nlp import NlpIK, motor_residual
 from cgactl.chain.kernels import motor_from_pose
-from studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chains import load_chain
 
 
 def test_residual_is_zero_at_the_target_and_the_pose_error_to_first_order():
@@ -55,7 +55,7 @@ def test_solutions_reach_the_target():
 def test_the_compiled_nlp_takes_the_interpreters_steps():
     """casadi's jit runs the same arithmetic in C: the same iterations and the same solution
     bits as the interpreter (without a C compiler, the interpreter runs and says so)."""
-    from baselines.ik_nlp import c_compiler
+    from cgactl.baselines.ik_nlp import c_compiler
 
     chain = load_chain("ur5")
     interpreted = NlpIK(chain.chain, chain.lower, chain.upper, iterations=30)
@@ -76,7 +76,7 @@ def test_the_jit_option_is_zero_or_one():
     import pytest
 
     from cgactl.errors import InvalidInputError
-    from studies.ik_benchmark.methods import METHODS
+    from cgactl.studies.ik_benchmark.methods import METHODS
 
     entry = METHODS.get("nlp")
     with pytest.raises(InvalidInputError, match="'jit' must be 0 or 1"):

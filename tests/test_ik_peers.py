@@ -16,18 +16,18 @@ import pytest
 from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 from test_ik_tasks import closed_form
 
-from baselines.errors import MissingDependencyError, PeerKinematicsError
+from cgactl.baselines.errors import MissingDependencyError, PeerKinematicsError
 from cgactl.ik import TASK_TOLERANCE
-from studies.ik_benchmark.chains import load_chain
-from studies.ik_benchmark.chunks import Chunk, run_chunk
-from studies.ik_benchmark.cli import main
-from studies.ik_benchmark.methods import METHODS
-from studies.ik_benchmark.peers import FK_TOLERANCE, PEERS, build_tracik
-from studies.ik_benchmark.primitives import FAMILIES, primitive_pose, sample_targets
-from studies.ik_benchmark.primitives import judge as primitive_judge
-from studies.ik_benchmark.protocol import COLUMNS, judge
-from studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
-from studies.ik_benchmark.store import results_dir
+from cgactl.studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chunks import Chunk, run_chunk
+from cgactl.studies.ik_benchmark.cli import main
+from cgactl.studies.ik_benchmark.methods import METHODS
+from cgactl.studies.ik_benchmark.peers import FK_TOLERANCE, PEERS, build_tracik
+from cgactl.studies.ik_benchmark.primitives import FAMILIES, primitive_pose, sample_targets
+from cgactl.studies.ik_benchmark.primitives import judge as primitive_judge
+from cgactl.studies.ik_benchmark.protocol import COLUMNS, judge
+from cgactl.studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
+from cgactl.studies.ik_benchmark.store import results_dir
 
 CHAINS = ("ur5", "panda")
 #: (peer, chain) pairs a peer solves (EAIK: 6R arms; panda is redundant).

@@ -1,4 +1,4 @@
-"""baselines.ik_pink: pink's solve_ik iterated reaches Pinocchio-verified targets; a missing
+"""cgactl.baselines.ik_pink: pink's solve_ik iterated reaches Pinocchio-verified targets; a missing
 pink is a clear error naming the extra to install."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 
-from baselines.errors import MissingDependencyError
-from baselines.ik_pink import PinkIK, import_pink
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
+from cgactl.baselines.errors import MissingDependencyError
+from cgactl.baselines.ik_pink import PinkIK, import_pink
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
 
 
 def test_solutions_reach_the_target():

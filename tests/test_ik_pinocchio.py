@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 
-from baselines.ik_pinocchio import PinocchioIK
+from cgactl.baselines.ik_pinocchio import PinocchioIK
 from cgactl.errors import InvalidInputError
 from cgactl.ik import pose_error
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
 
 
 @pytest.mark.parametrize("name", ["ur5", "pr2_left_arm"])

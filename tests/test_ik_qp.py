@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from ik_fixtures import assert_reaches, pinocchio_pose, uniform
 
-from baselines.ik_qp import QPIK
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
+from cgactl.baselines.ik_qp import QPIK
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
 
 
 def test_solutions_reach_the_target():

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
+from cgactl.studies.ik_benchmark.run import BenchmarkConfig, run_benchmark
 
 
 def test_table_protocol_and_figures(tmp_path: Path) -> None:

@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 from ik_fixtures import pinocchio_pose
 
-from baselines.ik_loop import LoopSettings
-from baselines.ik_nlp_tasks import NlpTaskIK
-from baselines.ik_tasks import PinocchioTaskIK
+from cgactl.baselines.ik_loop import LoopSettings
+from cgactl.baselines.ik_nlp_tasks import NlpTaskIK
+from cgactl.baselines.ik_tasks import PinocchioTaskIK
 from cgactl.control.tasks import AbovePlane, DirectionTask, PointOnPlane
 from cgactl.errors import InvalidInputError
 from cgactl.ik import TASK_TOLERANCE, CgaIK
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
-from studies.ik_benchmark.primitives import FAMILIES, sample_targets
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, load_chain
+from cgactl.studies.ik_benchmark.primitives import FAMILIES, sample_targets
 
 
 def closed_form(chain, target, q):

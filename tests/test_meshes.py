@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cgactl.errors import InvalidInputError
-from reports.meshes import (
+from cgactl.reports.meshes import (
     TriangleMesh,
     box_mesh,
     capsule_mesh,

@@ -1,4 +1,4 @@
-"""reports.meshes on real robot meshes against the plain reference: one triangle at a time
+"""cgactl.reports.meshes on real robot meshes against the plain reference: one triangle at a time
 from the BVH bindings, distinct rows by ``np.unique(axis=0)``; the results must be equal."""
 
 from __future__ import annotations
@@ -10,7 +10,14 @@ import pytest
 from numpy.typing import NDArray
 from replay_fixtures import load_fixed_base
 
-from reports.meshes import TriangleMesh, bvh_faces, decimate, triangle_mesh, unique_rows, weld
+from cgactl.reports.meshes import (
+    TriangleMesh,
+    bvh_faces,
+    decimate,
+    triangle_mesh,
+    unique_rows,
+    weld,
+)
 
 
 def loop_faces(bvh: Any) -> NDArray[np.int64]:

@@ -12,13 +12,13 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from reports.index import write_report
-from reports.overview import KEY_METRICS, ratio_colour
-from reports.tables import format_value
-from studies.metrics import METRICS
-from studies.results import CaseResult
-from studies.runner import ProgressFn, run_studies
-from studies.spec import CaseSpec, load_study
+from cgactl.reports.index import write_report
+from cgactl.reports.overview import KEY_METRICS, ratio_colour
+from cgactl.reports.tables import format_value
+from cgactl.studies.metrics import METRICS
+from cgactl.studies.results import CaseResult
+from cgactl.studies.runner import ProgressFn, run_studies
+from cgactl.studies.spec import CaseSpec, load_study
 from tests.study_fixtures import standin_case, write_study
 
 KEYS = [m for m, _ in KEY_METRICS]

@@ -79,14 +79,14 @@ def _help(argv: list[str]) -> str:
 
 
 def test_study_help_shows_the_defaults() -> None:
-    from studies.cli import DEFAULT_OUT
+    from cgactl.studies.cli import DEFAULT_OUT
 
     top = " ".join(_help(["study", "--help"]).split())
     assert f"--out {DEFAULT_OUT}" in top and "--jobs 2" in top
     run = " ".join(_help(["study", "run", "--help"]).split())
     assert f"output directory (default: {DEFAULT_OUT})" in run
     assert "parallel processes (default: 2)" in run
-    assert "(default: studies.cases:run_case)" in run
+    assert "(default: cgactl.studies.cases:run_case)" in run
 
 
 @pytest.mark.parametrize(

@@ -1,11 +1,11 @@
-"""reports.paper_claims: each verdict follows from the measured numbers, not fixed text."""
+"""cgactl.reports.paper_claims: each verdict follows from the measured numbers, not fixed text."""
 
 from __future__ import annotations
 
 from types import SimpleNamespace
 from typing import Any
 
-from reports.paper_claims import NOT_RUN, Claim, _chatter, _decay_k1, _decay_k2, _Look
+from cgactl.reports.paper_claims import NOT_RUN, Claim, _chatter, _decay_k1, _decay_k2, _Look
 
 
 def _decay(look: _Look) -> list[Claim]:

@@ -13,10 +13,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-import studies.cli
-from studies.ik_benchmark import paper
-from studies.ik_benchmark.paper import MethodPlan
-from studies.ik_benchmark.store import LOG_FILE, RESULTS_DIR
+from cgactl.studies import cli as studies_cli
+from cgactl.studies.ik_benchmark import paper
+from cgactl.studies.ik_benchmark.paper import MethodPlan
+from cgactl.studies.ik_benchmark.store import LOG_FILE, RESULTS_DIR
 from tests.study_fixtures import write_study
 
 CASE_FN = "tests.study_fixtures:standin_case"
@@ -26,13 +26,13 @@ PLAN = {"cga": MethodPlan(12, ("paper_arm", "ur5")), "pinocchio": MethodPlan(3, 
 @pytest.fixture
 def paper_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):  # type: ignore[no-untyped-def]
     study = write_study(tmp_path, name="standin", duration=0.2)
-    monkeypatch.setattr(studies.cli, "study_files", lambda targets: [study])
+    monkeypatch.setattr(studies_cli, "study_files", lambda targets: [study])
     monkeypatch.setattr(paper, "PAPER_PLAN", PLAN)
 
     def run(out: Path, *extra: str) -> int:
         argv = ["study", "run", "paper", "--out", str(out), "--jobs", "1", "--workers", "1",
                 "--quiet", "--case-fn", CASE_FN, *extra]  # fmt: skip
-        return studies.cli.main(argv)
+        return studies_cli.main(argv)
 
     return run
 

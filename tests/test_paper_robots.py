@@ -26,8 +26,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import robots
-from robots.entry import ChainSpec, RobotEntry
+from cgactl import robots
+from cgactl.robots.entry import ChainSpec, RobotEntry
 
 ARM_MIN_H = 0.30
 ARM_MIN_SIGMA_X = 0.30

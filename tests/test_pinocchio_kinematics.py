@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
 
 EPS = 1e-6

@@ -22,9 +22,9 @@ PLUGIN = '''
 import numpy as np
 
 from cgactl.control import DampedPinv, ReferenceSample, TaskLaw, TrackingController
-from studies.methods import MethodKind, Option
-from studies.metrics import MetricEntry
-from studies.references import Param, ReferenceKind
+from cgactl.studies.methods import MethodKind, Option
+from cgactl.studies.metrics import MetricEntry
+from cgactl.studies.references import Param, ReferenceKind
 
 
 def _build(method, ctx):

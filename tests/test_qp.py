@@ -7,8 +7,8 @@ import osqp
 import pytest
 from scipy.optimize import lsq_linear
 
-from baselines.errors import JointLimitError, QPSolveError
-from baselines.qp import QPDifferentialIK, velocity_bounds
+from cgactl.baselines.errors import JointLimitError, QPSolveError
+from cgactl.baselines.qp import QPDifferentialIK, velocity_bounds
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, UnknownNameError
 
 EPS = 1e-6
@@ -301,7 +301,7 @@ Q0 = np.array([0.1, 0.3, -0.4, 0.2, 0.5, 0.1])
 @pytest.mark.parametrize("solver", ["osqp", "daqp"])
 def test_controller_equals_dls_controller_when_no_limit_is_active(combination, tol, solver):
     """With ε = α and inactive bounds the QP is eq. 43's DLS: (JᵀJ+εI)⁻¹Jᵀ = Jᵀ(JJᵀ+εI)⁻¹."""
-    from baselines.qp import QPController
+    from cgactl.baselines.qp import QPController
     from cgactl.control import CircleReference, DampedPinv, TaskLaw, TrackingController
 
     arm = _paper_arm()
@@ -322,7 +322,7 @@ def test_controller_equals_dls_controller_when_no_limit_is_active(combination, t
 
 
 def test_controller_closed_loop_respects_position_and_velocity_limits():
-    from baselines.qp import QPController
+    from cgactl.baselines.qp import QPController
     from cgactl.control import CircleReference, TaskLaw, simulate
 
     arm = _paper_arm()
@@ -340,7 +340,7 @@ def test_controller_closed_loop_respects_position_and_velocity_limits():
 
 
 def test_controller_rejects_priority_law_and_starts_outside_limits():
-    from baselines.qp import QPController
+    from cgactl.baselines.qp import QPController
     from cgactl.control import CircleReference, TaskLaw
 
     arm = _paper_arm()
@@ -354,8 +354,8 @@ def test_controller_rejects_priority_law_and_starts_outside_limits():
 
 def test_controller_over_cga_and_pinocchio_providers_agree_on_ur5():
     """The same QP law over the CGA chain and over Pinocchio gives the same q̇ (ur5 arm)."""
-    import robots
-    from baselines.qp import QPController
+    from cgactl import robots
+    from cgactl.baselines.qp import QPController
     from cgactl.control import SetPoint, TaskLaw
 
     entry = robots.load("ur5")

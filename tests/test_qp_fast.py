@@ -26,14 +26,14 @@ import numpy as np
 import pytest
 
 import cgactl.control
-import robots
-from baselines.errors import JointLimitError, QPSolveError
-from baselines.qp import QPController
+from cgactl import robots
+from cgactl.baselines.errors import JointLimitError, QPSolveError
+from cgactl.baselines.qp import QPController
 from cgactl.control import CircleReference, TaskLaw, simulate, use_path
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError, SimulationError
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import CaseSpec, expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import CaseSpec, expand_cases, load_study
 
 CAP = 2.5  # [s] longest simulated run here
 DAQP_CAP = 1.0  # [s] the daqp variants of the same cases

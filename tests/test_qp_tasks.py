@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from task_fixtures import robot
 
-from baselines.errors import QPSolveError
-from baselines.qp_constrained import ConstrainedQP
-from baselines.qp_tasks import TaskQPController
+from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_constrained import ConstrainedQP
+from cgactl.baselines.qp_tasks import TaskQPController
 from cgactl.control import CircleReference, PlainPinv, SetPoint, simulate
 from cgactl.control.tasks import (
     AbovePlane,

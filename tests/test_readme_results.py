@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from reports.readme_results import (
+from cgactl.reports.readme_results import (
     FIGURES,
     README,
     RESULTS,
@@ -20,7 +20,7 @@ from reports.readme_results import (
     readme_section,
     render_section,
 )
-from reports.tables import Q_DIFF
+from cgactl.reports.tables import Q_DIFF
 
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 DOCS = [README, *sorted((ROOT / "docs").glob("*.md"))]

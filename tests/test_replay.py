@@ -1,4 +1,4 @@
-"""reports.replay: offline MeshCat replay files, checked without a browser.
+"""cgactl.reports.replay: offline MeshCat replay files, checked without a browser.
 
 The embedded commands are decoded back and compared with Pinocchio's own geometry placements
 and with the meshes coal loaded, so the scene the page would draw is the robot's.
@@ -17,7 +17,7 @@ import pytest
 from replay_fixtures import Run, synthetic_run
 
 from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
-from reports.replay import (
+from cgactl.reports.replay import (
     MAX_FPS,
     REFERENCE_PATH,
     ROBOT_PATH,
@@ -270,7 +270,7 @@ def test_quaternions_equal_meshcats_eigen_decomposition() -> None:
     from meshcat.animation import js_quaternion
     from scipy.spatial.transform import Rotation
 
-    from reports.meshcat_commands import rotation_quaternions
+    from cgactl.reports.meshcat_commands import rotation_quaternions
 
     half_turns = [np.diag(d) for d in ([1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
     R = np.concatenate([Rotation.random(2000, random_state=3).as_matrix(), [np.eye(3)], half_turns])
@@ -289,8 +289,8 @@ def test_commands_pack_to_the_bytes_of_meshcats_packer(
     real replay (meshes, lines, animation)."""
     import umsgpack
 
-    from reports.replay import replay_scene
-    from reports.replay_page import pack_command
+    from cgactl.reports.replay import replay_scene
+    from cgactl.reports.replay_page import pack_command
 
     scene = replay_scene(run.model, run.visual_model, run.times, run.q,
                          reference_path=reference_of(run))  # fmt: skip

@@ -1,4 +1,4 @@
-"""reports.replay in a real browser: headless Chromium opens each replay from file://.
+"""cgactl.reports.replay in a real browser: headless Chromium opens each replay from file://.
 
 Checks that the MeshCat viewer built the robot (one THREE.Mesh per visual geometry), that the
 animation lasts as long as the run and moves the end effector to Pinocchio's positions, that
@@ -17,8 +17,8 @@ import pytest
 from browser_probe import CHROMIUM, ReplayBrowser
 from replay_fixtures import Run, ee_positions, synthetic_run
 
-from reports.meshes import triangle_mesh
-from reports.replay import (
+from cgactl.reports.meshes import triangle_mesh
+from cgactl.reports.replay import (
     MAX_FPS,
     REFERENCE_PATH,
     ROBOT_PATH,
@@ -118,11 +118,11 @@ def test_each_replay_of_a_study_opens_renders_and_animates(
     through the runner, then open every replay it wrote from disk: all robot links are meshes,
     the clip lasts as long as the run, the tool link moves, no error, no request but
     file:/data:/blob:; its comparison replay holds every method, without error."""
-    import robots
-    from reports.index import build_study_report
-    from studies.cases import run_case
-    from studies.runner import run_study
-    from studies.spec import load_study
+    from cgactl import robots
+    from cgactl.reports.index import build_study_report
+    from cgactl.studies.cases import run_case
+    from cgactl.studies.runner import run_study
+    from cgactl.studies.spec import load_study
 
     shipped = Path(__file__).parents[1] / "studies" / "paper_arm_circle.toml"
     text = shipped.read_text().replace("duration = 10.0", "duration = 2.0")

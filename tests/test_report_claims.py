@@ -6,7 +6,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 from typing import Any
 
-from reports.paper_claims import _decay_k1, _Look, paper_claims
+from cgactl.reports.paper_claims import _decay_k1, _Look, paper_claims
 
 
 def _outcomes(metrics: dict[str, dict[str, dict[str, float]]]) -> dict[str, Any]:

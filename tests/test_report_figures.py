@@ -10,10 +10,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-import reports.figures as figures
-from reports.figure_style import ROUND_OFF, case_styles, round_off_axis
-from studies.runner import StudyOutcome, run_study
-from studies.spec import load_study
+from cgactl.reports import figures
+from cgactl.reports.figure_style import ROUND_OFF, case_styles, round_off_axis
+from cgactl.studies.runner import StudyOutcome, run_study
+from cgactl.studies.spec import load_study
 from tests.study_fixtures import write_study
 
 SWEEP = """

@@ -13,14 +13,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-import reports.figures
-import reports.ik_report
-import reports.task_figures
-from reports.figure_layout import DPI, fit_layout, save_figure, text_outside, write_png
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.runner import StudyOutcome, run_study
-from studies.spec import load_study
+from cgactl.reports import figures, ik_report, task_figures
+from cgactl.reports.figure_layout import DPI, fit_layout, save_figure, text_outside, write_png
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.runner import StudyOutcome, run_study
+from cgactl.studies.spec import load_study
 
 #: [s] simulated per case: long enough for every figure, its legend and its labels
 DURATION = 0.3
@@ -34,7 +32,7 @@ def _checking(monkeypatch: pytest.MonkeyPatch, found: Checked, study: str) -> No
         save_figure(fig, path)
         found[study, Path(path).name] = text_outside(fig)
 
-    for module in (reports.figures, reports.task_figures, reports.ik_report):
+    for module in (figures, task_figures, ik_report):
         monkeypatch.setattr(module, "save_figure", save)
 
 
@@ -58,7 +56,7 @@ def test_every_study_figure_keeps_its_text_inside_the_canvas(
     for outcome in outcomes:
         _checking(monkeypatch, found, outcome.study.name)
         unit = next(iter(r.info.get("length_unit", "m") for r in outcome.records.values()))
-        paths = reports.figures.write_figures(outcome, tmp_path / outcome.study.name, unit)
+        paths = figures.write_figures(outcome, tmp_path / outcome.study.name, unit)
         assert {p.name for p in paths} == {
             name for study, name in found if study == outcome.study.name
         }
@@ -69,7 +67,7 @@ def test_every_study_figure_keeps_its_text_inside_the_canvas(
 def test_the_ik_figures_keep_their_text_inside_the_canvas(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
-    from studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
+    from cgactl.studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
 
     found: Checked = {}
     _checking(monkeypatch, found, "ik")
@@ -79,7 +77,7 @@ def test_the_ik_figures_keep_their_text_inside_the_canvas(
     error_hist = {m: rng.integers(0, 50, ERROR_BINS.size - 1) for m in methods}
     aggregates = Aggregates(rows=[], time_hist=time_hist, pos_hist=error_hist,
                             rot_hist=error_hist)  # fmt: skip
-    names = reports.ik_report._figures(tmp_path, aggregates, 5e-3)
+    names = ik_report._figures(tmp_path, aggregates, 5e-3)
     assert sorted(names) == sorted(name for _, name in found) and len(names) == 3
     assert {k: v for k, v in found.items() if v} == {}
 

@@ -11,13 +11,13 @@ from typing import Any
 
 import pytest
 
-from reports.comparison_page import decode_scene
-from reports.index import replay_task, write_report
-from reports.replay import MAX_FPS, decode_commands
-from reports.report_plan import ReportPlan
-from studies.results import CaseResult
-from studies.runner import ProgressFn, SideTask, StudyOutcome, run_studies
-from studies.spec import CaseSpec, StudySpec, expand_cases, load_study
+from cgactl.reports.comparison_page import decode_scene
+from cgactl.reports.index import replay_task, write_report
+from cgactl.reports.replay import MAX_FPS, decode_commands
+from cgactl.reports.report_plan import ReportPlan
+from cgactl.studies.results import CaseResult
+from cgactl.studies.runner import ProgressFn, SideTask, StudyOutcome, run_studies
+from cgactl.studies.spec import CaseSpec, StudySpec, expand_cases, load_study
 from tests.study_fixtures import standin_case, write_study
 
 #: [s] of the stand-in study whose cases finish first, and of the one still running then
@@ -156,8 +156,8 @@ def test_replay_of_the_kept_samples_equals_the_replay_of_every_sample(
 ) -> None:
     import numpy as np
 
-    from reports.replay import write_replay
-    from studies.robot_spec import load_robot
+    from cgactl.reports.replay import write_replay
+    from cgactl.studies.robot_spec import load_robot
 
     outcome = run_studies(studies[1:2], tmp_path, case_fn=standin_case, jobs=1, progress=False)[0]
     entry = load_robot(outcome.study)

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from studies.cli import main
-from studies.progress_display import ProgressDisplay
+from cgactl.studies.cli import main
+from cgactl.studies.progress_display import ProgressDisplay
 from tests.study_fixtures import write_study
 
 ANSI = re.compile(r"\x1b\[|\r")

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reports.tables import (
+from cgactl.reports.tables import (
     Q_DIFF,
     column_label,
     legend,
@@ -17,9 +17,9 @@ from reports.tables import (
     summary_frame,
     write_tables,
 )
-from studies.metrics import METRICS
-from studies.runner import StudyOutcome, run_study
-from studies.spec import expand_cases, load_study
+from cgactl.studies.metrics import METRICS
+from cgactl.studies.runner import StudyOutcome, run_study
+from cgactl.studies.spec import expand_cases, load_study
 from tests.study_fixtures import standin_arrays, standin_case, write_study
 
 # a singularity-like study: plain and damped cga, a pinocchio and a qp with the same gains
@@ -105,7 +105,7 @@ def test_every_column_defined_once_under_the_table(outcome: StudyOutcome) -> Non
 
 
 def test_index_puts_the_table_in_a_scrolling_box(outcome: StudyOutcome, tmp_path: Path) -> None:
-    from reports.index import CSS, write_report
+    from cgactl.reports.index import CSS, write_report
 
     page = write_report(outcome.study_dir.parent, [outcome], [], jobs=1).read_text()
     assert ".table-box { overflow-x: auto" in CSS

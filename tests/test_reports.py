@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reports.figures import write_figures
-from reports.index import write_report
-from reports.paper_claims import NOT_RUN, paper_claims
-from reports.tables import Q_DIFF, column_label, summary_frame, to_markdown, write_tables
-from studies.runner import StudyOutcome, run_study
-from studies.spec import expand_cases, load_study
+from cgactl.reports.figures import write_figures
+from cgactl.reports.index import write_report
+from cgactl.reports.paper_claims import NOT_RUN, paper_claims
+from cgactl.reports.tables import Q_DIFF, column_label, summary_frame, to_markdown, write_tables
+from cgactl.studies.runner import StudyOutcome, run_study
+from cgactl.studies.spec import expand_cases, load_study
 from tests.study_fixtures import standin_arrays, standin_case, write_study
 
 METRICS = ["position_max", "position_rms_ss", "decay_rate", "peak_qdot"]

@@ -10,14 +10,14 @@ from PIL import Image
 from replay_fixtures import synthetic_run
 from test_study_tasks import OBSTACLE, TIP_PLANE, write
 
-from reports import task_figures
-from reports.figure_layout import save_figure
-from reports.replay import replay_scene
-from reports.replay_entities import OPACITY, TASKS_PATH, TUBE_RADIUS, entity_geometry
-from reports.task_figures import write_task_figures
-from studies.cases import run_case
-from studies.runner import run_study
-from studies.spec import load_study
+from cgactl.reports import task_figures
+from cgactl.reports.figure_layout import save_figure
+from cgactl.reports.replay import replay_scene
+from cgactl.reports.replay_entities import OPACITY, TASKS_PATH, TUBE_RADIUS, entity_geometry
+from cgactl.reports.task_figures import write_task_figures
+from cgactl.studies.cases import run_case
+from cgactl.studies.runner import run_study
+from cgactl.studies.spec import load_study
 
 ANCHOR = [0.4, 0.1, 0.3]
 ENTITIES = [
@@ -106,8 +106,8 @@ kind = "qp"
 
 @pytest.mark.parametrize("study", ["paper_arm_circle"])
 def test_no_residual_figure_without_tasks(tmp_path, study):
-    from studies import STUDIES_DIR
-    from studies.runner import StudyOutcome
+    from cgactl.studies import STUDIES_DIR
+    from cgactl.studies.runner import StudyOutcome
 
     outcome = StudyOutcome(load_study(STUDIES_DIR / f"{study}.toml"), tmp_path)
     assert write_task_figures(outcome, tmp_path / "figures") == []

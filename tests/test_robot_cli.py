@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from cgactl.cli import main as cgactl_main
-from robots.cli import main
-from robots.registry import ROBOTS_DIR
+from cgactl.robots.cli import main
+from cgactl.robots.registry import ROBOTS_DIR
 from tests.test_chain_joint_types import EXTENSION_URDF
 from tests.urdf_fixtures import every_joint_urdf
 

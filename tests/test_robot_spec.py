@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import robots
-from robots.build import build_robot
-from robots.errors import RobotSpecError
-from robots.registry import ROBOTS_DIR, URDF_DIR
-from robots.spec import read_robot_file
-from studies.errors import StudySpecError
-from studies.spec import expand_cases, load_study
+from cgactl import robots
+from cgactl.robots.build import build_robot
+from cgactl.robots.errors import RobotSpecError
+from cgactl.robots.registry import ROBOTS_DIR, URDF_DIR
+from cgactl.robots.spec import read_robot_file
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.spec import expand_cases, load_study
 
 HEAD = """name = "user_robot"
 conventions = "zero-order hold"

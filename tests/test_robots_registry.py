@@ -1,4 +1,4 @@
-"""robots.load / robots.names / RobotEntry against the URDF files and Pinocchio.
+"""cgactl.robots.load / robots.names / RobotEntry against the URDF files and Pinocchio.
 
 Independent references: joint limits parsed from the URDF XML, frame placements and Jacobians
 computed by Pinocchio directly.
@@ -13,9 +13,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import robots
+from cgactl import robots
 from cgactl.errors import FrameNotFoundError, NonFiniteError, ShapeError, UnknownNameError
-from robots.entry import RobotEntry
+from cgactl.robots.entry import RobotEntry
 
 NAMES = ["panda", "paper_arm", "paper_biped", "talos_legs", "ur5"]
 # panda: its second finger joint mimics the first (one configuration entry for both)

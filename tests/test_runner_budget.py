@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from studies.cli import main
-from studies.errors import RunTooLargeError
-from studies.run_budget import DEFAULT_MAX_STEPS, FLOATS_PER_STEP_AND_CHAIN
-from studies.spec import load_study
+from cgactl.studies.cli import main
+from cgactl.studies.errors import RunTooLargeError
+from cgactl.studies.run_budget import DEFAULT_MAX_STEPS, FLOATS_PER_STEP_AND_CHAIN
+from cgactl.studies.spec import load_study
 from tests.runner_fixtures import CASE_FN
 from tests.study_fixtures import write_study
 

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from studies.errors import OutputDirError
-from studies.results import read_case, remove_stale_temporaries, temporary_path
-from studies.run_lock import output_lock
-from studies.spec import expand_cases, load_study
+from cgactl.studies.errors import OutputDirError
+from cgactl.studies.results import read_case, remove_stale_temporaries, temporary_path
+from cgactl.studies.run_lock import output_lock
+from cgactl.studies.spec import expand_cases, load_study
 from tests.runner_fixtures import (
     CASE_FN,
     ROOT,

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from studies.cli import main
-from studies.results import CaseResult, arrays_digest, inspect_case, read_case, write_case
-from studies.spec import expand_cases, load_study
+from cgactl.studies.cli import main
+from cgactl.studies.results import CaseResult, arrays_digest, inspect_case, read_case, write_case
+from cgactl.studies.spec import expand_cases, load_study
 from tests.runner_fixtures import CASE_FN
 from tests.study_fixtures import standin_arrays, write_study
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from studies.cli import EXIT_CASES, main
+from cgactl.studies.cli import EXIT_CASES, main
 from tests.runner_fixtures import CASE_FN
 from tests.study_fixtures import write_study
 

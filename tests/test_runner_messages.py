@@ -10,10 +10,10 @@ from typing import Any
 
 import pytest
 
-import studies.results
-from studies.cli import EXIT_CASES, EXIT_USAGE, main
-from studies.errors import OutputDirError
-from studies.run_lock import prepare_output_dir
+from cgactl.studies import results as studies_results
+from cgactl.studies.cli import EXIT_CASES, EXIT_USAGE, main
+from cgactl.studies.errors import OutputDirError
+from cgactl.studies.run_lock import prepare_output_dir
 from tests.runner_fixtures import CASE_FN, run_cli
 from tests.study_fixtures import write_study
 
@@ -67,8 +67,11 @@ def test_a_directory_that_refuses_writes_is_reported(
     [
         ("nodots", "not of the form module:function"),
         ("no_such_module_x:run", "cannot import 'no_such_module_x'"),
-        ("studies.cases:no_such_function", "module 'studies.cases' has no 'no_such_function'"),
-        ("studies.cases:DIVERGED_Q", "'DIVERGED_Q' is a float, not a function"),
+        (
+            "cgactl.studies.cases:no_such_function",
+            "module 'cgactl.studies.cases' has no 'no_such_function'",
+        ),
+        ("cgactl.studies.cases:DIVERGED_Q", "'DIVERGED_Q' is a float, not a function"),
     ],
 )
 def test_a_bad_case_fn_is_one_line_and_status_2(
@@ -106,7 +109,7 @@ def test_a_full_disk_with_one_job_is_a_message_and_the_case_is_missing(
     def full(path: Path, write: Any) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr(studies.results, "_atomic", full)
+    monkeypatch.setattr(studies_results, "_atomic", full)
     study = write_study(tmp_path, duration=0.2)
     out = tmp_path / "out"
     code = main(["run", str(study), "--out", str(out), "--jobs", "1", "--quiet", "--no-report",

@@ -9,9 +9,9 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
-from studies.cli import main
-from studies.errors import StudySpecError
-from studies.spec import load_study
+from cgactl.studies.cli import main
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.spec import load_study
 from tests.runner_fixtures import CASE_FN
 from tests.study_fixtures import write_study
 
@@ -90,7 +90,7 @@ def test_every_link_of_the_index_is_a_relative_path_inside_out(tmp_path: Path) -
     ],
 )
 def test_a_link_target_is_a_quoted_relative_path(path: str, href: str) -> None:
-    from reports.index import _href
+    from cgactl.reports.index import _href
 
     assert _href(path) == href
     assert urlparse(href).scheme == "" and not href.startswith("/")

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from studies.runner import SideTask, StudyOutcome, run_studies, run_study
-from studies.spec import expand_cases, load_study
+from cgactl.studies.runner import SideTask, StudyOutcome, run_studies, run_study
+from cgactl.studies.spec import expand_cases, load_study
 from tests.study_fixtures import standin_case, write_study
 
 
@@ -80,8 +80,8 @@ def test_study_done_tasks_run_once_per_study_with_its_records(tmp_path: Path, jo
 
 
 def test_a_pooled_addon_finishes_when_its_last_task_is_back() -> None:
-    from studies.cli import _Finishing
-    from studies.paper_addons import AddonResult, AddonWork
+    from cgactl.studies.cli import _Finishing
+    from cgactl.studies.paper_addons import AddonResult, AddonWork
 
     results: list[tuple[int, int]] = []
     finished: list[AddonResult] = []

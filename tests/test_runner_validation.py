@@ -12,10 +12,10 @@ import pytest
 
 from cgactl.check import main as check_main
 from cgactl.errors import InvalidInputError
-from studies.errors import StudySpecError
-from studies.runner import run_study
-from studies.spec import load_study
-from studies.world import chain_limits
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.runner import run_study
+from cgactl.studies.spec import load_study
+from cgactl.studies.world import chain_limits
 from tests.study_fixtures import standin_case, write_study
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
@@ -61,7 +61,7 @@ def test_limits_are_checked_when_the_study_is_loaded(
 
 
 def test_valid_limit_overrides_are_applied(tmp_path: Path) -> None:
-    import robots
+    from cgactl import robots
 
     tables = "[limits.lower]\njoint2 = -0.5\n[limits.upper]\njoint5 = 1.25\n"
     study = load_study(write_study(tmp_path, duration=0.2, extra=tables))

@@ -24,9 +24,9 @@ import numpy as np
 import pytest
 
 from cgactl.control import use_path
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import expand_cases, load_study
 
 sys.path.insert(0, str(Path(__file__).parent / "data"))
 from record_shipped_trajectories import platform_key

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import robots
-from reports.index import build_study_report
-from studies.cases import run_case
-from studies.runner import run_study
-from studies.spec import expand_cases, load_study
+from cgactl import robots
+from cgactl.reports.index import build_study_report
+from cgactl.studies.cases import run_case
+from cgactl.studies.runner import run_study
+from cgactl.studies.spec import expand_cases, load_study
 
 CONVENTIONS = 'conventions = "step k sees ref(t_k); the feed-forward enters inside the law"\n'
 
@@ -166,7 +166,7 @@ def test_replays_follow_the_study_replay_key(tmp_path: Path, mode: str) -> None:
 
 
 def test_peak_hold_keeps_the_spike_a_plain_subsample_drops() -> None:
-    from studies.cases import peak_hold
+    from cgactl.studies.cases import peak_hold
 
     x = np.zeros((100, 2))
     x[37, 0] = 50.0  # a one-step spike between stored samples 30 and 40

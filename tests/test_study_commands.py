@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 
 from cgactl.cli import main as cgactl_main
-from studies import shipped_study_files
-from studies.cli import main
-from studies.spec import expand_cases, load_study
-from studies.study_commands import show_study
+from cgactl.studies import shipped_study_files
+from cgactl.studies.cli import main
+from cgactl.studies.spec import expand_cases, load_study
+from cgactl.studies.study_commands import show_study
 from tests.urdf_fixtures import every_joint_urdf
 
 STUDY = """

@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reports.tables import summary_frame
-from studies.cases import run_case
-from studies.cli import main
-from studies.executors import ExecutorOptions, make_executor
-from studies.runner import StudyOutcome, run_study
-from studies.spec import load_study
+from cgactl.reports.tables import summary_frame
+from cgactl.studies.cases import run_case
+from cgactl.studies.cli import main
+from cgactl.studies.executors import ExecutorOptions, make_executor
+from cgactl.studies.runner import StudyOutcome, run_study
+from cgactl.studies.spec import load_study
 
 STUDY = """
 name = "small"

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from studies.results import read_case
-from studies.runner import run_study
-from studies.spec import expand_cases, load_study
+from cgactl.studies.results import read_case
+from cgactl.studies.runner import run_study
+from cgactl.studies.spec import expand_cases, load_study
 from tests.study_fixtures import standin_arrays, standin_case, write_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,13 +116,13 @@ def _standin_study(tmp_path: Path) -> Path:
 
 
 def _cli(study: Path, out: Path, jobs: int, case_fn: str) -> list[str]:
-    return [sys.executable, "-m", "studies.cli", "run", str(study), "--out", str(out),
+    return [sys.executable, "-m", "cgactl.studies.cli", "run", str(study), "--out", str(out),
             "--jobs", str(jobs), "--no-report", "--quiet", "--case-fn", case_fn]  # fmt: skip
 
 
 @pytest.mark.parametrize(
     ("make_study", "jobs", "case_fn"),
-    [(_standin_study, 1, CASE_FN), (_real_study, 2, "studies.cases:run_case")],
+    [(_standin_study, 1, CASE_FN), (_real_study, 2, "cgactl.studies.cases:run_case")],
     ids=["standin-1-job", "paper-arm-2-jobs"],
 )
 def test_sigkill_part_way_then_rerun_completes_without_recomputing(
@@ -181,7 +181,7 @@ def test_sigkill_part_way_then_rerun_completes_without_recomputing(
 
 
 def test_cli_lists_an_invalid_study_file_and_still_runs_the_others(tmp_path: Path) -> None:
-    from studies.cli import main
+    from cgactl.studies.cli import main
 
     good = write_study(tmp_path, name="good", duration=0.2)
     bad = tmp_path / "bad.toml"

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import pytest
 
-import robots
-from studies import STUDIES_DIR
-from studies.errors import StudySpecError
-from studies.methods import METHODS, QP_SOLVERS
-from studies.metrics import METRICS
-from studies.references import REFERENCES
-from studies.spec import REPLAY_MODES, TOP_KEYS, expand_cases, load_study
+from cgactl import robots
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.methods import METHODS, QP_SOLVERS
+from cgactl.studies.metrics import METRICS
+from cgactl.studies.references import REFERENCES
+from cgactl.studies.spec import REPLAY_MODES, TOP_KEYS, expand_cases, load_study
 
 BASE = """
 name = "s"

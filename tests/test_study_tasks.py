@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.errors import StudySpecError
-from studies.metrics import METRICS, unit_label
-from studies.runner import run_study
-from studies.spec import expand_cases, load_study
-from studies.task_world import rpy_matrix, task_stack
-from studies.tasks import TASKS
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.metrics import METRICS, unit_label
+from cgactl.studies.runner import run_study
+from cgactl.studies.spec import expand_cases, load_study
+from cgactl.studies.task_world import rpy_matrix, task_stack
+from cgactl.studies.tasks import TASKS
 
 TASK_STUDIES = ("ur5_pen_on_plane", "panda_look_at", "panda_peg_approach", "ur5_keep_out",
                 "paper_arm_on_circle")  # fmt: skip
@@ -158,7 +158,7 @@ def test_reference_names_and_metrics(tmp_path):
 
 
 def test_tasks_are_built_in_the_base_frame_with_tip_values(tmp_path):
-    import robots
+    from cgactl import robots
 
     study = load_study(write(tmp_path, robot="talos_legs", tasks=PLANE.format(offset='"tip"')))
     entry = robots.load("talos_legs")
@@ -168,7 +168,7 @@ def test_tasks_are_built_in_the_base_frame_with_tip_values(tmp_path):
     stack, drawn = task_stack(study, study.methods[0], entry, chain, q0)
     (task,) = stack.tasks
     base = np.asarray(spec.base_in_world)
-    from studies.world import tip_in_world
+    from cgactl.studies.world import tip_in_world
 
     tip = tip_in_world(entry, chain, q0)
     # the world plane z = z_tip, seen from the chain's base: n_b = Rᵀ e_z, d_b = z_tip − e_z·t
@@ -197,7 +197,7 @@ def test_a_tasks_only_study_runs_and_an_unreachable_entity_fails_its_case(tmp_pa
         assert "arm.residual:ball" in result.arrays
         assert result.info["tasks"][1]["entity"] == "sphere"
     assert results["cga"].info["controlled_tasks"] == ["table"]
-    from reports.replay_entities import entity_geometry
+    from cgactl.reports.replay_entities import entity_geometry
 
     for drawn in results["cga"].info["tasks"]:  # what the replays draw, complete
         entity_geometry(drawn)
@@ -210,8 +210,8 @@ def test_a_tasks_only_study_runs_and_an_unreachable_entity_fails_its_case(tmp_pa
 
 
 def test_only_entities_with_a_shape_are_drawn():
-    import robots
-    from reports.replay_entities import entity_geometry
+    from cgactl import robots
+    from cgactl.reports.replay_entities import entity_geometry
 
     study = load_study(STUDIES_DIR / "ur5_pen_on_plane.toml")
     entry = robots.load("ur5")

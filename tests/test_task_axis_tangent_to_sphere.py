@@ -14,9 +14,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import robots
-from baselines.euclidean_tasks import evaluate_twin
-from baselines.qp_tasks import TaskQPController
+from cgactl import robots
+from cgactl.baselines.euclidean_tasks import evaluate_twin
+from cgactl.baselines.qp_tasks import TaskQPController
 from cgactl.control import SetPoint, simulate, use_path
 from cgactl.control.tasks import (
     AxisTangentToSphere,
@@ -140,9 +140,9 @@ kind = "qp"
 
 
 def test_a_study_file_with_the_type_validates_and_runs(tmp_path: Path) -> None:
-    from studies.cases import run_case
-    from studies.errors import StudySpecError
-    from studies.spec import expand_cases, load_study
+    from cgactl.studies.cases import run_case
+    from cgactl.studies.errors import StudySpecError
+    from cgactl.studies.spec import expand_cases, load_study
 
     path = tmp_path / "ball.toml"
     path.write_text(STUDY.format(radius=0.05))

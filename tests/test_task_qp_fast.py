@@ -29,9 +29,9 @@ from test_compiled_studies import CAP, TOL, _departure, _same_metric
 from test_compiled_task_studies import _rank_deficient
 
 import cgactl.control
-from baselines.errors import QPSolveError
-from baselines.qp_tasks import TaskQPController
 from cgactl import SerialChain
+from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_tasks import TaskQPController
 from cgactl.control import CircleReference, ControlOutput, SetPoint, simulate, use_path
 from cgactl.control.tasks import (
     DirectionTask,
@@ -42,9 +42,9 @@ from cgactl.control.tasks import (
     TaskStack,
 )
 from cgactl.errors import NonFiniteError, ShapeError, SimulationError
-from studies import STUDIES_DIR
-from studies.cases import run_case
-from studies.spec import CaseSpec, expand_cases, load_study
+from cgactl.studies import STUDIES_DIR
+from cgactl.studies.cases import run_case
+from cgactl.studies.spec import CaseSpec, expand_cases, load_study
 
 PERTURBATION = 1e-15  # [rad]
 SENSITIVITY = 1e3

@@ -1,4 +1,4 @@
-"""studies.toml_reader.TableReader: typed access that names the file, key and choices."""
+"""cgactl.studies.toml_reader.TableReader: typed access that names the file, key and choices."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from studies.errors import StudySpecError
-from studies.toml_reader import TableReader
+from cgactl.studies.errors import StudySpecError
+from cgactl.studies.toml_reader import TableReader
 
 
 def reader(table: dict[str, object]) -> TableReader:

@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from studies.cases import run_case
-from studies.methods import METHODS
-from studies.spec import expand_cases, load_study
+from cgactl.studies.cases import run_case
+from cgactl.studies.methods import METHODS
+from cgactl.studies.spec import expand_cases, load_study
 
 JOINT_KINDS = ("revolute", "prismatic", "continuous", "screw", "ball", "revolute", "continuous")
 

@@ -1,5 +1,5 @@
 """``python -m studies.ik_benchmark`` = ``cgactl ik-benchmark``."""
 
-from studies.ik_benchmark.cli import main
+from cgactl.studies.ik_benchmark.cli import main
 
 raise SystemExit(main())

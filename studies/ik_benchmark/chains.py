@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from cgactl.chain.from_pinocchio import chain_path, frame_id
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.errors import FrameNotFoundError, InvalidInputError, UnknownNameError
-from studies.ik_benchmark.arms import ARMS, ArmSpec
+from cgactl.studies.ik_benchmark.arms import ARMS, ArmSpec
 
 FloatArray = NDArray[np.float64]
 BASE_FRAME = "ik_base"
@@ -94,10 +94,10 @@ def _source_model(spec: ArmSpec) -> Any:
 
     kind, _, where = spec.model.partition(":")
     if kind == "robots":
-        import robots
+        from cgactl import robots
 
         return robots.load(where).model.copy()
-    from robots.erd import robots_dir
+    from cgactl.robots.erd import robots_dir
 
     return pin.buildModelFromUrdf(str(robots_dir() / where))
 

@@ -23,10 +23,10 @@ from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError, SolverError
 from cgactl.ik import IKResult
-from studies.ik_benchmark.chains import IKChain, load_chain
-from studies.ik_benchmark.methods import METHODS, Solver
-from studies.ik_benchmark.primitives import FAMILIES, TARGET_KINDS
-from studies.ik_benchmark.protocol import (
+from cgactl.studies.ik_benchmark.chains import IKChain, load_chain
+from cgactl.studies.ik_benchmark.methods import METHODS, Solver
+from cgactl.studies.ik_benchmark.primitives import FAMILIES, TARGET_KINDS
+from cgactl.studies.ik_benchmark.protocol import (
     COLUMNS,
     PROTOCOL_VERSION,
     SEED_KINDS,
@@ -146,7 +146,7 @@ def run_chunk(chunk: Chunk) -> dict[str, NDArray[Any]]:
     """Solve every sample of the chunk from each seed kind; the rows as columns (see
     :data:`studies.ik_benchmark.protocol.COLUMNS`)."""
     if chunk.targets != "pose":
-        from studies.ik_benchmark.primitive_chunks import run_primitive_chunk
+        from cgactl.studies.ik_benchmark.primitive_chunks import run_primitive_chunk
 
         return run_primitive_chunk(chunk)
     chain: IKChain = load_chain(chunk.chain)

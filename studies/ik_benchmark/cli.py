@@ -18,10 +18,10 @@ import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from cgactl.errors import CgaError  # noqa: E402
-from studies.ik_benchmark.chains import arm_names  # noqa: E402
-from studies.ik_benchmark.methods import METHODS  # noqa: E402
-from studies.ik_benchmark.primitives import TARGET_KINDS  # noqa: E402
-from studies.ik_benchmark.run import (  # noqa: E402
+from cgactl.studies.ik_benchmark.chains import arm_names  # noqa: E402
+from cgactl.studies.ik_benchmark.methods import METHODS  # noqa: E402
+from cgactl.studies.ik_benchmark.primitives import TARGET_KINDS  # noqa: E402
+from cgactl.studies.ik_benchmark.run import (  # noqa: E402
     DEFAULT_OUT,
     EXECUTORS,
     BenchmarkConfig,

@@ -16,8 +16,8 @@ from typing import Any
 
 from numpy.typing import NDArray
 
-from studies.errors import ChunkFailedError, SchedulerLostError
-from studies.ik_benchmark.chunks import Chunk, run_chunk
+from cgactl.studies.errors import ChunkFailedError, SchedulerLostError
+from cgactl.studies.ik_benchmark.chunks import Chunk, run_chunk
 
 Columns = dict[str, NDArray[Any]]
 #: ``on_done(chunk, columns, elapsed_s)``.
@@ -46,7 +46,7 @@ def run_dask(client: Any, chunks: list[Chunk], on_done: OnDone) -> None:
     """Every chunk on the client's cluster, a bounded number in flight."""
     from distributed import as_completed
 
-    from studies.dask_cluster import scheduler_lost
+    from cgactl.studies.dask_cluster import scheduler_lost
 
     workers = max(1, len(client.scheduler_info().get("workers", {})))
     window = 2 * workers + 2

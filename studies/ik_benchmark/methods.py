@@ -26,8 +26,8 @@ from typing import Any, Protocol
 from cgactl.errors import InvalidInputError
 from cgactl.ik import IKResult
 from cgactl.registry import Registry
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain
-from studies.methods import Option
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain
+from cgactl.studies.methods import Option
 
 
 class Solver(Protocol):
@@ -111,7 +111,7 @@ METHODS: Registry[IKMethod] = Registry("IK method", "cgactl.ik_methods", _check)
 
 
 def _loop(options: Mapping[str, Any]) -> Any:
-    from baselines.ik_loop import LoopSettings
+    from cgactl.baselines.ik_loop import LoopSettings
 
     return LoopSettings(iterations=int(options["iterations"]))
 
@@ -125,19 +125,19 @@ def _cga(chain: IKChain, options: Mapping[str, Any]) -> Solver:
 
 
 def _pinocchio(chain: IKChain, options: Mapping[str, Any]) -> Solver:
-    from baselines.ik_pinocchio import PinocchioIK
+    from cgactl.baselines.ik_pinocchio import PinocchioIK
 
     return PinocchioIK(chain.model, TIP_FRAME, BASE_FRAME, chain.lower, chain.upper, _loop(options))
 
 
 def _qp(chain: IKChain, options: Mapping[str, Any]) -> Solver:
-    from baselines.ik_qp import QPIK
+    from cgactl.baselines.ik_qp import QPIK
 
     return QPIK(chain.model, TIP_FRAME, BASE_FRAME, chain.lower, chain.upper, _loop(options))
 
 
 def _pink(chain: IKChain, options: Mapping[str, Any]) -> Solver:
-    from baselines.ik_pink import PinkIK
+    from cgactl.baselines.ik_pink import PinkIK
 
     return PinkIK(
         chain.model,
@@ -151,7 +151,7 @@ def _pink(chain: IKChain, options: Mapping[str, Any]) -> Solver:
 
 
 def _nlp(chain: IKChain, options: Mapping[str, Any]) -> Solver:
-    from baselines.ik_nlp import NlpIK
+    from cgactl.baselines.ik_nlp import NlpIK
 
     jit = options["jit"]
     if jit not in (0, 1):
@@ -167,8 +167,8 @@ def _cga_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
 
 
 def _pinocchio_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
-    from baselines.ik_loop import LoopSettings
-    from baselines.ik_tasks import PinocchioTaskIK
+    from cgactl.baselines.ik_loop import LoopSettings
+    from cgactl.baselines.ik_tasks import PinocchioTaskIK
     from cgactl.ik import TASK_TOLERANCE
 
     settings = LoopSettings(iterations=int(options["iterations"]), tolerance=TASK_TOLERANCE)
@@ -179,7 +179,7 @@ def _pinocchio_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
 
 
 def _nlp_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
-    from baselines.ik_nlp_tasks import NlpTaskIK
+    from cgactl.baselines.ik_nlp_tasks import NlpTaskIK
 
     jit = options["jit"]
     if jit not in (0, 1):
@@ -190,7 +190,7 @@ def _nlp_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
 
 
 def _tracik_tasks(chain: IKChain, options: Mapping[str, Any]) -> TaskSolver:
-    from studies.ik_benchmark.peers import build_tracik_tasks
+    from cgactl.studies.ik_benchmark.peers import build_tracik_tasks
 
     return build_tracik_tasks(chain, options)
 
@@ -277,7 +277,7 @@ METHODS.register(
 
 def _peer(method: str) -> Callable[[IKChain, Mapping[str, Any]], Solver]:
     def build(chain: IKChain, options: Mapping[str, Any]) -> Solver:
-        from studies.ik_benchmark import peers
+        from cgactl.studies.ik_benchmark import peers
 
         built: Solver = getattr(peers, f"build_{method}")(chain, options)
         return built
@@ -287,7 +287,7 @@ def _peer(method: str) -> Callable[[IKChain, Mapping[str, Any]], Solver]:
 
 def _require(method: str) -> Callable[[], None]:
     def preflight() -> None:
-        from studies.ik_benchmark.peers import require
+        from cgactl.studies.ik_benchmark.peers import require
 
         require(method)
 
@@ -296,7 +296,7 @@ def _require(method: str) -> Callable[[], None]:
 
 def _not_applicable(method: str) -> Callable[[str], str | None]:
     def test(chain: str) -> str | None:
-        from studies.ik_benchmark.peers import not_applicable
+        from cgactl.studies.ik_benchmark.peers import not_applicable
 
         return not_applicable(method, chain)
 

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from studies.ik_benchmark.chains import arm_names
-from studies.ik_benchmark.execute import Columns, timed_chunk
-from studies.ik_benchmark.run import (
+from cgactl.studies.ik_benchmark.chains import arm_names
+from cgactl.studies.ik_benchmark.execute import Columns, timed_chunk
+from cgactl.studies.ik_benchmark.run import (
     POOL,
     BenchmarkConfig,
     BenchmarkOutcome,
@@ -27,7 +27,7 @@ from studies.ik_benchmark.run import (
     run_benchmark,
     short_config,
 )
-from studies.paper_addons import AddonContext, AddonResult, AddonWork
+from cgactl.studies.paper_addons import AddonContext, AddonResult, AddonWork
 
 SHORT_DIR = "ik_short"
 FULL_DIR = "ik"

@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 from numpy.random import PCG64, Generator
 
-from baselines.errors import ChainNotSupportedError, PeerKinematicsError
-from baselines.ik_peers import import_peer
+from cgactl.baselines.errors import ChainNotSupportedError, PeerKinematicsError
+from cgactl.baselines.ik_peers import import_peer
 from cgactl.ik import IKResult
-from studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain, arm_spec, load_chain
+from cgactl.studies.ik_benchmark.chains import BASE_FRAME, TIP_FRAME, IKChain, arm_spec, load_chain
 
 #: The peers' methods, in table order.
 PEERS = ("tracik", "rtb", "eaik")
@@ -44,13 +44,13 @@ def chain_urdf(chain: IKChain) -> Path:
     """The URDF file the chain's model was read from."""
     kind, _, where = chain.robot.partition(":")
     if kind == "robots":
-        import robots
+        from cgactl import robots
 
         path = robots.load(where).urdf_path
         if path is None:  # pragma: no cover - every benchmark robot is a URDF
             raise ChainNotSupportedError("urdf", f"robot {where!r} has no URDF file")
         return Path(path)
-    from robots.erd import robots_dir
+    from cgactl.robots.erd import robots_dir
 
     return robots_dir() / where
 
@@ -78,7 +78,7 @@ def _links(chain: IKChain) -> tuple[str, str]:
 
 def build_tracik(chain: IKChain, options: Mapping[str, Any]) -> Any:
     """TRAC-IK on the chain (Speed mode, ``timeout_ms``, ``epsilon``), its FK checked."""
-    from baselines.ik_tracik import TracIKSolver
+    from cgactl.baselines.ik_tracik import TracIKSolver
 
     solver = TracIKSolver(
         chain_urdf(chain),
@@ -94,7 +94,7 @@ def build_tracik(chain: IKChain, options: Mapping[str, Any]) -> Any:
 
 def build_rtb(chain: IKChain, options: Mapping[str, Any]) -> Any:
     """The Robotics Toolbox's ``ik_LM`` on the chain's ETS, its FK checked."""
-    from baselines.ik_rtb import RtbIK
+    from cgactl.baselines.ik_rtb import RtbIK
 
     solver = RtbIK(
         chain_urdf(chain),
@@ -112,7 +112,7 @@ def build_rtb(chain: IKChain, options: Mapping[str, Any]) -> Any:
 def build_eaik(chain: IKChain, options: Mapping[str, Any]) -> Any:
     """EAIK's analytic IK of the chain (ChainNotSupportedError if it has no decomposition),
     its FK checked."""
-    from baselines.ik_eaik import EaikIK
+    from cgactl.baselines.ik_eaik import EaikIK
 
     solver = EaikIK(chain.model, TIP_FRAME, BASE_FRAME, chain.sample_lower, chain.sample_upper)
     check_forward_kinematics("eaik", chain, solver)
@@ -123,7 +123,7 @@ def build_eaik(chain: IKChain, options: Mapping[str, Any]) -> Any:
 def not_applicable(method: str, chain_name: str) -> str | None:
     """Why the peer cannot solve the chain (None: it can): EAIK has no decomposition, or the
     peer's forward kinematics differs from Pinocchio's (the chain is refused)."""
-    from studies.ik_benchmark.methods import METHODS
+    from cgactl.studies.ik_benchmark.methods import METHODS
 
     entry = METHODS.get(method)
     try:
@@ -170,7 +170,7 @@ def build_tracik_tasks(chain: IKChain, options: Mapping[str, Any]) -> FullPoseTa
     scaled by the primitives' tolerance over the pose protocol's (the same fraction of the
     tolerance its successes must meet: 5e-7 by default)."""
     from cgactl.ik import TASK_TOLERANCE
-    from studies.ik_benchmark.protocol import TOLERANCE
+    from cgactl.studies.ik_benchmark.protocol import TOLERANCE
 
     scaled = {**options, "epsilon": float(options["epsilon"]) * TASK_TOLERANCE / TOLERANCE}
     return FullPoseTasks(chain, build_tracik(chain, scaled))

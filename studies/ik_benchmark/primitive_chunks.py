@@ -19,11 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError
-from studies.ik_benchmark.chains import IKChain, load_chain
-from studies.ik_benchmark.chunks import Chunk, columns, empty_rows, record
-from studies.ik_benchmark.methods import METHODS, TaskSolver
-from studies.ik_benchmark.primitives import judge, primitive_pose, sample_targets
-from studies.ik_benchmark.protocol import SEED_KINDS
+from cgactl.studies.ik_benchmark.chains import IKChain, load_chain
+from cgactl.studies.ik_benchmark.chunks import Chunk, columns, empty_rows, record
+from cgactl.studies.ik_benchmark.methods import METHODS, TaskSolver
+from cgactl.studies.ik_benchmark.primitives import judge, primitive_pose, sample_targets
+from cgactl.studies.ik_benchmark.protocol import SEED_KINDS
 
 
 @functools.cache

@@ -38,8 +38,8 @@ from cgactl.control.tasks import (
 )
 from cgactl.errors import UnknownNameError
 from cgactl.ik import TASK_TOLERANCE
-from studies.ik_benchmark.chains import IKChain
-from studies.ik_benchmark.protocol import sample_generator
+from cgactl.studies.ik_benchmark.chains import IKChain
+from cgactl.studies.ik_benchmark.protocol import sample_generator
 
 FloatArray = NDArray[np.float64]
 FAMILIES = ("pen", "look_at", "peg")

@@ -27,7 +27,7 @@ from numpy.random import PCG64, Generator, SeedSequence
 from numpy.typing import NDArray
 
 from cgactl.ik import DEFAULT_TOLERANCE, pose_error
-from studies.ik_benchmark.chains import IKChain
+from cgactl.studies.ik_benchmark.chains import IKChain
 
 FloatArray = NDArray[np.float64]
 #: Bumped whenever a change of the protocol changes results (part of every chunk fingerprint).

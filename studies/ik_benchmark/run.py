@@ -16,20 +16,20 @@ from typing import Any
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
-from studies.ik_benchmark.chains import arm_names, arm_spec
-from studies.ik_benchmark.chunks import Chunk, plan_chunks
-from studies.ik_benchmark.execute import Columns, run_dask, run_serial
-from studies.ik_benchmark.methods import METHODS
-from studies.ik_benchmark.primitives import TARGET_KINDS
-from studies.ik_benchmark.progress import Progress
-from studies.ik_benchmark.store import (
+from cgactl.studies.ik_benchmark.chains import arm_names, arm_spec
+from cgactl.studies.ik_benchmark.chunks import Chunk, plan_chunks
+from cgactl.studies.ik_benchmark.execute import Columns, run_dask, run_serial
+from cgactl.studies.ik_benchmark.methods import METHODS
+from cgactl.studies.ik_benchmark.primitives import TARGET_KINDS
+from cgactl.studies.ik_benchmark.progress import Progress
+from cgactl.studies.ik_benchmark.store import (
     missing_chunks,
     partition_path,
     remove_temporaries,
     results_dir,
     write_partition,
 )
-from studies.ik_benchmark.summary import Aggregates, aggregate, write_summary_csv
+from cgactl.studies.ik_benchmark.summary import Aggregates, aggregate, write_summary_csv
 
 DEFAULT_OUT = Path("reports") / "out" / "ik"
 #: ``write(out, facts, aggregates, wall_s) -> index path``: the page of a run, found through the
@@ -246,7 +246,7 @@ def run_benchmark(
         if run.todo and config.executor == "serial":
             run_serial(run.todo, run.done)
         elif run.todo:
-            from studies.dask_cluster import dask_client
+            from cgactl.studies.dask_cluster import dask_client
 
             log = Path(config.out) / "dask.log"  # Dask's own log, not the terminal
             with dask_client(config.scheduler, config.workers, SCHEDULER_TIMEOUT, log) as client:

@@ -19,12 +19,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from studies.ik_benchmark.chains import load_chain
-from studies.ik_benchmark.chunks import Chunk
-from studies.ik_benchmark.methods import METHODS
-from studies.ik_benchmark.peers import PEERS
-from studies.ik_benchmark.protocol import SEED_KINDS
-from studies.ik_benchmark.store import read_columns
+from cgactl.studies.ik_benchmark.chains import load_chain
+from cgactl.studies.ik_benchmark.chunks import Chunk
+from cgactl.studies.ik_benchmark.methods import METHODS
+from cgactl.studies.ik_benchmark.peers import PEERS
+from cgactl.studies.ik_benchmark.protocol import SEED_KINDS
+from cgactl.studies.ik_benchmark.store import read_columns
 
 #: Log-spaced bin edges: solve time [s] and pose error [m or rad] (errors below the first edge
 #: are counted in the first bin).

@@ -32,8 +32,8 @@ def platform_key() -> dict[str, str]:
 
 
 def _run(job: tuple[str, int]) -> tuple[str, str, dict[str, str]]:
-    from studies.cases import run_case
-    from studies.spec import expand_cases, load_study
+    from cgactl.studies.cases import run_case
+    from cgactl.studies.spec import expand_cases, load_study
 
     file, index = job
     study = replace(load_study(file), store_every=1)
@@ -48,8 +48,8 @@ def _run(job: tuple[str, int]) -> tuple[str, str, dict[str, str]]:
 
 
 def main(target: Path) -> None:
-    from studies import STUDIES_DIR
-    from studies.spec import expand_cases, load_study
+    from cgactl.studies import STUDIES_DIR
+    from cgactl.studies.spec import expand_cases, load_study
 
     data = json.loads(target.read_text())
     jobs = []
