@@ -39,7 +39,8 @@ class MissingDependencyError(CgaError, ImportError):
         self.package = package
         self.extra = extra
         super().__init__(
-            f"{module} is not installed: run pip install -e '.[{extra}]' (it brings {package})"
+            f"{module} is not installed: pip install 'cgactl[{extra}]' (it brings {package}; "
+            f"in a clone of the repository: pip install -e '.[{extra}]')"
         )
 
 

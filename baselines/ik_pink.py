@@ -8,7 +8,7 @@ position axis [m] and rotation axis [rad] of the base-frame pose error within th
 after ``iterations`` steps, or when the error has not dropped below 99 % of its best value for
 ``patience`` steps (pink has no step refusal to tell that it is stuck), or when pink's QP
 reports no solution. Restarts as for every
-method. pink is imported when the solver is built: it comes with ``pip install -e '.[bench]'``.
+method. pink is imported when the solver is built: it comes with ``pip install 'cgactl[bench]'``.
 """
 
 from __future__ import annotations

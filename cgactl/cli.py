@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from importlib.metadata import entry_points
 
 from cgactl.errors import CgaError
 from cgactl.registry import Registry
@@ -42,6 +43,28 @@ def usage() -> str:
     )
 
 
+def _extras(name: str) -> list[str]:
+    """The extras a sub-command's entry point declares (``main [study]`` → ``["study"]``)."""
+    points = [p for p in entry_points(group=COMMANDS.group or "") if p.name == name]
+    return list(points[0].extras) if points else []
+
+
+def missing_package(name: str, exc: BaseException) -> str | None:
+    """One line for a sub-command that needs a package that is not installed, naming the extra
+    that brings it; None when ``exc`` is not that (a missing module of cgactl itself is a bug)."""
+    cause = exc if isinstance(exc, ModuleNotFoundError) else exc.__cause__
+    if not isinstance(cause, ModuleNotFoundError) or not cause.name:
+        return None
+    if cause.name.partition(".")[0] == "cgactl":
+        return None
+    extras = _extras(name)
+    install = f"pip install 'cgactl[{','.join(extras)}]'" if extras else "install it"
+    return (
+        f"cgactl {name}: needs the Python package {cause.name.partition('.')[0]!r}, which is "
+        f"not installed: {install}"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script; returns the process exit code (2: usage error)."""
     args = list(sys.argv[1:] if argv is None else argv)
@@ -55,10 +78,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         command = COMMANDS.get(name)
     except CgaError as exc:
-        print(f"cgactl: {exc}", file=sys.stderr)
+        print(missing_package(name, exc) or f"cgactl: {exc}", file=sys.stderr)
         return 2
     try:
         return int(command(rest))
+    except ModuleNotFoundError as exc:
+        line = missing_package(name, exc)
+        if line is None:
+            raise
+        print(line, file=sys.stderr)
+        return 2
     except BrokenPipeError:  # the output was piped into a command that stopped reading
         sys.stderr.close()
         return 0

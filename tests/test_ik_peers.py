@@ -89,7 +89,7 @@ def test_an_unreachable_target_is_a_recorded_failure(method, chain):
 
 def test_a_missing_peer_package_is_one_line_naming_the_extra(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "trac_ik", None)  # import trac_ik raises ImportError
-    with pytest.raises(MissingDependencyError, match=r"pip install -e '\.\[ik-peers\]'"):
+    with pytest.raises(MissingDependencyError, match=r"pip install 'cgactl\[ik-peers\]'"):
         BenchmarkConfig(robots=("ur5",), methods=("cga", "tracik"), out=tmp_path).validate()
     code = main(["--robots", "ur5", "--methods", "tracik", "--executor", "serial",
                  "--samples", "2", "--out", str(tmp_path), "--quiet"])  # fmt: skip

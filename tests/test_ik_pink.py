@@ -34,5 +34,5 @@ def test_missing_pink_names_the_install_command(monkeypatch):
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", no_pink)
-    with pytest.raises(MissingDependencyError, match=r"pip install -e '\.\[bench\]'"):
+    with pytest.raises(MissingDependencyError, match=r"pip install 'cgactl\[bench\]'"):
         import_pink()
