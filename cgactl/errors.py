@@ -13,8 +13,24 @@ from collections.abc import Sequence
 from typing import Any
 
 
+def _rebuilt(cls: type[CgaError], args: tuple[Any, ...], state: dict[str, Any]) -> CgaError:
+    """An error of class ``cls`` with the message ``args`` and the attributes ``state``, built
+    without calling its ``__init__`` (whose arguments differ from class to class)."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
+
+
 class CgaError(Exception):
-    """Root of every exception raised on purpose by cgactl."""
+    """Root of every exception raised on purpose by cgactl.
+
+    Every subclass pickles with its message and attributes, whatever its ``__init__`` takes, so
+    an error raised in a worker process (the study runner's pool, a Dask worker) reaches the
+    parent as itself instead of breaking the pool."""
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuilt, (type(self), self.args, dict(self.__dict__)))
 
 
 class InvalidInputError(CgaError, ValueError):
