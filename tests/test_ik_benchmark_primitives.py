@@ -41,6 +41,27 @@ def test_pose_chunks_keep_their_names_and_primitive_chunks_name_their_family():
         plan_chunks(["ur5"], ["cga"], {"cga": 10}, 0, 5e-3, targets="planes")
 
 
+def test_a_method_revision_gives_new_partitions_and_revision_0_keeps_the_old_names(
+    monkeypatch: pytest.MonkeyPatch,
+):
+    """A method whose code changed its results raises its revision: its chunks get new
+    fingerprints, so a rerun into the same output recomputes them instead of reusing rows."""
+    import dataclasses
+
+    from cgactl.studies.ik_benchmark.methods import METHODS
+
+    options = (("iterations", 40), ("restarts", 200))
+    old = Chunk("ur5", "cga", 0, 10, 0, 5e-3, options)
+    assert Chunk("ur5", "cga", 0, 10, 0, 5e-3, options, "pose", 0).fingerprint() == "ee746fdacdf8"
+    revised = Chunk("ur5", "cga", 0, 10, 0, 5e-3, options, "pose", 1)
+    assert revised.fingerprint() not in (old.fingerprint(), "ee746fdacdf8")
+    entry = METHODS.get("qp")
+    monkeypatch.setitem(METHODS._entries, "qp", dataclasses.replace(entry, revision=3))
+    (planned,) = plan_chunks(["ur5"], ["qp"], {"qp": 1}, 0, 5e-3)
+    assert planned.revision == 3
+    assert planned.fingerprint() != dataclasses.replace(planned, revision=0).fingerprint()
+
+
 def test_a_primitive_run_records_the_columns_and_every_row_holds_by_pinocchio(tmp_path: Path):
     out = tmp_path / "prim"
     config = BenchmarkConfig(robots=("ur5",), methods=("cga", "pinocchio"), samples=3,

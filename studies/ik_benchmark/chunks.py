@@ -42,7 +42,9 @@ class Chunk:
     """Samples ``start..stop-1`` of ``chain`` solved by ``method`` with ``options``.
 
     ``seed``: the protocol seed; ``timeout_s``: the wall-time limit of ``within_timeout``;
-    ``targets``: ``"pose"`` (the protocol's full poses) or a primitive family."""
+    ``targets``: ``"pose"`` (the protocol's full poses) or a primitive family; ``revision``:
+    the method's :attr:`IKMethod.revision` (a changed algorithm gives new partitions, so a rerun
+    never reuses rows the old code wrote)."""
 
     chain: str
     method: str
@@ -52,6 +54,7 @@ class Chunk:
     timeout_s: float
     options: tuple[tuple[str, Any], ...]
     targets: str = "pose"
+    revision: int = 0
 
     @property
     def solves(self) -> int:
@@ -62,6 +65,8 @@ class Chunk:
         payload = {**asdict(self), "protocol": PROTOCOL_VERSION, "tolerance": TOLERANCE}
         if self.targets == "pose":  # the fingerprints of pose chunks from before families
             del payload["targets"]
+        if self.revision == 0:  # the fingerprints of chunks from before method revisions
+            del payload["revision"]
         text = json.dumps(payload, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
@@ -110,7 +115,17 @@ def plan_chunks(
                 for start in range(0, n, size):
                     stop = min(n, start + size)
                     chunks.append(
-                        Chunk(chain, method, start, stop, seed, timeout_s, resolved, family)
+                        Chunk(
+                            chain,
+                            method,
+                            start,
+                            stop,
+                            seed,
+                            timeout_s,
+                            resolved,
+                            family,
+                            entry.revision,
+                        )
                     )
     return chunks
 

@@ -64,6 +64,9 @@ class IKMethod:
             pose of :func:`studies.ik_benchmark.primitives.primitive_pose` (the free parameters
             drawn at random: a full-pose method's workaround).
         tasks_doc: the doc line of its task solver when it differs from ``doc``.
+        revision: raised whenever a change of the method's code changes its results; it is
+            part of every chunk's fingerprint, so a rerun into the same output recomputes
+            that method's rows instead of reusing those of the old code.
     """
 
     doc: str
@@ -75,6 +78,7 @@ class IKMethod:
     build_tasks: Callable[[IKChain, Mapping[str, Any]], TaskSolver] | None = None
     full_pose_tasks: bool = False
     tasks_doc: str = ""
+    revision: int = 0
 
     def doc_for(self, targets: str) -> str:
         """The doc line for a run on ``targets`` (``pose`` or ``primitives``)."""
