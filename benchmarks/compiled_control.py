@@ -249,7 +249,8 @@ def section_compiled_simulate() -> None:
 FIRST_CALL = """
 import time
 tic = time.perf_counter()
-import numpy as np, robots
+import numpy as np
+from cgactl import robots
 from cgactl.control import CircleReference, TaskLaw, TrackingController, simulate
 chain = robots.load("paper_arm").cga_chain("arm")
 c = TrackingController(chain, TaskLaw(error_path="cga"))

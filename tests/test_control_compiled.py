@@ -211,7 +211,7 @@ def test_path_switch_context_and_environment() -> None:
     with pytest.raises(UnknownNameError), use_path("fast"):
         pass
     code = (
-        "import numpy as np, robots; from cgactl.control import *;"
+        "import numpy as np; from cgactl import robots; from cgactl.control import *;"
         "c = TrackingController(robots.load('paper_arm').cga_chain('arm'), TaskLaw());"
         "print(simulate(c, CircleReference(), np.zeros(6), dt=0.1, duration=0.2).path)"
     )

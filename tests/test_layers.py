@@ -17,7 +17,13 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_SIDE = ("robots", "baselines", "studies", "reports")
 LAYER = {"cgactl": 0, "robots": 1, "baselines": 1, "studies": 2, "reports": 3}
-OLD_IMPORT = re.compile(r"^\s*(from|import)\s+(baselines|robots|studies|reports)\b", re.M)
+#: an import of a folder's old top-level name: on a line of its own, or inside a string of code
+#: (after a newline escape, a quote or a semicolon), also as one name of several
+OLD_IMPORT = re.compile(
+    r"(?:^|\\n|[;\"'])\s*(?:from\s+(?:baselines|robots|studies|reports)[\s.]"
+    r"|import\s+(?:[\w.]+(?:\s+as\s+\w+)?\s*,\s*)*(?:baselines|robots|studies|reports)\b)",
+    re.M,
+)
 
 
 def _layer(module: str) -> int | None:
@@ -85,7 +91,7 @@ def test_the_library_does_not_name_the_study_side() -> None:
 def test_nothing_imports_the_old_top_level_names() -> None:
     files = [f for _, f in _sources()]
     files += sorted((ROOT / "tests").rglob("*.py")) + sorted((ROOT / "benchmarks").rglob("*.py"))
-    files += sorted((ROOT / "docs").rglob("*.md")) + [ROOT / "README.md"]
+    files += [*sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]
     offenders = [str(f.relative_to(ROOT)) for f in files if OLD_IMPORT.search(f.read_text())]
     assert not offenders, offenders
 

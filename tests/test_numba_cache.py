@@ -19,7 +19,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 WORKLOAD = """
-import numpy as np, robots
+import numpy as np
+from cgactl import robots
 from cgactl.control import CircleReference, TaskLaw, TrackingController, simulate
 from cgactl.control.compiled import CompiledStep
 from cgactl.ik import CgaIK, pose_error

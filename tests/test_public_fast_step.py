@@ -250,7 +250,7 @@ def test_a_controller_without_a_compiled_form_steps_in_python() -> None:
 
 def test_the_environment_selects_the_python_step() -> None:
     code = (
-        "import numpy as np, robots; from cgactl.control import *;"
+        "import numpy as np; from cgactl import robots; from cgactl.control import *;"
         "c = TrackingController(robots.load('paper_arm').cga_chain('arm'), TaskLaw());"
         "s = CircleReference().sample(0.0); c.step(0.0, np.zeros(6), s);"
         "print(c._fast[2].step(0.0, np.zeros(6), s) is None)"

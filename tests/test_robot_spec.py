@@ -288,7 +288,7 @@ def test_a_plugin_package_adds_a_robot(tmp_path):
         'description = "a two-joint arm"\nurdf = "dup.urdf"\n[chains.arm]\ntip = "wrist"\n'
     )
     (site / "my_robot_plugin" / "__init__.py").write_text(
-        "from pathlib import Path\nfrom robots import RobotFile\n"
+        "from pathlib import Path\nfrom cgactl.robots import RobotFile\n"
         'ROBOT = RobotFile(Path(__file__).parent / "my_arm.toml")\n'
     )
     info = site / "my_robot_plugin-0.1.dist-info"
@@ -298,7 +298,7 @@ def test_a_plugin_package_adds_a_robot(tmp_path):
     study_path = tmp_path / "s.toml"
     study_path.write_text(HEAD + 'robot = "my_arm"\n' + TAIL)
     script = (
-        "import robots\nfrom studies.spec import load_study\n"
+        "from cgactl import robots\nfrom cgactl.studies.spec import load_study\n"
         "assert 'my_arm' in robots.names()\n"
         f"study = load_study({str(study_path)!r})\n"
         "print(study.robot, robots.load('my_arm').chain('arm').joint_names)\n"

@@ -114,7 +114,7 @@ def test_the_lock_refuses_without_waiting_when_asked_and_is_reentrant(tmp_path: 
     out = tmp_path / "out"
     holder = subprocess.Popen(
         [sys.executable, "-c",
-         "import sys, time\nfrom studies.run_lock import output_lock\n"
+         "import sys, time\nfrom cgactl.studies.run_lock import output_lock\n"
          f"with output_lock({str(out)!r}):\n    print('held', flush=True)\n    time.sleep(60)"],
         cwd=ROOT, env=cli_env(), stdout=subprocess.PIPE, text=True,
     )  # fmt: skip
