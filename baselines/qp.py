@@ -87,7 +87,8 @@ class QPController:
             joint_names=list(kinematics.joint_names),
             **qp_options,
         )
-        self._fast = fast_path(self)
+        limits = (self.lower, self.upper, self.velocity_limit, self.dt)
+        self._fast = fast_path(kinematics, law, self.qp, limits, self.python_step)
 
     @property
     def dof(self) -> int:
@@ -122,7 +123,7 @@ class QPController:
         limits = (q, self.lower, self.upper, self.velocity_limit, self.dt)
         if box_into(*limits, qp.limit_tolerance, lb, ub) >= 0:  # raises JointLimitError:
             velocity_bounds(*limits, joint_names=qp.joint_names, limit_tolerance=qp.limit_tolerance)
-        qdot = qp._solve_box(task.J, task.v, lb, ub)
+        qdot = qp.solve_box(task.J, task.v, lb, ub)
         measure = task.J_x if self.law.h_measure == "position" else task.J_independent
         # α is the adaptive (eq. 43) damping: none here; ε is in self.qp.regularization
         return qdot, kin, SolveInfo(task, 0.0, manipulability(measure))

@@ -119,6 +119,19 @@ class QPBackend:
         self._y_prev: FloatArray | None = None
         self._sense: dict[int, NDArray[np.intc]] = {}  # daqp's constraint types (inequalities)
 
+    def assemble(
+        self, J: FloatArray, v: FloatArray, P: FloatArray | None = None,
+        p: FloatArray | None = None,
+    ) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+        """The least-squares QP of every QP path: ``P = JᵀJ + εI`` (n, n) and ``p = −Jᵀv``
+        (n,) for the task ``(J (k, n), v (k,))``, into ``P``, ``p`` when given."""
+        JT = J.T
+        P = np.matmul(JT, J, out=P)
+        P += self._regularization_matrix
+        p = np.matmul(JT, v, out=p)
+        np.negative(p, out=p)
+        return P, p
+
     # ------------------------------------------------------------------ OSQP
     def osqp_settings(self) -> dict[str, Any]:
         """The OSQP settings: quiet, the tolerances, no polishing, warm starting, then

@@ -26,6 +26,7 @@ import qpsolvers
 import scipy.sparse as sparse
 from numpy.typing import NDArray
 
+from cgactl.baselines import qp_active_set as active_set
 from cgactl.baselines.errors import QPSolveError
 from cgactl.baselines.qp_common import SOLVER_INFINITY, QPBackend
 from cgactl.errors import InvalidInputError, ShapeError
@@ -69,8 +70,7 @@ class ConstrainedQP(QPBackend):
                 raise QPSolveError(
                     self.solver, "non-finite data", {"name": name}, f"{name} has NaN/inf"
                 )
-        P = J.T @ J + self._regularization_matrix
-        p = -(J.T @ v)
+        P, p = self.assemble(J, v)
         lo = np.concatenate([np.maximum(lb, -SOLVER_INFINITY), np.maximum(g_lo, -SOLVER_INFINITY)])
         hi = np.concatenate([np.minimum(ub, SOLVER_INFINITY), np.minimum(g_hi, SOLVER_INFINITY)])
         if np.any(lo > hi):
@@ -81,50 +81,58 @@ class ConstrainedQP(QPBackend):
                 self._data(P, p, G, lo, hi),
                 f"rows {bad}",
             )
-        A = np.vstack([np.eye(n), G])
+        return np.minimum(np.maximum(self.solve_rows(P, p, G, lo, hi), lb), ub)
+
+    def solve_rows(
+        self, P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray,
+        Ax: FloatArray | None = None,
+    ) -> FloatArray:  # fmt: skip
+        """The minimiser x (not clipped) of the assembled QP ``P``, ``p`` (:meth:`assemble`)
+        under ``lo ≤ [I; G] x ≤ hi`` (bounds within ±SOLVER_INFINITY, lo ≤ hi); ``Ax``: the
+        values of ``[I; G]`` in OSQP's CSC order when the caller has them. Raises
+        :class:`QPSolveError` when the backend fails."""
+        n = self.n
         if self.solver == "osqp":
-            x = self._osqp_solve(P, p, A, lo, hi)
-        elif self.solver == "daqp":
+            return self._osqp_solve(P, p, G, lo, hi, self._a_values(G) if Ax is None else Ax)
+        if self.solver == "daqp":
             used = G.any(axis=1) | (lo[n:] > 0.0) | (hi[n:] < 0.0)  # zero rows are vacuous
             keep = np.concatenate([np.ones(n, dtype=bool), used])
             found = self._daqp(P, p, np.ascontiguousarray(G[used]), lo[keep], hi[keep],
                                (lo[n:] == hi[n:])[used])  # fmt: skip
             if found is None:
                 raise QPSolveError("daqp", self.last_status, self._data(P, p, G, lo, hi))
-            x = found
-        else:
-            x = self._qpsolvers(P, p, G, lo, hi)
-        return np.minimum(np.maximum(x, lb), ub)
+            return found
+        return self._qpsolvers(P, p, G, lo, hi)
 
     # ------------------------------------------------------------------ backends
     def _data(
         self, P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray
     ) -> dict[str, Any]:
-        return {"P": P, "q": p, "G": G, "l": lo, "u": hi, "solver": self.solver}
+        return {"P": P.copy(), "q": p.copy(), "G": G.copy(), "l": lo.copy(), "u": hi.copy(),
+                "solver": self.solver}  # fmt: skip
 
     def _osqp_solve(
-        self, P: FloatArray, p: FloatArray, A: FloatArray, lo: FloatArray, hi: FloatArray
-    ) -> FloatArray:
+        self, P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray,
+        Ax: FloatArray,
+    ) -> FloatArray:  # fmt: skip
         Px = P[self._triu_rows, self._triu_cols]
-        Ax = self._a_values(A)
         if self._osqp is None:
-            self._setup(Px, Ax, p, lo, hi)
+            self._setup(Px, Ax.copy(), p.copy(), lo.copy(), hi.copy())
         solved = self._osqp_run(Px, Ax, p, lo, hi)
         if solved is None:
-            raise QPSolveError("osqp", self.last_status, self._data(P, p, A[self.n :], lo, hi))
+            raise QPSolveError("osqp", self.last_status, self._data(P, p, G, lo, hi))
         x, y = solved
-        if self.refine:
-            refined = refine_on_active_set(P, p, A, lo, hi, x, y)
-            if refined is not None:
-                self.last_refined = True
-                return refined
+        refined = np.empty(self.n)
+        if self.refine and active_set.refine(P, p, G, lo, hi, x, y, True, refined):
+            self.last_refined = True
+            return refined
         return x
 
-    def _a_values(self, A: FloatArray) -> FloatArray:
+    def _a_values(self, G: FloatArray) -> FloatArray:
         """CSC values of A = [I; G]: column j holds row j (1) then rows n..n+m-1."""
         block = np.empty((1 + self.m, self.n))
         block[0] = 1.0
-        block[1:] = A[self.n :]
+        block[1:] = G
         return block.ravel(order="F")
 
     def _setup(
@@ -162,54 +170,3 @@ class ConstrainedQP(QPBackend):
         if not solution.found or x is None or not np.all(np.isfinite(x)):
             raise QPSolveError(self.solver, self.last_status, self._data(P, p, G, lo, hi))
         return np.asarray(x, dtype=np.float64)
-
-
-def refine_on_active_set(
-    P: FloatArray,
-    p: FloatArray,
-    A: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    x: FloatArray,
-    y: FloatArray,
-) -> FloatArray | None:
-    """Exact minimiser on the active set guessed from OSQP's ``(x, y)``, or None if not KKT.
-
-    Row i is active at its lower bound when ``A_i x − l_i < −y_i`` and at its upper bound when
-    ``u_i − A_i x < y_i`` (OSQP's polishing rule; equality rows always). One least-squares KKT
-    solve ``[P Aᵀ; A 0] [x; λ] = [−p; b]`` on the active rows (dependent rows allowed) gives the
-    candidate, kept only if it is feasible and the multipliers have the right signs."""
-    Ax = A @ x
-    zero_row = ~A.any(axis=1)  # padding rows (0 ≤ 0·x ≤ 0) constrain nothing
-    equal = (lo == hi) & ~zero_row
-    at_lower = (((Ax - lo) < -y) & ~zero_row) | equal
-    at_upper = ((hi - Ax) < y) & ~at_lower & ~zero_row
-    active = at_lower | at_upper
-    n = P.shape[0]
-    A_act = A[active]
-    b_act = np.where(at_lower, lo, hi)[active]
-    k = A_act.shape[0]
-    K = np.zeros((n + k, n + k))
-    K[:n, :n] = P
-    K[:n, n:] = A_act.T
-    K[n:, :n] = A_act
-    rhs = np.concatenate([-p, b_act])
-    try:
-        solution = np.linalg.solve(K, rhs)
-    except np.linalg.LinAlgError:  # dependent active rows: the least-squares KKT point
-        solution = np.linalg.lstsq(K, rhs, rcond=None)[0]
-        if float(np.abs(K @ solution - rhs).max()) > 1e-11 * (1.0 + float(np.abs(rhs).max())):
-            return None
-    candidate, multipliers = solution[:n], solution[n:]
-    if not np.isfinite(solution).all():
-        return None
-    scale = 1.0 + float(np.abs(candidate).max())
-    residual = A @ candidate
-    if (residual < lo - 1e-12 * scale).any() or (residual > hi + 1e-12 * scale).any():
-        return None
-    sign_tol = 1e-9 * (1.0 + float(np.abs(p).max()))
-    lower_only = (at_lower & ~equal)[active]
-    upper_only = at_upper[active]
-    if (multipliers[lower_only] > sign_tol).any() or (multipliers[upper_only] < -sign_tol).any():
-        return None
-    return np.asarray(candidate, dtype=np.float64)

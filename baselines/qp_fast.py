@@ -1,10 +1,11 @@
-"""The fast path of :class:`baselines.qp.QPController`: compiled rows, a direct QP solve.
+"""The fast path of :class:`baselines.qp.QPController`: compiled rows, the same QP solve.
 
 For a :class:`~cgactl.control.TaskLaw` over a :class:`~cgactl.SerialChain` with the ``daqp``
 or ``osqp`` backend, one step is one numba call (:func:`baselines.qp_rows.qp_rows`: kinematics,
-errors, task rows, velocity box, P, p and the diagnostics, written into arrays allocated once)
-and one solver call on those arrays (daqp directly; the controller's persistent, warm-started
-OSQP problem with the exact active-set refinement compiled). :meth:`QPFastPath.step` builds the
+errors, task rows, velocity box and the diagnostics, written into arrays allocated once) and
+the Python path's QP on those arrays (:meth:`~baselines.qp_solver.QPDifferentialIK.solve_box`:
+the one assembly, daqp or the controller's persistent, warm-started OSQP problem, and the one
+active-set refinement of :mod:`baselines.qp_active_set`). :meth:`QPFastPath.step` builds the
 ``ControlOutput`` the Python path builds; :meth:`QPFastPath.run` is a whole zero-order-hold
 closed loop, recording into one preallocated array (the loop itself stays in Python around the
 solver call). Anything the fast path cannot take (other inputs, a failing step) is handed back
@@ -14,14 +15,15 @@ to the Python path, which raises its specific errors.
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Any, NoReturn
+from collections.abc import Callable
+from typing import Any, NoReturn
 
 import numpy as np
-import scipy.sparse as sparse
 from numpy.typing import NDArray
 
 from cgactl.baselines import qp_rows as rows
 from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_solver import QPDifferentialIK
 from cgactl.chain.result import ChainKinematics, PackedKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput, SolveInfo
@@ -33,14 +35,8 @@ from cgactl.control.law import Task
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import CgaError, SimulationError
 
-if TYPE_CHECKING:
-    from cgactl.baselines.qp import QPController
-
 FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)
-_maximum, _minimum = np.maximum, np.minimum
-_new = object.__new__
-_isfinite = np.isfinite
 #: backends the fast path calls directly
 SOLVERS = ("daqp", "osqp")
 
@@ -48,16 +44,23 @@ SOLVERS = ("daqp", "osqp")
 class QPFastPath:
     """Buffers and calls of the fast path of one :class:`~baselines.qp.QPController`.
 
-    Build it with :func:`fast_path` (None when the controller has no fast path).
+    Build it with :func:`fast_path` (None when the controller has no fast path): ``chain`` is
+    the SerialChain, ``law`` the law's compiled parameters, ``qp`` the controller's solver,
+    ``limits`` its ``(lower, upper, velocity_limit, dt)`` and ``python_step`` its readable
+    step (which a failing step of :meth:`run` replays for its error).
     """
 
-    def __init__(self, controller: QPController, chain: FloatArray, law: FloatArray) -> None:
-        self.controller = controller
-        self.owner = controller.kinematics._data  # type: ignore[attr-defined]  # a SerialChain
+    def __init__(
+        self, chain: SerialChain, law: FloatArray, qp: QPDifferentialIK,
+        limits: tuple[FloatArray, FloatArray, FloatArray, float],
+        python_step: Callable[[float, FloatArray, ReferenceSample], ControlOutput],
+    ) -> None:  # fmt: skip
+        self.owner = chain.packed
+        self.python_step = python_step
         self._diag: list[float] = []
-        self.qp = controller.qp
-        n = self.n = controller.dof
-        self.chain, self.law = chain, law
+        self.qp = qp
+        n = self.n = qp.n
+        self.chain, self.law = np.ascontiguousarray(chain.packed), law
         self.n_o = 6 if law[lay.L_MODE] == 1.0 else 3
         combination = law[lay.L_COMB]
         if combination == lay.POSITION:
@@ -66,69 +69,23 @@ class QPFastPath:
             self.row0, self.m, self.ni = 3, self.n_o, (4 if self.n_o == 6 else 2)
         else:
             self.row0, self.m, self.ni = 0, 3 + self.n_o, 5
+        lower, upper, velocity_limit, dt = limits
         self.box = np.concatenate(
-            [controller.lower, controller.upper, controller.velocity_limit,
-             [controller.dt, self.qp.limit_tolerance, self.qp.regularization]]
-        )  # fmt: skip
+            [lower, upper, velocity_limit, [dt, qp.limit_tolerance, qp.regularization]]
+        )
         self.work = np.zeros(rows.work_size(n))
         self.o = rows.offsets(n)
-        *_, o_P, o_p, o_lb, o_ub, o_Px, size = self.o
+        _, _, _, o_v, o_J, o_ind, o_lb, o_ub, size = self.o
         self.out = out = np.zeros(size)
-        self.P = out[o_P:o_p].reshape(n, n)
-        self.p, self.lb, self.ub = out[o_p:o_lb], out[o_lb:o_ub], out[o_ub:o_Px]
-        self.Px = out[o_Px:size]
+        r0, m = self.row0, self.m
+        self.J = out[o_J:o_ind].reshape(9, n)[r0 : r0 + m]
+        self.v = out[o_v + r0 : o_v + r0 + m]
+        self.lb, self.ub = out[o_lb:o_ub], out[o_ub:size]
         self.ref = np.zeros(lay.REF_SIZE)
-        self.K, self.rhs, self.refined = np.zeros((n, n)), np.zeros(n), np.zeros(n)
-        self._sense = np.zeros(n, dtype=np.intc)  # daqp: every box row an inequality
-        if self.qp.solver == "daqp":
-            from daqp import solve  # as QPBackend._daqp: imported when daqp is the backend
 
-            self._daqp_solve = solve
-        self._solve = self._daqp if self.qp.solver == "daqp" else self._osqp
-
-    # ------------------------------------------------------------------ the solve
-    def _failure(self) -> QPSolveError:
-        """The QPSolveError of the Python path for the problem in the buffers."""
-        qp, (_, _, _, o_v, o_J, o_ind, *_) = self.qp, self.o
-        J = self.out[o_J:o_ind].reshape(9, self.n)[self.row0 : self.row0 + self.m].copy()
-        v = self.out[o_v + self.row0 : o_v + self.row0 + self.m].copy()
-        extra = {"iterations": qp.last_iterations} if qp.solver == "osqp" else {}
-        problem = qp._problem(self.P, self.p, self.lb.copy(), self.ub.copy(), J, v, **extra)
-        return QPSolveError(qp.solver, qp.last_status, problem)
-
-    def _daqp(self) -> FloatArray:
-        """``QPBackend._daqp`` with its arguments prepared once (box rows only)."""
-        qp = self.qp
-        x, _, exitflag, info = self._daqp_solve(
-            self.P, self.p, qp._no_rows, self.ub, self.lb, self._sense, **qp.solver_options
-        )
-        qp.last_iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
-        qp.last_refined = False
-        if exitflag > 0 and _isfinite(x).all():
-            qp.last_status = "solved"
-            return np.asarray(x, dtype=np.float64)
-        qp.last_status = "solved" if exitflag > 0 else f"daqp exit flag {exitflag}"
-        raise self._failure()
-
-    def _osqp(self) -> FloatArray:
-        qp = self.qp
-        if qp._osqp is None:
-            n = self.n
-            P_pattern = sparse.csc_matrix(
-                (self.Px.copy(), qp._triu_rows, qp._P_indptr), shape=(n, n)
-            )
-            eye = sparse.csc_matrix((np.ones(n), np.arange(n), np.arange(n + 1)), shape=(n, n))
-            qp._osqp_setup(P_pattern, self.p, eye, self.lb, self.ub)
-        solved = qp._osqp_run(self.Px, None, self.p, self.lb, self.ub)
-        if solved is None:
-            raise self._failure()
-        x, y = solved
-        if qp.refine and rows.refine_box(
-            self.P, self.p, self.lb, self.ub, x, y, self.K, self.rhs, self.refined
-        ):
-            qp.last_refined = True
-            return self.refined.copy()
-        return x
+    def solve(self) -> FloatArray:
+        """q̇ of the QP in the buffers, by the Python path's solve (raises its QPSolveError)."""
+        return self.qp.solve_box(self.J, self.v, self.lb, self.ub)
 
     # ------------------------------------------------------------------ one step
     def _solved(self, q: Any, ref: Any) -> tuple[FloatArray, float] | None:
@@ -143,12 +100,8 @@ class QPFastPath:
         start = time.perf_counter()
         if rows.qp_rows(self.chain, self.law, q, buf, self.box, self.work, self.out) != lay.OK:
             return None
-        x = self._solve()
-        qdot = _minimum(_maximum(x, self.lb), self.ub)
-        elapsed = time.perf_counter() - start
-        qp = self.qp
-        qp._last_raw, qp._last_clipped = x, qdot
-        return qdot, elapsed
+        qdot = self.solve()
+        return qdot, time.perf_counter() - start
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """``controller.step(t, q, ref)``, or None (then the Python path takes the step)."""
@@ -175,15 +128,13 @@ class QPFastPath:
     def _results(self) -> tuple[PackedKinematics, SolveInfo]:
         """The kinematics and the SolveInfo of the step in the buffers, as views into one copy
         of them (``_diag`` holds the diagnostics as floats)."""
-        _, o_E, o_diag, o_v, o_J, o_ind, o_P, *_ = self.o
-        c = self.out[:o_P].copy()
+        _, o_E, o_diag, o_v, o_J, o_ind, o_lb, *_ = self.o
+        c = self.out[:o_lb].copy()
         n, n_o, r0, m = self.n, self.n_o, self.row0, self.m
-        kin = _new(PackedKinematics)
-        d = kin.__dict__
-        d["_packed"], d["_owner"] = c[:o_E], self.owner
+        kin = PackedKinematics.wrap(c[:o_E], self.owner)
         J_all = c[o_J:o_ind].reshape(9, n)
         v_all = c[o_v : o_v + 3 + n_o]
-        J_ind = c[o_ind:o_P].reshape(6, n)[: self.ni]
+        J_ind = c[o_ind:o_lb].reshape(6, n)[: self.ni]
         e_p, e_o = c[o_E : o_E + 3], c[o_E + 3 : o_E + 3 + n_o]
         self._diag = diag = c[o_diag:o_v].tolist()
         task = Task(
@@ -209,7 +160,7 @@ class QPFastPath:
         rec = np.empty((n, width))
         rec[0, :dof] = q0
         x = np.zeros(dof)
-        step, solve, dt = rows.loop_step, self._solve, float(dt)
+        step, solve, dt = rows.loop_step, self.solve, float(dt)
         args = (self.chain, self.law, params, dt, self.box, self.work)
         out = self.out
         start = time.perf_counter()
@@ -228,7 +179,7 @@ class QPFastPath:
     def _replay(self, reference: Any, k: int, t: float, q: FloatArray, code: int) -> NoReturn:
         """Raise what the Python path raises for the failed step k (SimulationError)."""
         try:
-            self.controller.python_step(t, q, reference.sample(t))
+            self.python_step(t, q, reference.sample(t))
         except (CgaError, np.linalg.LinAlgError) as exc:
             raise SimulationError(k, t, str(exc)) from exc
         reason = lay.FAILURES.get(code, "the configuration is outside the joint limits")
@@ -258,13 +209,17 @@ class QPFastPath:
         return arrays
 
 
-def fast_path(controller: QPController) -> QPFastPath | None:
-    """The fast path of a QPController: a TaskLaw (not ``priority``) over a SerialChain with
-    the daqp or osqp backend; None otherwise."""
-    kin = controller.kinematics
-    if type(kin) is not SerialChain or controller.qp.solver not in SOLVERS:
+def fast_path(
+    kinematics: Any, law: Any, qp: QPDifferentialIK,
+    limits: tuple[FloatArray, FloatArray, FloatArray, float],
+    python_step: Callable[[float, FloatArray, ReferenceSample], ControlOutput],
+) -> QPFastPath | None:  # fmt: skip
+    """The fast path of a QPController (:class:`QPFastPath`'s arguments, with the controller's
+    kinematics provider and TaskLaw): a TaskLaw (not ``priority``) over a SerialChain with the
+    daqp or osqp backend; None otherwise."""
+    if type(kinematics) is not SerialChain or qp.solver not in SOLVERS:
         return None
-    law = law_params(controller.law)
-    if law is None or law[lay.L_COMB] == lay.PRIORITY:
+    params = law_params(law)
+    if params is None or params[lay.L_COMB] == lay.PRIORITY:
         return None
-    return QPFastPath(controller, np.ascontiguousarray(kin._data), law)
+    return QPFastPath(kinematics, params, qp, limits, python_step)

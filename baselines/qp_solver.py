@@ -29,6 +29,7 @@ import scipy.sparse as sparse
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from cgactl.baselines import qp_active_set as active_set
 from cgactl.baselines.errors import JointLimitError, QPSolveError
 from cgactl.baselines.qp_common import SOLVER_INFINITY, QPBackend, controller_limits
 from cgactl.errors import ShapeError
@@ -37,7 +38,7 @@ from cgactl.validation import bounds, real_array
 FloatArray = NDArray[np.float64]
 _ND = np.ndarray
 _F64 = np.dtype(np.float64)
-_maximum, _minimum, _matmul = np.maximum, np.minimum, np.matmul
+_maximum, _minimum = np.maximum, np.minimum
 _isfinite = np.isfinite
 
 __all__ = ["SOLVER_INFINITY", "QPDifferentialIK", "box_into", "velocity_bounds"]
@@ -188,7 +189,7 @@ class QPDifferentialIK(QPBackend):
             joint_names=self.joint_names,
             limit_tolerance=self.limit_tolerance,
         )
-        return self._solve_box(J, v, lb, ub)
+        return self.solve_box(J, v, lb, ub)
 
     def solve_bounded(self, J: ArrayLike, v: ArrayLike, lb: ArrayLike, ub: ArrayLike) -> FloatArray:
         """q̇ ``(n,)`` minimising the task cost under the velocity box ``lb ≤ q̇ ≤ ub`` [unit/s].
@@ -197,10 +198,11 @@ class QPDifferentialIK(QPBackend):
         tolerance (``last_bound_violation`` holds what was clipped). An empty box (lb > ub)
         raises :class:`QPSolveError`.
         """
-        return self._solve_box(J, v, bounds(lb, "lb", self.n), bounds(ub, "ub", self.n))
+        return self.solve_box(J, v, bounds(lb, "lb", self.n), bounds(ub, "ub", self.n))
 
-    def _solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
-        """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN."""
+    def solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
+        """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN (the
+        step of both paths of :class:`baselines.qp.QPController`)."""
         n = self.n
         J_arr: Any = J
         if type(J) is not _ND or J.dtype is not _F64 or J.ndim != 2:
@@ -218,11 +220,7 @@ class QPDifferentialIK(QPBackend):
             real_array(v_arr, "v", v_arr.shape, detail="pass finite values")
         lb_arr = _maximum(lb, -SOLVER_INFINITY)
         ub_arr = _minimum(ub, SOLVER_INFINITY)
-        JT = J_arr.T
-        P = _matmul(JT, J_arr, out=self._P)
-        P += self._regularization_matrix
-        p = _matmul(JT, v_arr, out=self._p)
-        np.negative(p, out=p)
+        P, p = self.assemble(J_arr, v_arr, self._P, self._p)
         if self.solver == "osqp":
             x = self._solve_osqp(P, p, lb_arr, ub_arr, J_arr, v_arr)
         elif self.solver == "daqp":
@@ -258,10 +256,10 @@ class QPDifferentialIK(QPBackend):
         return {
             "P": P.copy(),
             "q": p.copy(),
-            "lb": lb,
-            "ub": ub,
-            "J": J,
-            "v": v,
+            "lb": lb.copy(),
+            "ub": ub.copy(),
+            "J": J.copy(),
+            "v": v.copy(),
             "regularization": self.regularization,
             "solver": self.solver,
             **extra,
@@ -298,11 +296,10 @@ class QPDifferentialIK(QPBackend):
                 self._problem(P, p, lb, ub, J, v, iterations=self.last_iterations),
             )  # fmt: skip
         x, y = solved
-        if self.refine:
-            refined = _refine_on_active_set(P, p, lb, ub, x, y)
-            if refined is not None:
-                self.last_refined = True
-                return refined
+        refined = np.empty(self.n)
+        if self.refine and active_set.refine(P, p, self._no_rows, lb, ub, x, y, False, refined):
+            self.last_refined = True
+            return refined
         return x
 
     def _solve_qpsolvers(
@@ -329,38 +326,3 @@ class QPDifferentialIK(QPBackend):
                 self._problem(P, p, lb, ub, J, v, x=None if x is None else np.array(x)),
             )
         return np.asarray(x, dtype=np.float64)
-
-
-def _refine_on_active_set(
-    P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray, y: FloatArray
-) -> FloatArray | None:
-    """Exact minimiser on the active set guessed from OSQP's ``(x, y)``, or None if not KKT.
-
-    Lower bound i is taken active when ``x_i − lb_i < −y_i``, upper when ``ub_i − x_i < y_i``
-    (OSQP's own polishing rule). One dense n×n solve gives the free joints with the active
-    ones pinned to their bound; the candidate is kept only if it is feasible and the bound
-    multipliers (the gradient on active joints) have the right sign.
-    """
-    at_lower = (x - lb) < -y
-    at_upper = ((ub - x) < y) & ~at_lower
-    fixed = at_lower | at_upper
-    if fixed.any():
-        K = P.copy()
-        K[fixed] = 0.0
-        K[fixed, fixed] = 1.0
-        rhs = np.where(at_lower, lb, np.where(at_upper, ub, -p))
-    else:
-        K, rhs = P, -p
-    try:
-        candidate: FloatArray = np.linalg.solve(K, rhs).astype(np.float64, copy=False)
-    except np.linalg.LinAlgError:
-        return None
-    feasibility = 1e-12 * (1.0 + float(np.abs(candidate).max()))
-    if (candidate < lb - feasibility).any() or (candidate > ub + feasibility).any():
-        return None
-    if fixed.any():
-        gradient = P @ candidate + p
-        gradient_tol = 1e-9 * (1.0 + float(np.abs(p).max()))
-        if (gradient[at_lower] < -gradient_tol).any() or (gradient[at_upper] > gradient_tol).any():
-            return None
-    return candidate

@@ -10,7 +10,6 @@ what :class:`baselines.qp_task_fast.TaskQPFastPath` calls.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
@@ -26,12 +25,8 @@ from cgactl.control.compiled.step import _finite
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.compiled.task_form import StackForm
 
-if TYPE_CHECKING:
-    from cgactl.baselines.qp_task_fast import TaskQPFastPath
-
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-_new = object.__new__
 
 
 @njit(cache=True)
@@ -110,33 +105,29 @@ class ChainTasks:
     :class:`~baselines.qp_task_fast.TaskQPFastPath`: the work arrays of the step and of the
     predicted state, :meth:`begin`, :meth:`predict` and the step's :meth:`kinematics`."""
 
-    def __init__(self, form: StackForm, owner: Any) -> None:
+    def __init__(self, form: StackForm, owner: FloatArray) -> None:
         self.form = form
         self.owner = owner
-        self.ref = np.zeros(lay.REF_SIZE)
         self.mats, self.cubes, self.vecs = form.workspace()
         self.ahead = form.workspace()
         self.every = np.arange(len(form.names), dtype=np.int64)
 
-    def begin(self, fp: TaskQPFastPath, q: FloatArray, t: float) -> int:
-        """The tasks and rows at (q, t, ``fp.ref``) into fp's buffers (:func:`begin`)."""
+    def begin(self, b: kern.LevelBuffers, q: FloatArray, t: float) -> int:
+        """The tasks and rows at (q, t, ``b.ref``) into b's arrays (:func:`begin`)."""
         f = self.form
-        return int(begin(f.chain, f.stack, f.rows, self.every, f.order, f.homes, fp.ineq,
-                         fp.rates, fp.box, q, t, fp.ref, self.mats, self.cubes, self.vecs,
-                         fp.lb, fp.ub, fp.Gi, fp.gi, fp.floor))  # fmt: skip
+        return int(begin(f.chain, f.stack, f.rows, self.every, f.order, f.homes, b.ineq,
+                         b.rates, b.box, q, t, b.ref, self.mats, self.cubes, self.vecs,
+                         b.lb, b.ub, b.Gi, b.gi, b.floor))  # fmt: skip
 
-    def predict(self, fp: TaskQPFastPath, q: FloatArray, dt: float, t_next: float) -> int:
-        """The exact step's check at ``q + dt fp.qdot`` and ``t_next`` (:func:`predict`)."""
+    def predict(self, b: kern.LevelBuffers, q: FloatArray, dt: float, t_next: float) -> int:
+        """The exact step's check at ``q + dt b.qdot`` and ``t_next`` (:func:`predict`)."""
         f = self.form
-        return int(predict(f.chain, f.stack, f.rows, fp.ineq, f.homes, q, fp.qdot, dt, t_next,
-                           fp.ref, fp.floor, *self.ahead, fp.Gi, fp.gi, fp.c))  # fmt: skip
+        return int(predict(f.chain, f.stack, f.rows, b.ineq, f.homes, q, b.qdot, dt, t_next,
+                           b.ref, b.floor, *self.ahead, b.Gi, b.gi, b.c))  # fmt: skip
 
     def kinematics(self) -> PackedKinematics:
         """The step's kinematics (a copy) as the chain's ``kinematics(q)`` returns them."""
         mats = self.mats
-        kin = _new(PackedKinematics)
-        d = kin.__dict__
-        d["_packed"] = np.concatenate([mats[tl.M_POSE].ravel(), self.vecs[tl.V_PL],
-                                       mats[tl.M_JXW].ravel(), mats[tl.M_JL].ravel()])  # fmt: skip
-        d["_owner"] = self.owner
-        return kin
+        packed = np.concatenate([mats[tl.M_POSE].ravel(), self.vecs[tl.V_PL],
+                                 mats[tl.M_JXW].ravel(), mats[tl.M_JL].ravel()])  # fmt: skip
+        return PackedKinematics.wrap(packed, self.owner)

@@ -20,13 +20,14 @@ specific errors; a solver failure raises the Python path's :class:`QPSolveError`
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.baselines import qp_task_rows as kern
 from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.qp_constrained import ConstrainedQP
 from cgactl.baselines.qp_task_chain import ChainTasks
 from cgactl.baselines.qp_task_feed import FedTasks, fed_tasks
 from cgactl.chain.result import PackedKinematics
@@ -44,7 +45,6 @@ from cgactl.control.tasks.controller import diagnostic_task, solve_info
 from cgactl.errors import CgaError, SimulationError
 
 if TYPE_CHECKING:
-    from cgactl.baselines.qp_tasks import TaskQPController
     from cgactl.control import SolveInfo
 
 FloatArray = NDArray[np.float64]
@@ -53,21 +53,47 @@ _ND, _F64 = np.ndarray, np.dtype(np.float64)
 Tasks = ChainTasks | FedTasks
 #: backends the fast path calls directly
 SOLVERS = ("osqp",)
-#: ``qp_solver.velocity_bounds``' default tolerance [rad or m], the one the controller uses
-LIMIT_TOLERANCE = 1e-9
+
+
+class TaskQPOwner(Protocol):
+    """What the fast path reads of its :class:`~baselines.qp_tasks.TaskQPController` (public
+    attributes; ``corrections`` it counts up)."""
+
+    kinematics: Any
+    law: Any
+    lower: FloatArray
+    upper: FloatArray
+    velocity_limit: FloatArray
+    dt: float
+    exact: bool
+    corrections: int
+    inequalities: list[int]
+    rates: FloatArray
+    task_names: tuple[str, ...]
+    all_tasks: tuple[Any, ...]
+    reference_offsets: tuple[int, int]
+    solver: str
+
+    @property
+    def dof(self) -> int: ...
+
+    def level_qps(self, sizes: list[int], inequalities: int) -> list[ConstrainedQP]: ...
+
+    def python_step(self, t: float, q: Any, ref: ReferenceSample) -> ControlOutput: ...
 
 
 class TaskQPFastPath:
     """Buffers and calls of the fast path of one TaskQPController (:func:`fast_path`)."""
 
-    def __init__(self, controller: TaskQPController, form: StackForm, tasks: Tasks) -> None:
+    def __init__(self, controller: TaskQPOwner, form: StackForm, tasks: Tasks,
+                 buffers: kern.LevelBuffers) -> None:  # fmt: skip
         self.controller = controller
         self.form = form
         self.tasks = tasks
+        self.buf = b = buffers
         n = self.n = controller.dof
-        self.mats, self.cubes, self.vecs, self.ref = tasks.mats, tasks.cubes, tasks.vecs, tasks.ref
-        self.ineq = np.array(controller._inequalities, dtype=np.int64)
-        self.rates = np.asarray(controller._rates, dtype=np.float64)
+        self.mats, self.cubes, self.vecs, self.ref = tasks.mats, tasks.cubes, tasks.vecs, b.ref
+        self.ineq, self.qdot, self.lb, self.ub = b.ineq, b.qdot, b.lb, b.ub
         sizes = [
             sum(int(form.rows[i, tl.T_NIND] if form.rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
                     else form.rows[i, tl.T_DIM]) for i in level)
@@ -76,52 +102,30 @@ class TaskQPFastPath:
         self.sizes = sizes
         self.lev = np.cumsum([0, *sizes]).astype(np.int64)
         self.held = np.minimum(self.lev[:-1], n).astype(np.int64)
-        args = controller._qp_args
-        self.eps = float(args["regularization"])
-        self.box = np.concatenate([controller.lower, controller.upper, controller.velocity_limit,
-                                   [controller.dt, LIMIT_TOLERANCE, self.eps]])  # fmt: skip
-        ni = self.ineq.size
-        m = ni + int(self.held.max())
-        self.lb, self.ub, self.qdot, self.refined = (
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(n),
-        )
-        self.Gi, self.gi, self.floor, self.c = (
-            np.zeros((ni, n)),
-            np.zeros(ni),
-            np.zeros(ni),
-            np.zeros(ni),
-        )
-        self.P, self.p, self.Px = np.zeros((n, n)), np.zeros(n), np.zeros(n * (n + 1) // 2)
+        m = self.ineq.size + int(self.held.max())
         self.lo, self.hi = np.zeros(n + m), np.zeros(n + m)
         self.Ax, self.Gk = np.zeros((m + 1) * n), np.zeros((max(m, 1), n))
+        self.P, self.p = np.zeros((n, n)), np.zeros(n)
         self.diag = np.zeros(tl.DIAG_SIZE)
 
     # ------------------------------------------------------------------ one step
     def _cascade(self) -> int:
-        """The level QPs in priority order (``TaskQPController._cascade``) into ``qdot``."""
-        c, n = self.controller, self.n
-        qps = c._level_qps(self.sizes[:-1], self.ineq.size)
-        P, p, Px, lo, hi, Ax, Gk = self.P, self.p, self.Px, self.lo, self.hi, self.Ax, self.Gk
+        """The level QPs in priority order (``TaskQPController._cascade``) into ``qdot``: the
+        constraints compiled, the QP's assembly, solve and refinement the Python path's."""
+        b, n = self.buf, self.n
+        qps = self.controller.level_qps(self.sizes[:-1], self.ineq.size)
+        lo, hi, Ax, Gk = self.lo, self.hi, self.Ax, self.Gk
         JA, VA = self.mats[tl.M_JA], self.vecs[tl.V_VA]
         for k, qp in enumerate(qps):
-            code = kern.assemble(k, self.lev, self.held, JA, VA, self.Gi, self.gi, self.lb,
-                                 self.ub, self.qdot, self.eps, P, p, Px, lo, hi, Ax,
-                                 Gk)  # fmt: skip
+            code = kern.assemble(k, self.lev, self.held, JA, VA, b.Gi, b.gi, b.lb, b.ub, b.qdot,
+                                 lo, hi, Ax, Gk)  # fmt: skip
             if code != lay.OK:
                 return int(code)
             m = qp.m
-            lo_k, hi_k, Ax_k = lo[: n + m], hi[: n + m], Ax[: (m + 1) * n]
-            if qp._osqp is None:
-                qp._setup(Px.copy(), Ax_k.copy(), p.copy(), lo_k.copy(), hi_k.copy())
-            got = qp._osqp_run(Px, Ax_k, p, lo_k, hi_k)
-            if got is None:
-                problem = qp._data(P.copy(), p.copy(), Gk[:m].copy(), lo_k.copy(), hi_k.copy())
-                raise QPSolveError("osqp", qp.last_status, problem)
-            qp.last_refined = kern.solved(qp.refine, P, p, Gk, m, lo_k, hi_k, *got, self.lb,
-                                          self.ub, self.refined, self.qdot)  # fmt: skip
+            P, p = qp.assemble(JA[self.lev[k] : self.lev[k + 1], :n],
+                               VA[self.lev[k] : self.lev[k + 1]], self.P, self.p)  # fmt: skip
+            x = qp.solve_rows(P, p, Gk[:m], lo[: n + m], hi[: n + m], Ax[: (m + 1) * n])
+            np.minimum(np.maximum(x, b.lb), b.ub, out=b.qdot)
         return lay.OK
 
     def _solve(self, q: FloatArray, t: float) -> int:
@@ -129,7 +133,7 @@ class TaskQPFastPath:
         diagnostics in the buffers. Returns OK or a failure code (the Python path then takes
         the step); raises QPSolveError as the Python path does."""
         f, c = self.form, self.controller
-        code = self.tasks.begin(self, q, t)
+        code = self.tasks.begin(self.buf, q, t)
         if code != lay.OK:
             return int(code)
         code = self._cascade()
@@ -137,7 +141,7 @@ class TaskQPFastPath:
             return code
         if c.exact and self.ineq.size:
             for _ in range(kern.MAX_CORRECTIONS + 1):
-                code = self.tasks.predict(self, q, c.dt, t + c.dt)
+                code = self.tasks.predict(self.buf, q, c.dt, t + c.dt)
                 if code == lay.OK:
                     break
                 if code != kern.AGAIN:
@@ -148,9 +152,9 @@ class TaskQPFastPath:
                     return code
             else:
                 raise QPSolveError(
-                    c.qps[-1].solver, "exact step did not converge",
-                    {"q": q, "qdot": self.qdot.copy(), "c": self.c.copy()},
-                    f"the inequalities stay {float(-self.c.min()):.3g} below the damper after "
+                    c.solver, "exact step did not converge",
+                    {"q": q, "qdot": self.qdot.copy(), "c": self.buf.c.copy()},
+                    f"the inequalities stay {float(-self.buf.c.min()):.3g} below the damper after "
                     f"{kern.MAX_CORRECTIONS} corrections",
                 )  # fmt: skip
         if kern.finish(f.stack, f.rows, f.measured, self.ref, self.mats, self.cubes, self.vecs,
@@ -200,7 +204,7 @@ class TaskQPFastPath:
         qdot, kin, info = self._results(ref)
         c = self.controller
         values = info.values  # type: ignore[attr-defined]  # a TaskSolveInfo
-        residuals = dict(zip(c._names, [value.residual for value in values], strict=True))
+        residuals = dict(zip(c.task_names, [value.residual for value in values], strict=True))
         return control_output(t, qdot, kin, info, c.law.h_measure, elapsed, residuals=residuals,
                               nullspace=True)  # fmt: skip
 
@@ -294,28 +298,31 @@ class TaskQPFastPath:
         res[:] = np.concatenate([np.ravel(r) for r in out.residuals.values()])
 
 
-def fast_path(controller: TaskQPController) -> TaskQPFastPath | str:
+def fast_path(controller: TaskQPOwner) -> TaskQPFastPath | str:
     """The fast path of a TaskQPController, or why it has none: its backend must be one of
     SOLVERS, its stack have a compiled form and its kinematics be a SerialChain (the compiled
     CGA tasks, :mod:`baselines.qp_task_chain`) or offer a ``task_feed`` hook (Pinocchio's
     compiled twins, :mod:`baselines.qp_task_feed`)."""
-    solver = controller._qp_args["solver"]
-    if solver not in SOLVERS:
-        return f"the QP backend {solver!r} has no fast path (only {', '.join(SOLVERS)})"
-    kin, law, offsets = controller.kinematics, controller.law, controller._offsets
+    if controller.solver not in SOLVERS:
+        return f"the QP backend {controller.solver!r} has no fast path (only {', '.join(SOLVERS)})"
+    kin, law, offsets = controller.kinematics, controller.law, controller.reference_offsets
+    limits = (controller.lower, controller.upper, controller.velocity_limit, controller.dt)
+    buffers = kern.LevelBuffers(np.array(controller.inequalities, dtype=np.int64),
+                                np.asarray(controller.rates, dtype=np.float64), limits)  # fmt: skip
     tasks: Tasks | str
     if type(kin) is SerialChain:
         form = task_list_form(kin, law, offsets, pinv_solved=False)
         if isinstance(form, str):
             return form
-        tasks = ChainTasks(form, kin._data)
+        tasks = ChainTasks(form, kin.packed)
     elif callable(getattr(kin, "task_feed", None)):
         form = list_form(law, offsets, controller.dof, pinv_solved=False)
         if isinstance(form, str):
             return form
-        tasks = fed_tasks(controller, form)
+        inequalities = [law.tasks[i] for i in controller.inequalities]
+        tasks = fed_tasks(kin, controller.all_tasks, inequalities, form, buffers.ref)
     else:
         return f"its kinematics {type(kin).__name__} is not a SerialChain and has no task_feed hook"
     if isinstance(tasks, str):
         return tasks
-    return TaskQPFastPath(controller, form, tasks)
+    return TaskQPFastPath(controller, form, tasks, buffers)

@@ -12,23 +12,18 @@ evaluates them) into separate buffers, then :func:`~baselines.qp_task_rows.ahead
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.baselines import qp_task_rows as kern
 from cgactl.chain.result import PackedKinematics
-from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.task_form import StackForm
-
-if TYPE_CHECKING:
-    from cgactl.baselines.qp_task_fast import TaskQPFastPath
 
 FloatArray = NDArray[np.float64]
 Fill = Callable[[FloatArray, float], None]
-_new = object.__new__
 
 
 class FedTasks:
@@ -37,9 +32,9 @@ class FedTasks:
     arrays of the step and of the predicted state, :meth:`begin`, :meth:`predict` and the
     step's :meth:`kinematics`."""
 
-    def __init__(self, form: StackForm, inequalities: int) -> None:
+    def __init__(self, form: StackForm, inequalities: int, ref: FloatArray) -> None:
         self.form = form
-        self.ref = np.zeros(lay.REF_SIZE)
+        self.ref = ref
         self.mats, self.cubes, self.vecs, self.packed, self.values = form.fed_workspace()
         mats, cubes, vecs, self.packed_ahead, self.values_ahead = form.fed_workspace(inequalities)
         self.ahead = mats, cubes, vecs
@@ -48,54 +43,53 @@ class FedTasks:
         self.fill: Fill = _unset
         self.fill_ahead: Fill = _unset
 
-    def begin(self, fp: TaskQPFastPath, q: FloatArray, t: float) -> int:
-        """The provider's feed at (q, t, ``self.ref``), then the rows into fp's buffers."""
+    def begin(self, b: kern.LevelBuffers, q: FloatArray, t: float) -> int:
+        """The provider's feed at (q, t, ``b.ref``), then the rows into b's arrays."""
         self.fill(q, t)
         f = self.form
-        return int(kern.evaluated_rows(f.rows, f.order, fp.ineq, fp.rates, fp.box, q, self.mats,
-                                       self.cubes, self.vecs, fp.lb, fp.ub, fp.Gi, fp.gi,
-                                       fp.floor))  # fmt: skip
+        return int(kern.evaluated_rows(f.rows, f.order, b.ineq, b.rates, b.box, q, self.mats,
+                                       self.cubes, self.vecs, b.lb, b.ub, b.Gi, b.gi,
+                                       b.floor))  # fmt: skip
 
-    def predict(self, fp: TaskQPFastPath, q: FloatArray, dt: float, t_next: float) -> int:
-        """The inequalities fed at ``q + dt fp.qdot`` and ``t_next``, then the exact step's
+    def predict(self, b: kern.LevelBuffers, q: FloatArray, dt: float, t_next: float) -> int:
+        """The inequalities fed at ``q + dt b.qdot`` and ``t_next``, then the exact step's
         check (:func:`~baselines.qp_task_rows.ahead_rows`)."""
-        np.multiply(dt, fp.qdot, out=self.move)
+        np.multiply(dt, b.qdot, out=self.move)
         np.add(q, self.move, out=self.q_next)
         self.fill_ahead(self.q_next, t_next)
         mats, cubes, vecs = self.ahead
-        return int(kern.ahead_rows(self.index, fp.qdot, dt, fp.floor, mats, cubes, vecs, fp.Gi,
-                                   fp.gi, fp.c))  # fmt: skip
+        return int(kern.ahead_rows(self.index, b.qdot, dt, b.floor, mats, cubes, vecs, b.Gi,
+                                   b.gi, b.c))  # fmt: skip
 
     def kinematics(self) -> PackedKinematics:
-        """The step's kinematics (a copy of the fed buffer)."""
-        kin = _new(PackedKinematics)
-        d = kin.__dict__
-        d["_packed"] = self.packed.copy()
-        d["_owner"] = None  # no SerialChain's buffer: ``kinematics(q, out=...)`` refuses it
-        return kin
+        """The step's kinematics (a copy of the fed buffer; no SerialChain may overwrite it)."""
+        return PackedKinematics.wrap(self.packed.copy())
 
 
 def _unset(q: FloatArray, t: float) -> None:  # pragma: no cover - replaced by fed_tasks
     raise RuntimeError("FedTasks used before fed_tasks set its feeds")
 
 
-def fed_tasks(controller: Any, form: StackForm) -> FedTasks | str:
-    """The fed tasks of a TaskQPController whose kinematics has a ``task_feed`` hook (``form``:
-    its stack's chainless compiled form), or why it has none (the hook declined)."""
-    provider = controller.kinematics
-    if controller._hook is None:
-        return f"{type(provider).__name__} has a task_feed hook but no evaluate_task hook"
-    inequalities = [controller.law.tasks[i] for i in controller._inequalities]
-    tasks = FedTasks(form, len(inequalities))
-    fill = provider.task_feed(controller._all, form.max_dim, tasks.packed, tasks.values,
-                              tasks.ref)  # fmt: skip
+def fed_tasks(
+    provider: Any, tasks: Sequence[Any], inequalities: Sequence[Any], form: StackForm,
+    ref: FloatArray,
+) -> FedTasks | str:  # fmt: skip
+    """The fed tasks over a provider with ``task_feed`` and ``evaluate_task`` hooks (``tasks``:
+    the stack's tasks and monitors, ``inequalities`` its inequality tasks, ``form`` its
+    chainless compiled form, ``ref`` the reference buffer the feeds read), or why there are
+    none (a hook is missing or declined)."""
+    name = type(provider).__name__
+    if not callable(getattr(provider, "evaluate_task", None)):
+        return f"{name} has a task_feed hook but no evaluate_task hook"
+    fed = FedTasks(form, len(inequalities), ref)
+    fill = provider.task_feed(list(tasks), form.max_dim, fed.packed, fed.values, ref)
     if isinstance(fill, str):
-        return f"{type(provider).__name__} declined to feed the tasks: {fill}"
-    tasks.fill = fill
+        return f"{name} declined to feed the tasks: {fill}"
+    fed.fill = fill
     if inequalities:
-        ahead = provider.task_feed(inequalities, form.max_dim, tasks.packed_ahead,
-                                   tasks.values_ahead, tasks.ref)  # fmt: skip
+        ahead = provider.task_feed(list(inequalities), form.max_dim, fed.packed_ahead,
+                                   fed.values_ahead, ref)  # fmt: skip
         if isinstance(ahead, str):
-            return f"{type(provider).__name__} declined to feed the inequalities: {ahead}"
-        tasks.fill_ahead = ahead
-    return tasks
+            return f"{name} declined to feed the inequalities: {ahead}"
+        fed.fill_ahead = ahead
+    return fed

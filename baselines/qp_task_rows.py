@@ -1,4 +1,4 @@
-"""The task QP's rows, level QPs, exact-step check and diagnostics in numba calls.
+"""The task QP's rows, level constraints, exact-step check and diagnostics in numba calls.
 
 What :class:`baselines.qp_tasks.TaskQPController` does in Python per step once its tasks are
 evaluated into the work arrays of :func:`cgactl.control.compiled.task_layout.workspace`
@@ -7,20 +7,18 @@ evaluated into the work arrays of :func:`cgactl.control.compiled.task_layout.wor
 the compiled Euclidean twins, :mod:`baselines.qp_task_feed`):
 
 - :func:`evaluated_rows`: the levels' rows ``√w J`` and velocities ``√w (f − K e)``
-  (``TaskStack.level_rows``), the velocity box (``qp_solver.velocity_bounds``) and the
+  (``TaskStack.level_rows``), the velocity box (:func:`baselines.qp_solver.box_into`) and the
   inequality rows ``J q̇ ≥ f − γ h``;
-- :func:`assemble`: level k's QP (``ConstrainedQP.solve``): the held rows (an orthonormal basis
-  of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``), ``P = JᵀJ + εI``,
-  ``p = −Jᵀv``, the two-sided bounds, P's upper triangle and the values of ``A = [I; G]`` in
-  OSQP's CSC order;
-- :func:`solved`: the exact re-solve on OSQP's active set
-  (``qp_constrained.refine_on_active_set``) and the clip into the box;
+- :func:`assemble`: level k's constraints (``TaskQPController._cascade``): the held rows (an
+  orthonormal basis of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``), the
+  two-sided bounds and the values of ``A = [I; G]`` in OSQP's CSC order; the level's
+  ``P``, ``p``, solve and refinement are :class:`baselines.qp_constrained.ConstrainedQP`'s;
 - :func:`ahead_rows`: the exact step's check from the inequalities evaluated at the predicted
   ``(q + dt q̇, t + dt)`` and its re-linearised rows;
 - :func:`finish`: e_p, e_o and the diagnostics of ``control_output`` (V_p, V_o, α = 0, h, the
   manipulability of J_x, σ_min, the condition and dof − rank of the independent rows).
 
-The QP solves themselves stay in OSQP (:mod:`baselines.qp_task_fast`).
+:class:`LevelBuffers` holds the arrays these calls share with whoever evaluates the tasks.
 """
 
 from __future__ import annotations
@@ -33,9 +31,10 @@ from numpy.typing import NDArray
 
 from cgactl.baselines.qp_common import SOLVER_INFINITY
 from cgactl.baselines.qp_rows import FAIL_LIMIT
+from cgactl.baselines.qp_solver import box_into
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.linalg import manipulability, singular_values
+from cgactl.control.compiled.linalg import manipulability, sigma_range, singular_values
 from cgactl.control.compiled.stack_solve import level_rows
 from cgactl.control.compiled.step import _finite
 from cgactl.control.controller import RANK_RTOL
@@ -52,8 +51,29 @@ EXACT_TOLERANCE = 1e-13
 HELD_RTOL = 1e-10
 #: Newton corrections of the exact step before it gives up (QPSolveError).
 MAX_CORRECTIONS = 8
-#: machine epsilon of float64 (numpy.linalg.lstsq's default cut is EPS × the larger size)
-EPS = float(np.finfo(np.float64).eps)
+#: ``qp_solver.velocity_bounds``' default tolerance [rad or m], the one the controller uses
+LIMIT_TOLERANCE = 1e-9
+
+
+class LevelBuffers:
+    """The arrays of one task QP's step for ``n`` joints and the inequality tasks ``ineq``
+    (indices into the stack's tasks) with damper rates ``rates`` [1/s]: the packed box
+    ``[lower, upper, velocity_limit, dt, tolerance]``, the velocity box ``lb``, ``ub``, the
+    inequality rows ``Gi``, ``gi``, the exact step's ``floor`` and check ``c``, the answer
+    ``qdot`` and the reference sample ``ref`` (layout R_*)."""
+
+    def __init__(
+        self, ineq: IntArray, rates: FloatArray,
+        limits: tuple[FloatArray, FloatArray, FloatArray, float],
+    ) -> None:  # fmt: skip
+        lower, upper, velocity_limit, dt = limits
+        n, ni = lower.shape[0], ineq.shape[0]
+        self.ineq, self.rates = ineq, rates
+        self.box = np.concatenate([lower, upper, velocity_limit, [dt, LIMIT_TOLERANCE]])
+        self.lb, self.ub, self.qdot = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.Gi, self.gi = np.zeros((ni, n)), np.zeros(ni)
+        self.floor, self.c = np.zeros(ni), np.zeros(ni)
+        self.ref = np.zeros(lay.REF_SIZE)
 
 
 @njit(cache=True)
@@ -76,9 +96,10 @@ def evaluated_rows(
     gi: FloatArray, floor: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """From the tasks evaluated at q into the work arrays (whoever evaluated them): the levels'
-    rows (tasks in ``order``) into ``mats[M_JA]``, ``vecs[V_VA]``; the box into lb, ub (``box``
-    = ``[lower, upper, velocity_limit, dt, tolerance, ε]``); the inequality rows (tasks
-    ``ineq``) into Gi, gi and the exact step's floor ``(1 − γ dt) h``. Returns OK, FAIL_Q or
+    rows (tasks in ``order``) into ``mats[M_JA]``, ``vecs[V_VA]``; the box into lb, ub; the
+    inequality rows (tasks
+    ``ineq``) into Gi, gi and the exact step's floor ``(1 − γ dt) h``. ``box`` = ``[lower, upper,
+    velocity_limit, dt, tolerance]``. Returns OK, FAIL_Q or
     FAIL_KIN (q or the kinematics not finite) or FAIL_LIMIT."""
     n = q.shape[0]
     for j in range(n):
@@ -91,13 +112,8 @@ def evaluated_rows(
     JA, VA, tmp = mats[tl.M_JA], vecs[tl.V_VA], vecs[tl.V_TMP]
     level_rows(rows, order, RES, FF, JAC, IND, BAS, tmp, VA, JA, n)
     dt, tol = box[3 * n], box[3 * n + 1]
-    for i in range(n):  # qp_solver.velocity_bounds
-        if q[i] < box[i] - tol or q[i] > box[n + i] + tol:
-            return FAIL_LIMIT
-    for i in range(n):
-        inside = min(max(q[i], box[i]), box[n + i])
-        lb[i] = max(-box[2 * n + i], (box[i] - inside) / dt)
-        ub[i] = min(box[2 * n + i], (box[n + i] - inside) / dt)
+    if box_into(q, box[:n], box[n : 2 * n], box[2 * n : 3 * n], dt, tol, lb, ub) >= 0:
+        return FAIL_LIMIT
     for a in range(ineq.shape[0]):
         i = ineq[a]
         h = RES[i, 0]
@@ -111,24 +127,22 @@ def evaluated_rows(
 @njit(cache=True)
 def assemble(
     k: int, lev: IntArray, held: IntArray, JA: FloatArray, VA: FloatArray, Gi: FloatArray,
-    gi: FloatArray, lb: FloatArray, ub: FloatArray, qdot: FloatArray, eps: float, P: FloatArray,
-    p: FloatArray, Px: FloatArray, lo: FloatArray, hi: FloatArray, Ax: FloatArray,
-    Gk: FloatArray,
+    gi: FloatArray, lb: FloatArray, ub: FloatArray, qdot: FloatArray, lo: FloatArray,
+    hi: FloatArray, Ax: FloatArray, Gk: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Level k's QP (rows ``lev[k]:lev[k+1]`` of JA, VA; ``held[k]`` rows of the higher levels'
-    basis; qdot the previous level's answer) into P, p, Px, lo, hi, Ax and Gk (the rows of G).
-    Returns OK, FAIL_DATA or FAIL_BOUNDS."""
+    """Level k's constraints (rows ``lev[k]:lev[k+1]`` of JA, VA checked finite; ``held[k]``
+    rows of the higher levels' basis; qdot the previous level's answer) into lo, hi, Ax and Gk
+    (the rows of G). Returns OK, FAIL_DATA or FAIL_BOUNDS."""
     n = qdot.shape[0]
     a, b = lev[k], lev[k + 1]
     ni, mh = Gi.shape[0], held[k]
     m = ni + mh
     for r in range(a, b):
+        if not math.isfinite(VA[r]):
+            return FAIL_DATA
         for j in range(n):
             if not math.isfinite(JA[r, j]):
                 return FAIL_DATA
-    for r in range(a, b):
-        if not math.isfinite(VA[r]):
-            return FAIL_DATA
     for r in range(ni):
         for j in range(n):
             Gk[r, j] = Gi[r, j]
@@ -148,22 +162,6 @@ def assemble(
         for j in range(n):
             if not math.isfinite(Gk[r, j]):
                 return FAIL_DATA
-    idx = 0
-    for c in range(n):
-        acc = 0.0
-        for r in range(a, b):
-            acc += JA[r, c] * VA[r]
-        p[c] = -acc
-        for r in range(c + 1):
-            acc = 0.0
-            for i in range(a, b):
-                acc += JA[i, r] * JA[i, c]
-            if r == c:
-                acc += eps
-            P[r, c] = acc
-            P[c, r] = acc
-            Px[idx] = acc
-            idx += 1
     for i in range(n):
         lo[i] = max(lb[i], -SOLVER_INFINITY)
         hi[i] = min(ub[i], SOLVER_INFINITY)
@@ -184,120 +182,6 @@ def assemble(
         for r in range(m):
             Ax[j * (m + 1) + 1 + r] = Gk[r, j]
     return lay.OK
-
-
-@njit(cache=True)
-def _row_dot(Gk: FloatArray, n: int, i: int, x: FloatArray) -> float:  # pragma: no cover
-    """Row i of A = [I; G] times x."""
-    if i < n:
-        return float(x[i])
-    acc = 0.0
-    for j in range(n):
-        acc += Gk[i - n, j] * x[j]
-    return acc
-
-
-@njit(cache=True)
-def _refine(
-    P: FloatArray, p: FloatArray, Gk: FloatArray, m: int, lo: FloatArray, hi: FloatArray,
-    x: FloatArray, y: FloatArray, out: FloatArray,
-) -> bool:  # fmt: skip  # pragma: no cover - compiled
-    """``qp_constrained.refine_on_active_set`` for ``A = [I; Gk[:m]]`` into out, or False."""
-    n = x.shape[0]
-    rows = n + m
-    zero = np.zeros(rows, dtype=np.bool_)
-    for i in range(n, rows):
-        zero[i] = True
-        for j in range(n):
-            if Gk[i - n, j] != 0.0:
-                zero[i] = False
-                break
-    at_lower = np.zeros(rows, dtype=np.bool_)
-    at_upper = np.zeros(rows, dtype=np.bool_)
-    equal = np.zeros(rows, dtype=np.bool_)
-    count = 0
-    for i in range(rows):
-        ax = _row_dot(Gk, n, i, x)
-        equal[i] = lo[i] == hi[i] and not zero[i]
-        at_lower[i] = ((ax - lo[i]) < -y[i] and not zero[i]) or equal[i]
-        at_upper[i] = (hi[i] - ax) < y[i] and not at_lower[i] and not zero[i]
-        if at_lower[i] or at_upper[i]:
-            count += 1
-    size = n + count
-    K = np.zeros((size, size))
-    rhs = np.zeros(size)
-    for i in range(n):
-        for j in range(n):
-            K[i, j] = P[i, j]
-        rhs[i] = -p[i]
-    a = n
-    for i in range(rows):
-        if at_lower[i] or at_upper[i]:
-            for j in range(n):
-                value = (1.0 if i == j else 0.0) if i < n else Gk[i - n, j]
-                K[a, j] = value
-                K[j, a] = value
-            rhs[a] = lo[i] if at_lower[i] else hi[i]
-            a += 1
-    solution = np.zeros(size)
-    solved = True
-    try:
-        solution = np.linalg.solve(K, rhs)
-    except Exception:  # numba catches LinAlgError only as Exception
-        solved = False
-    if not solved:  # dependent active rows: the least-squares KKT point
-        solution = np.linalg.lstsq(K, rhs, rcond=EPS * size)[0]
-        worst = 0.0
-        top = 0.0
-        for i in range(size):
-            acc = 0.0
-            for j in range(size):
-                acc += K[i, j] * solution[j]
-            worst = max(worst, abs(acc - rhs[i]))
-            top = max(top, abs(rhs[i]))
-        if worst > 1e-11 * (1.0 + top):
-            return False
-    for i in range(size):
-        if not math.isfinite(solution[i]):
-            return False
-    scale = 0.0
-    for i in range(n):
-        out[i] = solution[i]
-        scale = max(scale, abs(solution[i]))
-    scale = 1.0 + scale
-    for i in range(rows):
-        r = _row_dot(Gk, n, i, out)
-        if r < lo[i] - 1e-12 * scale or r > hi[i] + 1e-12 * scale:
-            return False
-    top = 0.0
-    for i in range(n):
-        top = max(top, abs(p[i]))
-    sign_tol = 1e-9 * (1.0 + top)
-    a = n
-    for i in range(rows):
-        if at_lower[i] or at_upper[i]:
-            mult = solution[a]
-            if at_lower[i] and not equal[i] and mult > sign_tol:
-                return False
-            if at_upper[i] and mult < -sign_tol:
-                return False
-            a += 1
-    return True
-
-
-@njit(cache=True)
-def solved(
-    refine: bool, P: FloatArray, p: FloatArray, Gk: FloatArray, m: int, lo: FloatArray,
-    hi: FloatArray, x: FloatArray, y: FloatArray, lb: FloatArray, ub: FloatArray,
-    refined: FloatArray, qdot: FloatArray,
-) -> bool:  # fmt: skip  # pragma: no cover - compiled
-    """The level's q̇ (the refined minimiser when ``refine`` and it is a KKT point, else OSQP's
-    x) clipped into the box ``[lb, ub]``; returns whether the refinement was kept."""
-    kept = refine and _refine(P, p, Gk, m, lo, hi, x, y, refined)
-    src = refined if kept else x
-    for i in range(qdot.shape[0]):
-        qdot[i] = min(max(src[i], lb[i]), ub[i])
-    return kept
 
 
 @njit(cache=True)
@@ -356,21 +240,11 @@ def finish(
     r = singular_values(JI, ni, dof, W, V, sig) if ni > 0 else 0
     if r < 0:
         return -1
-    lo, top = math.inf, 0.0
-    for a in range(r):
-        lo = min(lo, sig[a])
-        top = max(top, sig[a])
-    lo = lo if r > 0 else 0.0
-    rank = 0
-    for a in range(r):
-        if sig[a] > RANK_RTOL * top:
-            rank += 1
     diag[lay.D_VP] = 0.5 * (E[0] * E[0] + E[1] * E[1] + E[2] * E[2])
     diag[lay.D_VO] = 0.5 * (E[3] * E[3] + E[4] * E[4] + E[5] * E[5])
     diag[lay.D_ALPHA] = 0.0
     diag[lay.D_H] = h
     diag[lay.D_MANIP] = manip
-    diag[lay.D_SMIN] = lo
-    diag[lay.D_COND] = top / lo if lo > 0.0 else math.inf
+    diag[lay.D_SMIN], diag[lay.D_COND], rank = sigma_range(sig, r, RANK_RTOL)
     diag[tl.D_NULL] = float(dof - rank)
     return ni

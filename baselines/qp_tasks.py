@@ -78,7 +78,10 @@ class TaskQPController:
 
     Attributes: ``corrections`` (how many re-linearisations the exact step needed so far),
     ``qps`` (one :class:`~baselines.qp_constrained.ConstrainedQP` per priority level, set up at
-    the first step), ``fast_path_reason`` (empty when the fast path is available).
+    the first step), ``fast_path_reason`` (empty when the fast path is available), and what the
+    fast path reads: ``solver``, ``all_tasks`` (tasks then monitors), ``task_names``,
+    ``reference_offsets``, ``inequalities`` (indices of the inequality tasks) and their damper
+    ``rates`` γ [1/s].
     """
 
     def __init__(
@@ -106,13 +109,14 @@ class TaskQPController:
             self.joint_names, lower, upper, velocity_limit, dt
         )
         self.exact = exact
+        self.solver = solver
         self.corrections = 0
         self._hook, self._source = evaluate_with(kinematics)
-        self._all = (*law.tasks, *law.monitors)
-        self._names = tuple(t.name for t in self._all)
-        self._offsets = reference_offsets(self._all)
-        self._inequalities = [i for i, t in enumerate(law.tasks) if t.kind == "inequality"]
-        self._rates = np.array([law.tasks[i].rate for i in self._inequalities])  # type: ignore[attr-defined]
+        self.all_tasks = (*law.tasks, *law.monitors)
+        self.task_names = tuple(t.name for t in self.all_tasks)
+        self.reference_offsets = reference_offsets(self.all_tasks)
+        self.inequalities = [i for i, t in enumerate(law.tasks) if t.kind == "inequality"]
+        self.rates = np.array([law.tasks[i].rate for i in self.inequalities])  # type: ignore[attr-defined]
         self._qp_args: dict[str, Any] = {
             "solver": solver, "regularization": regularization, **qp_options,
         }  # fmt: skip
@@ -148,7 +152,7 @@ class TaskQPController:
         rank r by an SVD with the 1e-10 relative cut; zero rows pad it to a fixed size), so the
         equality rows are independent however the tasks' rows depend on each other."""
         n = self.dof
-        self._level_qps([J.shape[0] for J, _ in levels[:-1]], G_ineq.shape[0])
+        self.level_qps([J.shape[0] for J, _ in levels[:-1]], G_ineq.shape[0])
         held: list[FloatArray] = []
         qdot = np.zeros(n)
         infinite = np.full(g_ineq.size, np.inf)
@@ -168,7 +172,7 @@ class TaskQPController:
             held.append(J)
         return qdot
 
-    def _level_qps(self, sizes: list[int], inequalities: int) -> list[ConstrainedQP]:
+    def level_qps(self, sizes: list[int], inequalities: int) -> list[ConstrainedQP]:
         """The level QPs, made at the first call: level k holds the inequalities and at most
         dof rows of the levels above (``sizes``: the row counts of every level but the last)."""
         if not self.qps:
@@ -196,22 +200,22 @@ class TaskQPController:
         """:meth:`velocity` through the Python objects (the readable reference path)."""
         kin = self.kinematics.kinematics(q)
         check_kinematics(kin)
-        values = evaluate_tasks(self._all, self._hook, self._source, q, kin, ref)
+        values = evaluate_tasks(self.all_tasks, self._hook, self._source, q, kin, ref)
         law = self.law
         levels = [law.level_rows(values, level) for level in law.levels]
         lb, ub = velocity_bounds(q, self.lower, self.upper, self.velocity_limit, self.dt,
                                  joint_names=self.joint_names)  # fmt: skip
-        ineq = [values[i] for i in self._inequalities]
+        ineq = [values[i] for i in self.inequalities]
         h_now = np.array([value.residual[0] for value in ineq])
         G = np.vstack([value.jacobian for value in ineq]) if ineq else np.zeros((0, self.dof))
-        g = np.array([value.feedforward[0] for value in ineq]) - self._rates * h_now
+        g = np.array([value.feedforward[0] for value in ineq]) - self.rates * h_now
         qdot = self._cascade(levels, lb, ub, G, g)
         if self.exact and ineq:
             qdot = self._exact_step(q, ref, qdot, h_now, levels, lb, ub)
         J = levels[0][0] if len(levels) == 1 else np.vstack([J for J, _ in levels])
         v = levels[0][1] if len(levels) == 1 else np.concatenate([v for _, v in levels])
         J_ind = law.independent_rows(values)
-        p, o = self._offsets
+        p, o = self.reference_offsets
         task = diagnostic_task(
             kin, ref, J, v, J_ind,
             None if p < 0 else values[p].residual, None if o < 0 else values[o].residual,
@@ -233,8 +237,8 @@ class TaskQPController:
         """Re-linearise the inequalities at the predicted next state until the discrete damper
         ``h(q + dt q̇, t + dt) ≥ (1 − γ dt) h(q, t)`` holds (module docstring)."""
         dt = self.dt
-        tasks = [self.law.tasks[i] for i in self._inequalities]
-        floor = (1.0 - self._rates * dt) * h_now
+        tasks = [self.law.tasks[i] for i in self.inequalities]
+        floor = (1.0 - self.rates * dt) * h_now
         later = None if ref is None else _shifted(ref, dt)
         for _ in range(MAX_CORRECTIONS + 1):
             q_next = q + dt * qdot
@@ -268,7 +272,7 @@ class TaskQPController:
 
     def python_step(self, t: float, q: ArrayLike, ref: ReferenceSample) -> ControlOutput:
         """:meth:`step` through the Python objects (the readable reference path)."""
-        return task_step(_PythonPath(self), self._names, t, q, ref)
+        return task_step(_PythonPath(self), self.task_names, t, q, ref)
 
     def compiled_run(
         self, reference: Any, q0: FloatArray, dt: float, n: int, integrator: str

@@ -48,6 +48,9 @@ FIT_RTOL = 1e-5  # decay-rate fits: a 1e-15 change can move the fit window by on
 #: (σ_min ~ 1e-6) that is far above rounding.
 LIPSCHITZ = 10.0
 SINGULAR_METRICS = ("min_h", "min_sigma_min")
+#: h = √det(J Jᵀ) computed by two codes differs even at the same configuration: det's
+#: rounding (≈ eps for a unit-scale arm) over 2h, so near a singularity (h ~ 1e-6) by ~1e-10.
+DET_ROUNDING = 2e-16
 
 
 def _with_solver(case: CaseSpec, solver: str) -> CaseSpec:
@@ -89,6 +92,8 @@ def _same_metric(name: str, a: float, b: float, metrics: dict[str, float], moved
         return True  # wall times
     rtol = FIT_RTOL if name.endswith("decay_rate") else METRIC_RTOL
     atol = LIPSCHITZ * moved if name in SINGULAR_METRICS else 1e-14
+    if name == "min_h":
+        atol += DET_ROUNDING / (2.0 * abs(a))
     if name == "max_condition":
         rtol = max(rtol, LIPSCHITZ * moved / metrics["min_sigma_min"])
     return bool(np.isclose(a, b, rtol=rtol, atol=atol, equal_nan=True)) or a == b

@@ -99,3 +99,13 @@ class PackedKinematics(ChainKinematics):
     J_x = _View()
     J_L = _View()
     J_w = _View()
+
+    @classmethod
+    def wrap(cls, packed: FloatArray, owner: Any = None) -> PackedKinematics:
+        """The kinematics held in the filled buffer ``packed`` (the layout above; not copied).
+        ``owner``: the packed data of the chain whose ``kinematics(q, out=...)`` may overwrite
+        it (:attr:`cgactl.SerialChain.packed`), None for a buffer no chain may overwrite."""
+        kin = object.__new__(cls)
+        d = kin.__dict__
+        d["_packed"], d["_owner"] = packed, owner
+        return kin

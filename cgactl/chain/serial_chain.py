@@ -158,6 +158,12 @@ class SerialChain(PinocchioMapped):
         return chain_from_pinocchio(model, tip_frame, base_frame, **options)
 
     # ----------------------------------------------------------------- fast path
+    @property
+    def packed(self) -> FloatArray:
+        """The packed chain array the compiled kernels read (the same object for the chain's
+        life: do not write into it)."""
+        return self._data
+
     def _q(self, q: Any) -> FloatArray:
         """q as a float64 array of shape (dof,) or (N, dof) (finiteness is checked in the
         compiled kernels before they compute anything)."""

@@ -269,3 +269,19 @@ def manipulability(M: FloatArray, m: int, n: int, G: FloatArray) -> float:  # pr
             for j in range(c + 1, m):
                 G[i, j] -= f * G[c, j]
     return math.sqrt(det) if det > 0.0 else 0.0
+
+
+@njit(cache=True)
+def sigma_range(sig: FloatArray, r: int, rtol: float) -> tuple[float, float, int]:
+    """``(σ_min, condition σ_max/σ_min, rank)`` of the r singular values in ``sig`` (unsorted):
+    σ_min is 0 for r = 0, the condition inf when σ_min = 0, the rank counts σ > rtol·σ_max."""
+    lo, hi = math.inf, 0.0
+    for i in range(r):
+        lo = min(lo, sig[i])
+        hi = max(hi, sig[i])
+    lo = lo if r > 0 else 0.0
+    rank = 0
+    for i in range(r):
+        if sig[i] > rtol * hi:
+            rank += 1
+    return lo, (hi / lo if lo > 0.0 else math.inf), rank

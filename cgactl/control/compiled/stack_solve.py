@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm
+from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm, sigma_range
 from cgactl.control.controller import RANK_RTOL
 
 FloatArray = NDArray[np.float64]
@@ -205,17 +205,6 @@ def solve_stack(
         r = pinv_warm(JI, ni, dof, 0.0, rtol, P2, W, V, s, sig, mats[tl.M_WARM_IND])
         if r < 0:
             return lay.FAIL_LINALG
-    lo = math.inf
-    hi = 0.0
-    for a in range(r):
-        lo = min(lo, sig[a])
-        hi = max(hi, sig[a])
-    lo = lo if r > 0 else 0.0
-    rank = 0
-    for a in range(r):
-        if sig[a] > RANK_RTOL * hi:
-            rank += 1
-    diag[lay.D_SMIN] = lo
-    diag[lay.D_COND] = hi / lo if lo > 0.0 else math.inf
+    diag[lay.D_SMIN], diag[lay.D_COND], rank = sigma_range(sig, r, RANK_RTOL)
     diag[tl.D_NULL] = float(dof - rank)
     return lay.OK

@@ -24,7 +24,13 @@ from numpy.typing import NDArray
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import views
-from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm, singular_values
+from cgactl.control.compiled.linalg import (
+    manipulability,
+    pinv,
+    pinv_warm,
+    sigma_range,
+    singular_values,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -273,12 +279,5 @@ def law_on_kinematics(
         r = known if known >= 0 else singular_values(Jind, ni, dof, W, V, sig)
         if r < 0:
             return lay.FAIL_LINALG
-        lo = math.inf
-        hi = 0.0
-        for i in range(r):
-            lo = min(lo, sig[i])
-            hi = max(hi, sig[i])
-        lo = lo if r > 0 else 0.0
-        diag[lay.D_SMIN] = lo
-        diag[lay.D_COND] = hi / lo if lo > 0.0 else math.inf
+        diag[lay.D_SMIN], diag[lay.D_COND], _ = sigma_range(sig, r, 0.0)
     return lay.OK
