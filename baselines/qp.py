@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cgactl.baselines.qp_common import controller_limits
 from cgactl.baselines.qp_fast import fast_path
-from cgactl.baselines.qp_solver import SOLVER_INFINITY, QPDifferentialIK, box_into, velocity_bounds
+from cgactl.baselines.qp_solver import SOLVER_INFINITY, QPDifferentialIK, velocity_bounds
 from cgactl.control import ControlOutput, SolveInfo, manipulability
 from cgactl.control.compiled import active_path
 from cgactl.control.controller import control_output
@@ -79,7 +79,6 @@ class QPController:
         self.lower, self.upper, self.velocity_limit, self.dt = controller_limits(
             list(kinematics.joint_names), lower, upper, velocity_limit, dt
         )
-        self._lb, self._ub = np.empty(dof), np.empty(dof)
         self.qp = QPDifferentialIK(
             dof,
             solver=solver,
@@ -119,10 +118,11 @@ class QPController:
         """:meth:`velocity` through the Python objects (the readable reference path)."""
         kin = self.kinematics.kinematics(q)
         task = self.law.task(kin, ref)
-        lb, ub, qp = self._lb, self._ub, self.qp
-        limits = (q, self.lower, self.upper, self.velocity_limit, self.dt)
-        if box_into(*limits, qp.limit_tolerance, lb, ub) >= 0:  # raises JointLimitError:
-            velocity_bounds(*limits, joint_names=qp.joint_names, limit_tolerance=qp.limit_tolerance)
+        qp = self.qp
+        lb, ub = velocity_bounds(
+            q, self.lower, self.upper, self.velocity_limit, self.dt,
+            joint_names=qp.joint_names, limit_tolerance=qp.limit_tolerance,
+        )  # fmt: skip
         qdot = qp.solve_box(task.J, task.v, lb, ub)
         measure = task.J_x if self.law.h_measure == "position" else task.J_independent
         # α is the adaptive (eq. 43) damping: none here; ε is in self.qp.regularization

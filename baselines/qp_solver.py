@@ -54,29 +54,28 @@ def velocity_bounds(
     joint_names: Sequence[str] | None = None,
     limit_tolerance: float = 1e-9,
 ) -> tuple[FloatArray, FloatArray]:
-    """Velocity box ``(lb, ub)`` [unit/s] that keeps ``q + dt q̇`` inside ``[lower, upper]``.
+    """Velocity box ``(lb, ub)`` [unit/s] that keeps ``q + dt q̇`` inside ``[lower, upper]``
+    (``(n,)`` arrays; bounds beyond ±SOLVER_INFINITY, i.e. none, clamped to it).
 
     Raises :class:`JointLimitError` naming the joints where ``q`` is outside the limits by more
     than ``limit_tolerance`` [rad or m]. Inside that tolerance ``q`` is clamped onto the limit
     for the bound computation (so round-off after integrating onto a limit stays feasible).
     """
-    if (q < lower - limit_tolerance).any() or (q > upper + limit_tolerance).any():
-        mask = (q < lower - limit_tolerance) | (q > upper + limit_tolerance)
-        outside = [int(i) for i in np.flatnonzero(mask)]
-        names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
-        details = ", ".join(
-            f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
-            for name, i in zip(names, outside, strict=True)
-        )
-        raise JointLimitError(
-            names,
-            q.copy(),
-            f"{details}; start the QP controller from a configuration inside the limits",
-        )
-    q_inside = np.minimum(np.maximum(q, lower), upper)
-    lb = np.maximum(-velocity_limit, (lower - q_inside) / dt)
-    ub = np.minimum(velocity_limit, (upper - q_inside) / dt)
-    return lb, ub
+    lb, ub = np.empty(q.shape[0]), np.empty(q.shape[0])
+    if box_into(q, lower, upper, velocity_limit, float(dt), limit_tolerance, lb, ub) < 0:
+        return lb, ub
+    mask = (q < lower - limit_tolerance) | (q > upper + limit_tolerance)
+    outside = [int(i) for i in np.flatnonzero(mask)]
+    names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
+    details = ", ".join(
+        f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
+        for name, i in zip(names, outside, strict=True)
+    )
+    raise JointLimitError(
+        names,
+        q.copy(),
+        f"{details}; start the QP controller from a configuration inside the limits",
+    )
 
 
 @njit(cache=True)
@@ -84,9 +83,9 @@ def box_into(
     q: FloatArray, lower: FloatArray, upper: FloatArray, velocity_limit: FloatArray, dt: float,
     limit_tolerance: float, lb: FloatArray, ub: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """:func:`velocity_bounds` (the same arithmetic) into ``lb``, ``ub``, clamped to
-    ±SOLVER_INFINITY; returns -1, or the index of a joint outside the limits (lb, ub then
-    unspecified: call :func:`velocity_bounds` for the error)."""
+    """The box of :func:`velocity_bounds` into ``lb``, ``ub`` (the one copy of its arithmetic,
+    every path's); returns -1, or the index of a joint outside the limits (lb, ub then
+    unspecified)."""
     for i in range(q.shape[0]):
         if q[i] < lower[i] - limit_tolerance or q[i] > upper[i] + limit_tolerance:
             return i

@@ -21,7 +21,6 @@ from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import _carry
-from cgactl.control.compiled.step import _finite
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.compiled.task_form import StackForm
 
@@ -39,10 +38,7 @@ def _evaluate(
     pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
     pl = vecs[tl.V_PL]
     kinematics_one(chain, q, pose, pl, JL, Jxw)
-    for k in range(9):
-        if not math.isfinite(pl[k]):
-            return lay.FAIL_KIN
-    if not (_finite(Jxw, 3) and _finite(JL, 6)):
+    if not kern.kinematics_ok(mats, vecs):
         return lay.FAIL_KIN
     if stack[tl.S_POINT] == 1.0:
         _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])

@@ -32,11 +32,11 @@ from numpy.typing import NDArray
 from cgactl.baselines.qp_common import SOLVER_INFINITY
 from cgactl.baselines.qp_rows import FAIL_LIMIT
 from cgactl.baselines.qp_solver import box_into
+from cgactl.chain.kernels import first_non_finite
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.linalg import manipulability, sigma_range, singular_values
 from cgactl.control.compiled.stack_solve import level_rows
-from cgactl.control.compiled.step import _finite
 from cgactl.control.controller import RANK_RTOL
 
 FloatArray = NDArray[np.float64]
@@ -77,15 +77,15 @@ class LevelBuffers:
 
 
 @njit(cache=True)
-def _kinematics_ok(
+def kinematics_ok(
     mats: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...]
 ) -> bool:  # pragma: no cover - compiled
     """Whether the evaluated kinematics (point and line, [J_x; J_w], J_L) are finite."""
-    pl = vecs[tl.V_PL]
-    for k in range(9):
-        if not math.isfinite(pl[k]):
-            return False
-    return _finite(mats[tl.M_JXW], 6) and _finite(mats[tl.M_JL], 6)
+    return (
+        first_non_finite(vecs[tl.V_PL][:9]) < 0
+        and first_non_finite(mats[tl.M_JXW]) < 0
+        and first_non_finite(mats[tl.M_JL]) < 0
+    )
 
 
 @njit(cache=True)
@@ -105,7 +105,7 @@ def evaluated_rows(
     for j in range(n):
         if not math.isfinite(q[j]):
             return lay.FAIL_Q
-    if not _kinematics_ok(mats, vecs):
+    if not kinematics_ok(mats, vecs):
         return lay.FAIL_KIN
     RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
                               cubes[tl.C_BAS])  # fmt: skip
@@ -193,7 +193,7 @@ def ahead_rows(
     """The exact step's check from the inequalities (tasks ``ineq``) evaluated at the predicted
     ``q + dt q̇`` into the work arrays: c = h − floor; OK when every c ≥ 0, else AGAIN with the
     re-linearised rows in Gi, gi (``G q̇ − (c − tolerance)/dt``), or FAIL_KIN."""
-    if not _kinematics_ok(mats, vecs):
+    if not kinematics_ok(mats, vecs):
         return lay.FAIL_KIN
     n = qdot.shape[0]
     RES, JAC = mats[tl.M_RES], cubes[tl.C_JAC]

@@ -147,7 +147,7 @@ def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
         box_into(x, c.lower, c.upper, c.velocity_limit, c.dt, 1e-9, c._lb, c._ub)
         boxes.append((c._lb.copy(), c._ub.copy()))
     infos = [SolveInfo(t, 0.0, manipulability(t.J_x)) for t in tasks]
-    qdots = [c.qp._solve_box(t.J, t.v, *b) for t, b in zip(tasks, boxes, strict=True)]
+    qdots = [c.qp.solve_box(t.J, t.v, *b) for t, b in zip(tasks, boxes, strict=True)]
     parts: dict[str, Callable[[int], Any]] = {
         "step (all)": lambda i: c.python_step(i * DT, qs[i], samples[i]),
         "check_q": lambda i: c.check_q(qs[i]),
@@ -156,7 +156,7 @@ def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
         "velocity box": lambda i: box_into(
             qs[i], c.lower, c.upper, c.velocity_limit, c.dt, 1e-9, c._lb, c._ub
         ),
-        "QP assembly + solve": lambda i: c.qp._solve_box(tasks[i].J, tasks[i].v, *boxes[i]),
+        "QP assembly + solve": lambda i: c.qp.solve_box(tasks[i].J, tasks[i].v, *boxes[i]),
         "h (manipulability)": lambda i: manipulability(tasks[i].J_x),
         "control_output": lambda i: control_output(
             i * DT, qdots[i], kins[i], infos[i], c.law.h_measure, 0.0
@@ -181,7 +181,7 @@ def profile_fast(solver: str, steps: int, rounds: int) -> dict[str, float]:
     for i in range(steps):
         qp_rows(f.chain, f.law, qs[i], refs[i], f.box, f.work, f.out)
         filled.append(f.out.copy())
-        answers.append(f._solve())
+        answers.append(f.solve())
 
     def load(i: int) -> None:
         s, buf = samples[i], f.ref
@@ -192,7 +192,7 @@ def profile_fast(solver: str, steps: int, rounds: int) -> dict[str, float]:
 
     def solve(i: int) -> Any:
         np.copyto(f.out, filled[i])
-        return f._solve()
+        return f.solve()
 
     parts: dict[str, Callable[[int], Any]] = {
         "step (all)": lambda i: c.step(i * DT, qs[i], samples[i]),
