@@ -33,6 +33,7 @@ tasks, rows and level QPs around the same OSQP problems) unless the path in forc
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -300,6 +301,4 @@ class _PythonPath:
 def _shifted(ref: ReferenceSample, dt: float) -> Any:
     """The reference sample's time moved by dt (targets of inequalities are their own
     entities, so only t matters for them)."""
-    from dataclasses import replace
-
     return replace(ref, t=ref.t + dt)
