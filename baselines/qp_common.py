@@ -118,6 +118,7 @@ class QPBackend:
         self._x_prev: FloatArray | None = None
         self._y_prev: FloatArray | None = None
         self._sense: dict[int, NDArray[np.intc]] = {}  # daqp's constraint types (inequalities)
+        self._daqp_solve: Any = None  # daqp.solve, imported when daqp first solves
 
     def assemble(
         self, J: FloatArray, v: FloatArray, P: FloatArray | None = None,
@@ -201,8 +202,10 @@ class QPBackend:
     ) -> FloatArray | None:  # fmt: skip
         """``daqp.solve`` of ``lo ≤ [I; A] x ≤ hi`` (the first n rows simple bounds; rows
         where ``equal`` is True are equalities): x, or None when daqp found none."""
-        import daqp
+        if self._daqp_solve is None:
+            from daqp import solve  # the optional backend, imported when it first solves
 
+            self._daqp_solve = solve
         if equal is None:
             sense = self._sense.get(lo.shape[0])
             if sense is None:
@@ -210,11 +213,11 @@ class QPBackend:
         else:
             sense = np.zeros(lo.shape[0], dtype=np.intc)
             sense[self.n :][equal] = 5  # daqp's code for an equality row
-        x, _, exitflag, info = daqp.solve(P, p, A, hi, lo, sense, **self.solver_options)
+        x, _, exitflag, info = self._daqp_solve(P, p, A, hi, lo, sense, **self.solver_options)
         self.last_status = "solved" if exitflag > 0 else f"daqp exit flag {exitflag}"
         self.last_iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
         self.last_refined = False
-        if exitflag <= 0 or not np.all(np.isfinite(x)):
+        if exitflag <= 0 or not np.isfinite(x).all():
             return None
         return np.asarray(x, dtype=np.float64)
 

@@ -85,15 +85,18 @@ class ConstrainedQP(QPBackend):
 
     def solve_rows(
         self, P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray,
-        Ax: FloatArray | None = None,
+        Ax: FloatArray | None = None, Px: FloatArray | None = None,
     ) -> FloatArray:  # fmt: skip
         """The minimiser x (not clipped) of the assembled QP ``P``, ``p`` (:meth:`assemble`)
         under ``lo ≤ [I; G] x ≤ hi`` (bounds within ±SOLVER_INFINITY, lo ≤ hi); ``Ax``: the
-        values of ``[I; G]`` in OSQP's CSC order when the caller has them. Raises
+        values of ``[I; G]`` and ``Px`` P's upper triangle in OSQP's CSC order when the caller
+        has them. Raises
         :class:`QPSolveError` when the backend fails."""
         n = self.n
         if self.solver == "osqp":
-            return self._osqp_solve(P, p, G, lo, hi, self._a_values(G) if Ax is None else Ax)
+            if Px is None:
+                Px = P[self._triu_rows, self._triu_cols]
+            return self._osqp_solve(P, p, Px, G, lo, hi, self._a_values(G) if Ax is None else Ax)
         if self.solver == "daqp":
             used = G.any(axis=1) | (lo[n:] > 0.0) | (hi[n:] < 0.0)  # zero rows are vacuous
             keep = np.concatenate([np.ones(n, dtype=bool), used])
@@ -112,12 +115,11 @@ class ConstrainedQP(QPBackend):
                 "solver": self.solver}  # fmt: skip
 
     def _osqp_solve(
-        self, P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray,
-        Ax: FloatArray,
+        self, P: FloatArray, p: FloatArray, Px: FloatArray, G: FloatArray, lo: FloatArray,
+        hi: FloatArray, Ax: FloatArray,
     ) -> FloatArray:  # fmt: skip
-        Px = P[self._triu_rows, self._triu_cols]
         if self._osqp is None:
-            self._setup(Px, Ax.copy(), p.copy(), lo.copy(), hi.copy())
+            self._setup(Px.copy(), Ax.copy(), p.copy(), lo.copy(), hi.copy())
         solved = self._osqp_run(Px, Ax, p, lo, hi)
         if solved is None:
             raise QPSolveError("osqp", self.last_status, self._data(P, p, G, lo, hi))

@@ -2,10 +2,11 @@
 
 For a :class:`~cgactl.control.TaskLaw` over a :class:`~cgactl.SerialChain` with the ``daqp``
 or ``osqp`` backend, one step is one numba call (:func:`baselines.qp_rows.qp_rows`: kinematics,
-errors, task rows, velocity box and the diagnostics, written into arrays allocated once) and
-the Python path's QP on those arrays (:meth:`~baselines.qp_solver.QPDifferentialIK.solve_box`:
-the one assembly, daqp or the controller's persistent, warm-started OSQP problem, and the one
-active-set refinement of :mod:`baselines.qp_active_set`). :meth:`QPFastPath.step` builds the
+errors, task rows, velocity box, P, p and the diagnostics, written into arrays allocated once)
+and the Python path's solve on those arrays
+(:meth:`~baselines.qp_solver.QPDifferentialIK.solve_assembled`: daqp or the controller's
+persistent, warm-started OSQP problem, and the one active-set refinement of
+:mod:`baselines.qp_active_set`). :meth:`QPFastPath.step` builds the
 ``ControlOutput`` the Python path builds; :meth:`QPFastPath.run` is a whole zero-order-hold
 closed loop, recording into one preallocated array (the loop itself stays in Python around the
 solver call). Anything the fast path cannot take (other inputs, a failing step) is handed back
@@ -75,17 +76,19 @@ class QPFastPath:
         )
         self.work = np.zeros(rows.work_size(n))
         self.o = rows.offsets(n)
-        _, _, _, o_v, o_J, o_ind, o_lb, o_ub, size = self.o
+        _, _, _, o_v, o_J, o_ind, o_lb, o_ub, o_P, o_p, o_Px, size = self.o
         self.out = out = np.zeros(size)
         r0, m = self.row0, self.m
         self.J = out[o_J:o_ind].reshape(9, n)[r0 : r0 + m]
         self.v = out[o_v + r0 : o_v + r0 + m]
-        self.lb, self.ub = out[o_lb:o_ub], out[o_ub:size]
+        self.lb, self.ub = out[o_lb:o_ub], out[o_ub:o_P]
+        self.P, self.p, self.Px = out[o_P:o_p].reshape(n, n), out[o_p:o_Px], out[o_Px:size]
         self.ref = np.zeros(lay.REF_SIZE)
 
     def solve(self) -> FloatArray:
-        """q̇ of the QP in the buffers, by the Python path's solve (raises its QPSolveError)."""
-        return self.qp.solve_box(self.J, self.v, self.lb, self.ub)
+        """q̇ of the QP the kernel assembled in the buffers, by the Python path's solve (raises
+        its QPSolveError)."""
+        return self.qp.solve_assembled(self.P, self.p, self.lb, self.ub, self.J, self.v, self.Px)
 
     # ------------------------------------------------------------------ one step
     def _solved(self, q: Any, ref: Any) -> tuple[FloatArray, float] | None:

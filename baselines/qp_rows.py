@@ -1,15 +1,17 @@
-"""The QP controller's task rows, velocity box and diagnostics in one numba call.
+"""The QP controller's task rows, velocity box, QP matrices and diagnostics in one numba call.
 
 :func:`qp_rows` does for :class:`baselines.qp.QPController` (a :class:`~cgactl.control.TaskLaw`
-over a :class:`~cgactl.SerialChain`) what ``kinematics(q)``, ``law.task``, the velocity box and
-the diagnostics of ``ControlOutput`` do in Python: the chain's kinematics kernel, the errors
-and task velocities ``feed-forward − K e`` (the formulas of
+over a :class:`~cgactl.SerialChain`) what ``kinematics(q)``, ``law.task``, the velocity box,
+the QP assembly and the diagnostics of ``ControlOutput`` do in Python: the chain's kinematics
+kernel, the errors and task velocities ``feed-forward − K e`` (the formulas of
 :func:`cgactl.control.compiled.step.law_step`), the rows ``[J_x; J_o]``, the independent rows,
-the box of :func:`baselines.qp_solver.box_into`, and h, manipulability, σ_min, condition and
-V_p, V_o. Everything lands in one flat array ``out`` (offsets :func:`offsets`); the QP itself
-(assembly, solve, refinement) is :meth:`baselines.qp_solver.QPDifferentialIK.solve_box`, the
-Python path's. :func:`loop_step` adds the zero-order-hold bookkeeping of a closed loop (clip
-the previous answer into its box, integrate, sample the reference, record).
+the box of :func:`baselines.qp_solver.box_into`, ``P``, ``p`` and P's upper triangle
+(:func:`least_squares`, the compiled paths' one assembly) and h, manipulability, σ_min,
+condition and V_p, V_o. Everything lands in one flat array ``out`` (offsets :func:`offsets`);
+the solve and the refinement are the Python path's
+(:meth:`baselines.qp_solver.QPDifferentialIK.solve_assembled`). :func:`loop_step` adds the
+zero-order-hold bookkeeping of a closed loop (clip the previous answer into its box,
+integrate, sample the reference, record).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ FloatArray = NDArray[np.float64]
 #: return code: q is outside the joint limits by more than the tolerance (JointLimitError)
 FAIL_LIMIT = 16
 #: ``box`` layout after the three ``(dof,)`` blocks lower, upper, velocity limit
-B_DT, B_TOL = 0, 1
+B_DT, B_TOL, B_EPS = 0, 1, 2
 #: offsets of ``out``: pose (16), point/line (9), then [J_x; J_w] (6, n) and J_L (6, n) (so far
 #: the layout of :class:`cgactl.chain.result.PackedKinematics`), errors (9), diagnostics,
 #: v = [v_p; v_o] (9), then the blocks of :func:`offsets`
@@ -39,9 +41,10 @@ O_POSE, O_PL, O_JXW = 0, 16, 25
 
 
 @njit(cache=True)
-def offsets(n: int) -> tuple[int, int, int, int, int, int, int, int, int]:
+def offsets(n: int) -> tuple[int, int, int, int, int, int, int, int, int, int, int, int]:
     """Offsets in ``out`` of J_L (6, n), the errors (9), the diagnostics, v (9), ``[J_x; J_o]``
-    (9, n), the independent rows (6, n), lb, ub (n each), and the total size."""
+    (9, n), the independent rows (6, n), lb, ub (n each), P (n, n), p (n), P's upper triangle
+    (n(n+1)/2), and the total size."""
     o_JL = O_JXW + 6 * n
     o_E = o_JL + 6 * n
     o_diag = o_E + 9
@@ -50,8 +53,38 @@ def offsets(n: int) -> tuple[int, int, int, int, int, int, int, int, int]:
     o_ind = o_J + 9 * n
     o_lb = o_ind + 6 * n
     o_ub = o_lb + n
-    total = o_ub + n
-    return o_JL, o_E, o_diag, o_v, o_J, o_ind, o_lb, o_ub, total
+    o_P = o_ub + n
+    o_p = o_P + n * n
+    o_Px = o_p + n
+    total = o_Px + n * (n + 1) // 2
+    return o_JL, o_E, o_diag, o_v, o_J, o_ind, o_lb, o_ub, o_P, o_p, o_Px, total
+
+
+@njit(cache=True)
+def least_squares(
+    J: FloatArray, v: FloatArray, a: int, b: int, eps: float, P: FloatArray, p: FloatArray,
+    Px: FloatArray,
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled paths' least-squares QP (``QPBackend.assemble`` is the Python paths'):
+    ``P = JᵀJ + εI`` (n, n), ``p = −Jᵀv`` over rows a:b of J and v, and P's upper triangle in
+    OSQP's CSC order (column j holds rows 0..j) into Px."""
+    n = P.shape[0]
+    idx = 0
+    for c in range(n):
+        acc = 0.0
+        for k in range(a, b):
+            acc += J[k, c] * v[k]
+        p[c] = -acc
+        for r in range(c + 1):
+            acc = 0.0
+            for k in range(a, b):
+                acc += J[k, r] * J[k, c]
+            if r == c:
+                acc += eps
+            P[r, c] = acc
+            P[c, r] = acc
+            Px[idx] = acc
+            idx += 1
 
 
 def work_size(n: int) -> int:
@@ -80,14 +113,14 @@ def qp_rows(
     sig = work[w1 + 36 : w1 + 36 + big]
     B = work[w1 + 36 + big : w1 + 42 + big]
     rate = work[w1 + 42 + big : w1 + 48 + big]
-    o_JL, o_E, o_diag, o_v, o_J, o_ind, o_lb, o_ub, _ = offsets(n)
+    o_JL, o_E, o_diag, o_v, o_J, o_ind, o_lb, o_ub, o_P, o_p, o_Px, total = offsets(n)
     pose = out[O_POSE : O_POSE + 16].reshape((4, 4))
     pl = out[O_PL:O_JXW]
     Jxw, JL = out[O_JXW:o_JL].reshape((6, n)), out[o_JL:o_E].reshape((6, n))
     e, diag, v = out[o_E : o_E + 9], out[o_diag:o_v], out[o_v:o_J]
     J = out[o_J:o_ind].reshape((9, n))
     Jind = out[o_ind:o_lb].reshape((6, n))
-    lb, ub = out[o_lb:o_ub], out[o_ub : o_ub + n]
+    lb, ub = out[o_lb:o_ub], out[o_ub:o_P]
     kinematics_one(chain, q, pose, pl, JL, Jxw)
     for k in range(9):
         if not math.isfinite(pl[k]):
@@ -97,11 +130,13 @@ def qp_rows(
             if not (math.isfinite(JL[k, j]) and (k >= 3 or math.isfinite(Jxw[k, j]))):
                 return lay.FAIL_KIN
     # ---- the velocity box
-    dt, tol = box[3 * n + B_DT], box[3 * n + B_TOL]
+    dt, tol, eps = box[3 * n + B_DT], box[3 * n + B_TOL], box[3 * n + B_EPS]
     if box_into(q, box[:n], box[n : 2 * n], box[2 * n : 3 * n], dt, tol, lb, ub) >= 0:
         return FAIL_LIMIT
     # ---- errors, task velocities and rows (law.TaskLaw.task, compiled.step.task_rows)
-    V_p, V_o, _, ni, _ = task_rows(law, ref, pl, JL, Jxw, e, rate, v, B, J, Jind, True)
+    V_p, V_o, m, ni, row0 = task_rows(law, ref, pl, JL, Jxw, e, rate, v, B, J, Jind, True)
+    P = out[o_P:o_p].reshape((n, n))
+    least_squares(J, v, row0, row0 + m, eps, P, out[o_p:o_Px], out[o_Px:total])
     # ---- diagnostics (control_output): α = 0, the QP has no adaptive damping
     if law[lay.L_HMEAS] == 0.0:
         h = manipulability(Jxw, 3, n, G)
@@ -134,7 +169,7 @@ def loop_step(
     ``out`` by :func:`qp_rows`. Returns layout.OK or the failure code."""
     n = (box.shape[0] - 3) // 3
     n_e = rec.shape[1] - 2 * n - 25 - lay.REF_SIZE - lay.DIAG_SIZE
-    _, o_E, o_diag, _, _, _, o_lb, o_ub, _ = offsets(n)
+    _, o_E, o_diag, _, _, _, o_lb, o_ub, _, _, _, _ = offsets(n)
     if k > 0:
         prev = rec[k - 1]
         for i in range(n):

@@ -219,19 +219,37 @@ class QPDifferentialIK(QPBackend):
             real_array(v_arr, "v", v_arr.shape, detail="pass finite values")
         lb_arr = _maximum(lb, -SOLVER_INFINITY)
         ub_arr = _minimum(ub, SOLVER_INFINITY)
-        P, p = self.assemble(J_arr, v_arr, self._P, self._p)
+        return self.solve_task(J_arr, v_arr, lb_arr, ub_arr)
+
+    def solve_task(
+        self, J: FloatArray, v: FloatArray, lb: FloatArray, ub: FloatArray
+    ) -> FloatArray:
+        """:meth:`solve_box` for data already checked (J ``(m, n)`` and v ``(m,)`` finite, the
+        box within ±SOLVER_INFINITY): the QP assembled (:meth:`assemble`), then
+        :meth:`solve_assembled`."""
+        P, p = self.assemble(J, v, self._P, self._p)
+        return self.solve_assembled(P, p, lb, ub, J, v)
+
+    def solve_assembled(
+        self, P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, J: FloatArray,
+        v: FloatArray, Px: FloatArray | None = None,
+    ) -> FloatArray:  # fmt: skip
+        """The assembled QP ``P``, ``p`` of the task ``(J, v)`` solved under the box (within
+        ±SOLVER_INFINITY; ``Px``: P's upper triangle in OSQP's CSC order when the caller has
+        it) and the answer clipped into the box; raises :class:`QPSolveError` when the backend
+        fails (J and v go into its problem)."""
         if self.solver == "osqp":
-            x = self._solve_osqp(P, p, lb_arr, ub_arr, J_arr, v_arr)
+            if Px is None:
+                Px = np.take(P, self._triu_flat, out=self._Px)
+            x = self._solve_osqp(P, p, Px, lb, ub, J, v)
         elif self.solver == "daqp":
-            found = self._daqp(P, p, self._no_rows, lb_arr, ub_arr)
+            found = self._daqp(P, p, self._no_rows, lb, ub)
             if found is None:
-                raise QPSolveError(
-                    "daqp", self.last_status, self._problem(P, p, lb_arr, ub_arr, J_arr, v_arr)
-                )
+                raise QPSolveError("daqp", self.last_status, self._problem(P, p, lb, ub, J, v))
             x = found
         else:
-            x = self._solve_qpsolvers(P, p, lb_arr, ub_arr, J_arr, v_arr)
-        clipped = _minimum(_maximum(x, lb_arr), ub_arr)
+            x = self._solve_qpsolvers(P, p, lb, ub, J, v)
+        clipped = _minimum(_maximum(x, lb), ub)
         self._last_raw, self._last_clipped = x, clipped
         return clipped
 
@@ -268,6 +286,7 @@ class QPDifferentialIK(QPBackend):
         self,
         P: FloatArray,
         p: FloatArray,
+        Px: FloatArray,
         lb: FloatArray,
         ub: FloatArray,
         J: FloatArray,
@@ -282,7 +301,6 @@ class QPDifferentialIK(QPBackend):
                 self._problem(P, p, lb, ub, J, v),
                 f"the velocity box is empty at joints {bad}",
             )
-        Px = np.take(P, self._triu_flat, out=self._Px)
         if self._osqp is None:
             n = self.n
             P_pattern = sparse.csc_matrix((Px, self._triu_rows, self._P_indptr), shape=(n, n))

@@ -73,6 +73,7 @@ class TaskQPOwner(Protocol):
     all_tasks: tuple[Any, ...]
     reference_offsets: tuple[int, int]
     solver: str
+    regularization: float
 
     @property
     def dof(self) -> int: ...
@@ -105,26 +106,25 @@ class TaskQPFastPath:
         m = self.ineq.size + int(self.held.max())
         self.lo, self.hi = np.zeros(n + m), np.zeros(n + m)
         self.Ax, self.Gk = np.zeros((m + 1) * n), np.zeros((max(m, 1), n))
-        self.P, self.p = np.zeros((n, n)), np.zeros(n)
+        self.P, self.p, self.Px = np.zeros((n, n)), np.zeros(n), np.zeros(n * (n + 1) // 2)
+        self.eps = controller.regularization
         self.diag = np.zeros(tl.DIAG_SIZE)
 
     # ------------------------------------------------------------------ one step
     def _cascade(self) -> int:
-        """The level QPs in priority order (``TaskQPController._cascade``) into ``qdot``: the
-        constraints compiled, the QP's assembly, solve and refinement the Python path's."""
+        """The level QPs in priority order (``TaskQPController._cascade``) into ``qdot``: each
+        assembled compiled, solved and refined by the Python path's ``solve_rows``."""
         b, n = self.buf, self.n
         qps = self.controller.level_qps(self.sizes[:-1], self.ineq.size)
-        lo, hi, Ax, Gk = self.lo, self.hi, self.Ax, self.Gk
+        P, p, Px, lo, hi, Ax, Gk = self.P, self.p, self.Px, self.lo, self.hi, self.Ax, self.Gk
         JA, VA = self.mats[tl.M_JA], self.vecs[tl.V_VA]
         for k, qp in enumerate(qps):
             code = kern.assemble(k, self.lev, self.held, JA, VA, b.Gi, b.gi, b.lb, b.ub, b.qdot,
-                                 lo, hi, Ax, Gk)  # fmt: skip
+                                 self.eps, P, p, Px, lo, hi, Ax, Gk)  # fmt: skip
             if code != lay.OK:
                 return int(code)
             m = qp.m
-            P, p = qp.assemble(JA[self.lev[k] : self.lev[k + 1], :n],
-                               VA[self.lev[k] : self.lev[k + 1]], self.P, self.p)  # fmt: skip
-            x = qp.solve_rows(P, p, Gk[:m], lo[: n + m], hi[: n + m], Ax[: (m + 1) * n])
+            x = qp.solve_rows(P, p, Gk[:m], lo[: n + m], hi[: n + m], Ax[: (m + 1) * n], Px)
             np.minimum(np.maximum(x, b.lb), b.ub, out=b.qdot)
         return lay.OK
 

@@ -9,10 +9,11 @@ the compiled Euclidean twins, :mod:`baselines.qp_task_feed`):
 - :func:`evaluated_rows`: the levels' rows ``√w J`` and velocities ``√w (f − K e)``
   (``TaskStack.level_rows``), the velocity box (:func:`baselines.qp_solver.box_into`) and the
   inequality rows ``J q̇ ≥ f − γ h``;
-- :func:`assemble`: level k's constraints (``TaskQPController._cascade``): the held rows (an
-  orthonormal basis of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``), the
-  two-sided bounds and the values of ``A = [I; G]`` in OSQP's CSC order; the level's
-  ``P``, ``p``, solve and refinement are :class:`baselines.qp_constrained.ConstrainedQP`'s;
+- :func:`assemble`: level k's QP (``TaskQPController._cascade``): the held rows (an
+  orthonormal basis of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``),
+  ``P``, ``p`` and P's upper triangle (:func:`baselines.qp_rows.least_squares`), the two-sided
+  bounds and the values of ``A = [I; G]`` in OSQP's CSC order; the level's solve and
+  refinement are :meth:`baselines.qp_constrained.ConstrainedQP.solve_rows`;
 - :func:`ahead_rows`: the exact step's check from the inequalities evaluated at the predicted
   ``(q + dt q̇, t + dt)`` and its re-linearised rows;
 - :func:`finish`: e_p, e_o and the diagnostics of ``control_output`` (V_p, V_o, α = 0, h, the
@@ -30,7 +31,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from cgactl.baselines.qp_common import SOLVER_INFINITY
-from cgactl.baselines.qp_rows import FAIL_LIMIT
+from cgactl.baselines.qp_rows import FAIL_LIMIT, least_squares
 from cgactl.baselines.qp_solver import box_into
 from cgactl.chain.kernels import first_non_finite
 from cgactl.control.compiled import layout as lay
@@ -127,12 +128,14 @@ def evaluated_rows(
 @njit(cache=True)
 def assemble(
     k: int, lev: IntArray, held: IntArray, JA: FloatArray, VA: FloatArray, Gi: FloatArray,
-    gi: FloatArray, lb: FloatArray, ub: FloatArray, qdot: FloatArray, lo: FloatArray,
-    hi: FloatArray, Ax: FloatArray, Gk: FloatArray,
+    gi: FloatArray, lb: FloatArray, ub: FloatArray, qdot: FloatArray, eps: float, P: FloatArray,
+    p: FloatArray, Px: FloatArray, lo: FloatArray, hi: FloatArray, Ax: FloatArray,
+    Gk: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Level k's constraints (rows ``lev[k]:lev[k+1]`` of JA, VA checked finite; ``held[k]``
-    rows of the higher levels' basis; qdot the previous level's answer) into lo, hi, Ax and Gk
-    (the rows of G). Returns OK, FAIL_DATA or FAIL_BOUNDS."""
+    """Level k's QP (rows ``lev[k]:lev[k+1]`` of JA, VA checked finite; ``held[k]`` rows of the
+    higher levels' basis; qdot the previous level's answer) into P, p, Px
+    (:func:`baselines.qp_rows.least_squares`), lo, hi, Ax and Gk (the rows of G). Returns OK,
+    FAIL_DATA or FAIL_BOUNDS."""
     n = qdot.shape[0]
     a, b = lev[k], lev[k + 1]
     ni, mh = Gi.shape[0], held[k]
@@ -162,6 +165,7 @@ def assemble(
         for j in range(n):
             if not math.isfinite(Gk[r, j]):
                 return FAIL_DATA
+    least_squares(JA, VA, a, b, eps, P, p, Px)
     for i in range(n):
         lo[i] = max(lb[i], -SOLVER_INFINITY)
         hi[i] = min(ub[i], SOLVER_INFINITY)

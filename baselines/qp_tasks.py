@@ -80,9 +80,9 @@ class TaskQPController:
     Attributes: ``corrections`` (how many re-linearisations the exact step needed so far),
     ``qps`` (one :class:`~baselines.qp_constrained.ConstrainedQP` per priority level, set up at
     the first step), ``fast_path_reason`` (empty when the fast path is available), and what the
-    fast path reads: ``solver``, ``all_tasks`` (tasks then monitors), ``task_names``,
-    ``reference_offsets``, ``inequalities`` (indices of the inequality tasks) and their damper
-    ``rates`` γ [1/s].
+    fast path reads: ``solver``, ``regularization``, ``all_tasks`` (tasks then monitors),
+    ``task_names``, ``reference_offsets``, ``inequalities`` (indices of the inequality tasks)
+    and their damper ``rates`` γ [1/s].
     """
 
     def __init__(
@@ -111,6 +111,7 @@ class TaskQPController:
         )
         self.exact = exact
         self.solver = solver
+        self.regularization = float(regularization)
         self.corrections = 0
         self._hook, self._source = evaluate_with(kinematics)
         self.all_tasks = (*law.tasks, *law.monitors)

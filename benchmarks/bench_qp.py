@@ -135,17 +135,14 @@ def cyclic(parts: dict[str, Callable[[int], Any]], steps: int) -> dict[str, Call
 
 def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
     """CPU µs of each part of QPController.step on the Python path, on recorded states."""
-    from cgactl.baselines.qp_solver import box_into
+    from cgactl.baselines.qp_solver import velocity_bounds
     from cgactl.control import SolveInfo, manipulability, use_path
     from cgactl.control.controller import control_output
 
     c, samples, qs = _replay(solver, steps)
     kins = [c.kinematics.kinematics(x) for x in qs]
     tasks = [c.law.task(kins[i], samples[i]) for i in range(steps)]
-    boxes = []
-    for x in qs:
-        box_into(x, c.lower, c.upper, c.velocity_limit, c.dt, 1e-9, c._lb, c._ub)
-        boxes.append((c._lb.copy(), c._ub.copy()))
+    boxes = [velocity_bounds(x, c.lower, c.upper, c.velocity_limit, c.dt) for x in qs]
     infos = [SolveInfo(t, 0.0, manipulability(t.J_x)) for t in tasks]
     qdots = [c.qp.solve_box(t.J, t.v, *b) for t, b in zip(tasks, boxes, strict=True)]
     parts: dict[str, Callable[[int], Any]] = {
@@ -153,9 +150,7 @@ def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
         "check_q": lambda i: c.check_q(qs[i]),
         "kinematics": lambda i: c.kinematics.kinematics(qs[i]).J_x,
         "law.task": lambda i: c.law.task(kins[i], samples[i]),
-        "velocity box": lambda i: box_into(
-            qs[i], c.lower, c.upper, c.velocity_limit, c.dt, 1e-9, c._lb, c._ub
-        ),
+        "velocity box": lambda i: velocity_bounds(qs[i], c.lower, c.upper, c.velocity_limit, c.dt),
         "QP assembly + solve": lambda i: c.qp.solve_box(tasks[i].J, tasks[i].v, *boxes[i]),
         "h (manipulability)": lambda i: manipulability(tasks[i].J_x),
         "control_output": lambda i: control_output(
