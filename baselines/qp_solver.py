@@ -29,6 +29,7 @@ import scipy.sparse as sparse
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from cgactl.baselines import qp_active_set as active_set
 from cgactl.baselines.errors import JointLimitError, QPSolveError
 from cgactl.baselines.qp_common import SOLVER_INFINITY, QPBackend, controller_limits
 from cgactl.errors import ShapeError
@@ -37,7 +38,7 @@ from cgactl.validation import bounds, real_array
 FloatArray = NDArray[np.float64]
 _ND = np.ndarray
 _F64 = np.dtype(np.float64)
-_maximum, _minimum, _matmul = np.maximum, np.minimum, np.matmul
+_maximum, _minimum = np.maximum, np.minimum
 _isfinite = np.isfinite
 
 __all__ = ["SOLVER_INFINITY", "QPDifferentialIK", "box_into", "velocity_bounds"]
@@ -53,29 +54,28 @@ def velocity_bounds(
     joint_names: Sequence[str] | None = None,
     limit_tolerance: float = 1e-9,
 ) -> tuple[FloatArray, FloatArray]:
-    """Velocity box ``(lb, ub)`` [unit/s] that keeps ``q + dt q̇`` inside ``[lower, upper]``.
+    """Velocity box ``(lb, ub)`` [unit/s] that keeps ``q + dt q̇`` inside ``[lower, upper]``
+    (``(n,)`` arrays; bounds beyond ±SOLVER_INFINITY, i.e. none, clamped to it).
 
     Raises :class:`JointLimitError` naming the joints where ``q`` is outside the limits by more
     than ``limit_tolerance`` [rad or m]. Inside that tolerance ``q`` is clamped onto the limit
     for the bound computation (so round-off after integrating onto a limit stays feasible).
     """
-    if (q < lower - limit_tolerance).any() or (q > upper + limit_tolerance).any():
-        mask = (q < lower - limit_tolerance) | (q > upper + limit_tolerance)
-        outside = [int(i) for i in np.flatnonzero(mask)]
-        names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
-        details = ", ".join(
-            f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
-            for name, i in zip(names, outside, strict=True)
-        )
-        raise JointLimitError(
-            names,
-            q.copy(),
-            f"{details}; start the QP controller from a configuration inside the limits",
-        )
-    q_inside = np.minimum(np.maximum(q, lower), upper)
-    lb = np.maximum(-velocity_limit, (lower - q_inside) / dt)
-    ub = np.minimum(velocity_limit, (upper - q_inside) / dt)
-    return lb, ub
+    lb, ub = np.empty(q.shape[0]), np.empty(q.shape[0])
+    if box_into(q, lower, upper, velocity_limit, float(dt), limit_tolerance, lb, ub) < 0:
+        return lb, ub
+    mask = (q < lower - limit_tolerance) | (q > upper + limit_tolerance)
+    outside = [int(i) for i in np.flatnonzero(mask)]
+    names = [joint_names[i] if joint_names else f"joint {i}" for i in outside]
+    details = ", ".join(
+        f"{name}: q = {q[i]:.6g} not in [{lower[i]:.6g}, {upper[i]:.6g}]"
+        for name, i in zip(names, outside, strict=True)
+    )
+    raise JointLimitError(
+        names,
+        q.copy(),
+        f"{details}; start the QP controller from a configuration inside the limits",
+    )
 
 
 @njit(cache=True)
@@ -83,9 +83,9 @@ def box_into(
     q: FloatArray, lower: FloatArray, upper: FloatArray, velocity_limit: FloatArray, dt: float,
     limit_tolerance: float, lb: FloatArray, ub: FloatArray,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """:func:`velocity_bounds` (the same arithmetic) into ``lb``, ``ub``, clamped to
-    ±SOLVER_INFINITY; returns -1, or the index of a joint outside the limits (lb, ub then
-    unspecified: call :func:`velocity_bounds` for the error)."""
+    """The box of :func:`velocity_bounds` into ``lb``, ``ub`` (the one copy of its arithmetic,
+    every path's); returns -1, or the index of a joint outside the limits (lb, ub then
+    unspecified)."""
     for i in range(q.shape[0]):
         if q[i] < lower[i] - limit_tolerance or q[i] > upper[i] + limit_tolerance:
             return i
@@ -188,7 +188,7 @@ class QPDifferentialIK(QPBackend):
             joint_names=self.joint_names,
             limit_tolerance=self.limit_tolerance,
         )
-        return self._solve_box(J, v, lb, ub)
+        return self.solve_box(J, v, lb, ub)
 
     def solve_bounded(self, J: ArrayLike, v: ArrayLike, lb: ArrayLike, ub: ArrayLike) -> FloatArray:
         """q̇ ``(n,)`` minimising the task cost under the velocity box ``lb ≤ q̇ ≤ ub`` [unit/s].
@@ -197,10 +197,11 @@ class QPDifferentialIK(QPBackend):
         tolerance (``last_bound_violation`` holds what was clipped). An empty box (lb > ub)
         raises :class:`QPSolveError`.
         """
-        return self._solve_box(J, v, bounds(lb, "lb", self.n), bounds(ub, "ub", self.n))
+        return self.solve_box(J, v, bounds(lb, "lb", self.n), bounds(ub, "ub", self.n))
 
-    def _solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
-        """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN."""
+    def solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
+        """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN (the
+        step of both paths of :class:`baselines.qp.QPController`)."""
         n = self.n
         J_arr: Any = J
         if type(J) is not _ND or J.dtype is not _F64 or J.ndim != 2:
@@ -218,23 +219,37 @@ class QPDifferentialIK(QPBackend):
             real_array(v_arr, "v", v_arr.shape, detail="pass finite values")
         lb_arr = _maximum(lb, -SOLVER_INFINITY)
         ub_arr = _minimum(ub, SOLVER_INFINITY)
-        JT = J_arr.T
-        P = _matmul(JT, J_arr, out=self._P)
-        P += self._regularization_matrix
-        p = _matmul(JT, v_arr, out=self._p)
-        np.negative(p, out=p)
+        return self.solve_task(J_arr, v_arr, lb_arr, ub_arr)
+
+    def solve_task(
+        self, J: FloatArray, v: FloatArray, lb: FloatArray, ub: FloatArray
+    ) -> FloatArray:
+        """:meth:`solve_box` for data already checked (J ``(m, n)`` and v ``(m,)`` finite, the
+        box within ±SOLVER_INFINITY): the QP assembled (:meth:`assemble`), then
+        :meth:`solve_assembled`."""
+        P, p = self.assemble(J, v, self._P, self._p)
+        return self.solve_assembled(P, p, lb, ub, J, v)
+
+    def solve_assembled(
+        self, P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, J: FloatArray,
+        v: FloatArray, Px: FloatArray | None = None,
+    ) -> FloatArray:  # fmt: skip
+        """The assembled QP ``P``, ``p`` of the task ``(J, v)`` solved under the box (within
+        ±SOLVER_INFINITY; ``Px``: P's upper triangle in OSQP's CSC order when the caller has
+        it) and the answer clipped into the box; raises :class:`QPSolveError` when the backend
+        fails (J and v go into its problem)."""
         if self.solver == "osqp":
-            x = self._solve_osqp(P, p, lb_arr, ub_arr, J_arr, v_arr)
+            if Px is None:
+                Px = np.take(P, self._triu_flat, out=self._Px)
+            x = self._solve_osqp(P, p, Px, lb, ub, J, v)
         elif self.solver == "daqp":
-            found = self._daqp(P, p, self._no_rows, lb_arr, ub_arr)
+            found = self._daqp(P, p, self._no_rows, lb, ub)
             if found is None:
-                raise QPSolveError(
-                    "daqp", self.last_status, self._problem(P, p, lb_arr, ub_arr, J_arr, v_arr)
-                )
+                raise QPSolveError("daqp", self.last_status, self._problem(P, p, lb, ub, J, v))
             x = found
         else:
-            x = self._solve_qpsolvers(P, p, lb_arr, ub_arr, J_arr, v_arr)
-        clipped = _minimum(_maximum(x, lb_arr), ub_arr)
+            x = self._solve_qpsolvers(P, p, lb, ub, J, v)
+        clipped = _minimum(_maximum(x, lb), ub)
         self._last_raw, self._last_clipped = x, clipped
         return clipped
 
@@ -258,10 +273,10 @@ class QPDifferentialIK(QPBackend):
         return {
             "P": P.copy(),
             "q": p.copy(),
-            "lb": lb,
-            "ub": ub,
-            "J": J,
-            "v": v,
+            "lb": lb.copy(),
+            "ub": ub.copy(),
+            "J": J.copy(),
+            "v": v.copy(),
             "regularization": self.regularization,
             "solver": self.solver,
             **extra,
@@ -271,6 +286,7 @@ class QPDifferentialIK(QPBackend):
         self,
         P: FloatArray,
         p: FloatArray,
+        Px: FloatArray,
         lb: FloatArray,
         ub: FloatArray,
         J: FloatArray,
@@ -285,7 +301,6 @@ class QPDifferentialIK(QPBackend):
                 self._problem(P, p, lb, ub, J, v),
                 f"the velocity box is empty at joints {bad}",
             )
-        Px = np.take(P, self._triu_flat, out=self._Px)
         if self._osqp is None:
             n = self.n
             P_pattern = sparse.csc_matrix((Px, self._triu_rows, self._P_indptr), shape=(n, n))
@@ -298,11 +313,10 @@ class QPDifferentialIK(QPBackend):
                 self._problem(P, p, lb, ub, J, v, iterations=self.last_iterations),
             )  # fmt: skip
         x, y = solved
-        if self.refine:
-            refined = _refine_on_active_set(P, p, lb, ub, x, y)
-            if refined is not None:
-                self.last_refined = True
-                return refined
+        refined = np.empty(self.n)
+        if self.refine and active_set.refine(P, p, self._no_rows, lb, ub, x, y, False, refined):
+            self.last_refined = True
+            return refined
         return x
 
     def _solve_qpsolvers(
@@ -329,38 +343,3 @@ class QPDifferentialIK(QPBackend):
                 self._problem(P, p, lb, ub, J, v, x=None if x is None else np.array(x)),
             )
         return np.asarray(x, dtype=np.float64)
-
-
-def _refine_on_active_set(
-    P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray, y: FloatArray
-) -> FloatArray | None:
-    """Exact minimiser on the active set guessed from OSQP's ``(x, y)``, or None if not KKT.
-
-    Lower bound i is taken active when ``x_i − lb_i < −y_i``, upper when ``ub_i − x_i < y_i``
-    (OSQP's own polishing rule). One dense n×n solve gives the free joints with the active
-    ones pinned to their bound; the candidate is kept only if it is feasible and the bound
-    multipliers (the gradient on active joints) have the right sign.
-    """
-    at_lower = (x - lb) < -y
-    at_upper = ((ub - x) < y) & ~at_lower
-    fixed = at_lower | at_upper
-    if fixed.any():
-        K = P.copy()
-        K[fixed] = 0.0
-        K[fixed, fixed] = 1.0
-        rhs = np.where(at_lower, lb, np.where(at_upper, ub, -p))
-    else:
-        K, rhs = P, -p
-    try:
-        candidate: FloatArray = np.linalg.solve(K, rhs).astype(np.float64, copy=False)
-    except np.linalg.LinAlgError:
-        return None
-    feasibility = 1e-12 * (1.0 + float(np.abs(candidate).max()))
-    if (candidate < lb - feasibility).any() or (candidate > ub + feasibility).any():
-        return None
-    if fixed.any():
-        gradient = P @ candidate + p
-        gradient_tol = 1e-9 * (1.0 + float(np.abs(p).max()))
-        if (gradient[at_lower] < -gradient_tol).any() or (gradient[at_upper] > gradient_tol).any():
-            return None
-    return candidate
