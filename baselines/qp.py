@@ -24,7 +24,7 @@ from cgactl.validation import real_array
 if TYPE_CHECKING:
     from cgactl.chain.result import ChainKinematics
     from cgactl.control import KinematicsProvider, TaskLaw
-    from cgactl.control.compiled.loop import LoopRun
+    from cgactl.control.compiled.integrate import LoopRun
     from cgactl.control.references import ReferenceSample
 
 FloatArray = NDArray[np.float64]

@@ -6,9 +6,9 @@ errors, task rows, velocity box, P, p and the diagnostics, written into arrays a
 and one solver call on those arrays (daqp directly; the controller's persistent, warm-started
 OSQP problem with the exact active-set refinement compiled). :meth:`QPFastPath.step` builds the
 ``ControlOutput`` the Python path builds; :meth:`QPFastPath.run` is a whole zero-order-hold
-closed loop, recording into one preallocated array (the loop itself stays in Python around the
-solver call). Anything the fast path cannot take (other inputs, a failing step) is handed back
-to the Python path, which raises its specific errors.
+closed loop (the loop of :mod:`cgactl.control.compiled.integrate` around the solver call),
+recording into one preallocated array. Anything the fast path cannot take (other inputs, a
+failing step) is handed back to the Python path, which raises its specific errors.
 """
 
 from __future__ import annotations
@@ -27,8 +27,9 @@ from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput, SolveInfo
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.form import law_params
-from cgactl.control.compiled.loop import LoopRun
-from cgactl.control.compiled.reference import load_sample, reference_params
+from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
+from cgactl.control.compiled.loop import result_arrays, split_records
+from cgactl.control.compiled.reference import load_sample, reference_params, sample
 from cgactl.control.law import Task
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import CgaError, SimulationError
@@ -205,25 +206,38 @@ class QPFastPath:
         if params is None:
             return None
         dof, n_e = self.n, 3 + self.n_o
-        width = 2 * dof + 25 + lay.REF_SIZE + n_e + lay.DIAG_SIZE
-        rec = np.empty((n, width))
-        rec[0, :dof] = q0
-        x = np.zeros(dof)
-        step, solve, dt = rows.loop_step, self._solve, float(dt)
-        args = (self.chain, self.law, params, dt, self.box, self.work)
-        out = self.out
-        start = time.perf_counter()
-        for k in range(n):
-            code = step(k, *args, x, out, rec)
+        o_ref, o_e = 2 * dof + 25, 2 * dof + 25 + lay.REF_SIZE
+        rec = np.empty((n, o_e + n_e + lay.DIAG_SIZE))
+        chain, law, box, work, out, solve = (self.chain, self.law, self.box, self.work,
+                                             self.out, self._solve)  # fmt: skip
+        _, o_E, o_diag, *_ = self.o
+
+        def step(_: Any, t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool) -> int:
+            row = rec[k]
+            row[:dof] = q
+            ref = row[o_ref:o_e]
+            code = sample(params, t, ref)
+            if code == lay.OK:
+                code = rows.qp_rows(chain, law, row[:dof], ref, box, work, out)
             if code != lay.OK:
-                self._replay(reference, k, k * dt, rec[k, :dof].copy(), code)
+                self._replay(reference, k, t, row[:dof].copy(), code)
+            row[2 * dof : o_ref] = out[:25]
+            row[o_e : o_e + n_e] = out[o_E : o_E + n_e]
+            row[o_e + n_e :] = out[o_diag : o_diag + lay.DIAG_SIZE]
             try:
                 x = solve()
             except QPSolveError as exc:
-                raise SimulationError(k, k * dt, str(exc)) from exc
-        step(n, *args, x, out, rec)
-        wall = time.perf_counter() - start
-        return LoopRun(self._arrays(rec, n_e, wall), lay.OK, n, wall, path="compiled-step")
+                raise SimulationError(k, t, str(exc)) from exc
+            _minimum(_maximum(x, self.lb), self.ub, out=qdot)
+            row[dof : 2 * dof] = qdot
+            return lay.OK
+
+        def finish(code: int, k: int, wall: float) -> LoopRun:
+            times = np.full(n, wall / max(n, 1))
+            return LoopRun(result_arrays(split_records(rec, dof, self.n_o), times), code, k, wall,
+                           path="compiled-step")  # fmt: skip
+
+        return run_form(LoopForm(step, None, finish), q0, dt, n, integrator)
 
     def _replay(self, reference: Any, k: int, t: float, q: FloatArray, code: int) -> NoReturn:
         """Raise what the Python path raises for the failed step k (SimulationError)."""
@@ -233,29 +247,6 @@ class QPFastPath:
             raise SimulationError(k, t, str(exc)) from exc
         reason = lay.FAILURES.get(code, "the configuration is outside the joint limits")
         raise SimulationError(k, t, f"the compiled step failed: {reason}")
-
-    def _arrays(self, rec: FloatArray, n_e: int, wall: float) -> dict[str, FloatArray]:
-        """The recorded columns as ``SimulationResult`` fields."""
-        dof = self.n
-        cols: dict[str, tuple[int, int]] = {}
-        c = 0
-        for name, size in (
-            ("q", dof), ("qdot", dof), ("pose", 16), ("position", 3), ("direction", 3),
-            ("line_moment", 3), ("ref_position", 3), ("ref_velocity", 3), ("ref_direction", 3),
-            ("ref_rate", 3), ("e_p", 3), ("e_o", n_e - 3),
-        ):  # fmt: skip
-            cols[name] = (c, c + size)
-            c += size
-        arrays = {
-            name: np.ascontiguousarray(rec[:, a:b])
-            for name, (a, b) in cols.items()
-            if name not in ("line_moment", "ref_rate")
-        }
-        arrays["pose"] = arrays["pose"].reshape(-1, 4, 4)
-        for i, name in enumerate(lay.DIAG_NAMES):
-            arrays[name] = np.ascontiguousarray(rec[:, c + i])
-        arrays["compute_time"] = np.full(rec.shape[0], wall / max(rec.shape[0], 1))
-        return arrays
 
 
 def fast_path(controller: QPController) -> QPFastPath | None:

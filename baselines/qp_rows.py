@@ -8,8 +8,7 @@ kernel, the errors and task velocities ``feed-forward − K e`` (the formulas of
 ``P = JᵀJ + εI``, ``p = −Jᵀv`` (and P's upper triangle in OSQP's CSC order), the box of
 :func:`baselines.qp_solver.box_into`, and h, manipulability, σ_min, condition and V_p, V_o.
 Everything lands in one flat array ``out`` (offsets :func:`offsets`); the QP solve stays in
-daqp/OSQP. :func:`loop_step` adds the zero-order-hold bookkeeping of a closed loop (clip the
-previous answer into its box, integrate, sample the reference, record).
+daqp/OSQP.
 
 :func:`refine_box` is :func:`baselines.qp_solver._refine_on_active_set` without allocation.
 """
@@ -26,7 +25,6 @@ from cgactl.baselines.qp_common import SOLVER_INFINITY
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.linalg import manipulability, singular_values
-from cgactl.control.compiled.reference import sample
 from cgactl.control.compiled.step import task_rows
 
 FloatArray = NDArray[np.float64]
@@ -165,49 +163,6 @@ def clip_into(x: FloatArray, lb: FloatArray, ub: FloatArray, out: FloatArray) ->
     """``out = min(max(x, lb), ub)`` (what the Python path returns after the solve)."""
     for i in range(x.shape[0]):
         out[i] = min(max(x[i], lb[i]), ub[i])
-
-
-@njit(cache=True)
-def loop_step(
-    k: int, chain: FloatArray, law: FloatArray, params: FloatArray, dt: float,
-    box: FloatArray, work: FloatArray, x: FloatArray, out: FloatArray, rec: FloatArray,
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Step k of a zero-order-hold loop recorded in ``rec`` (one row per sample: q, q̇, pose,
-    point/line, reference, errors (3 + n_o), diagnostics). For k > 0 first clip the previous
-    solution x into the previous box as row k − 1's q̇ and integrate into row k's q (row 0's q
-    is set by the caller); for k < rows, then sample the reference at t_k = k·dt (dt the
-    loop's period) and fill
-    ``out`` by :func:`qp_rows`. Returns layout.OK or the failure code."""
-    n = (box.shape[0] - 3) // 3
-    n_e = rec.shape[1] - 2 * n - 25 - lay.REF_SIZE - lay.DIAG_SIZE
-    _, o_E, o_diag, _, _, _, _, _, o_lb, o_ub, _, _ = offsets(n)
-    if k > 0:
-        prev = rec[k - 1]
-        for i in range(n):
-            prev[n + i] = min(max(x[i], out[o_lb + i]), out[o_ub + i])
-        if k == rec.shape[0]:
-            return lay.OK
-        nxt = rec[k]
-        for i in range(n):
-            nxt[i] = prev[i] + dt * prev[n + i]
-    row = rec[k]
-    c = 2 * n
-    ref = row[c + 25 : c + 25 + lay.REF_SIZE]
-    code = sample(params, k * dt, ref)
-    if code != lay.OK:
-        return code
-    code = qp_rows(chain, law, row[:n], ref, box, work, out)
-    if code != lay.OK:
-        return code
-    for i in range(25):
-        row[c + i] = out[i]
-    c += 25 + lay.REF_SIZE
-    for i in range(n_e):
-        row[c + i] = out[o_E + i]
-    c += n_e
-    for i in range(lay.DIAG_SIZE):
-        row[c + i] = out[o_diag + i]
-    return lay.OK
 
 
 @njit(cache=True)

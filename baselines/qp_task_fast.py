@@ -11,10 +11,11 @@ persistent, warm-started OSQP problems (one per priority level, ``controller.qps
 object is evaluated and no matrix is built in Python. :meth:`TaskQPFastPath.step` and
 :meth:`~TaskQPFastPath.velocity` build the ``ControlOutput`` and ``SolveInfo`` the Python path
 builds (with ``control_output``); :meth:`~TaskQPFastPath.run` is a whole zero-order-hold closed
-loop recording into preallocated arrays (path ``"compiled-step"``: a Python loop around the
-compiled calls and the solver). Anything the fast path cannot take as it is (other inputs, a
-step whose compiled evaluation fails) is handed back to the Python path, which raises its
-specific errors; a solver failure raises the Python path's :class:`QPSolveError`.
+loop recording into preallocated arrays (path ``"compiled-step"``: the loop of
+:mod:`cgactl.control.compiled.integrate` around the compiled calls and the solver). Anything
+the fast path cannot take as it is (other inputs, a step whose compiled evaluation fails) is
+handed back to the Python path, which raises its specific errors; a solver failure raises the
+Python path's :class:`QPSolveError`.
 """
 
 from __future__ import annotations
@@ -34,9 +35,10 @@ from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.loop import LoopRun
+from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
 from cgactl.control.compiled.reference import load_sample, reference_params, sample
 from cgactl.control.compiled.task_form import StackForm, list_form, task_list_form
+from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.controller import control_output
 from cgactl.control.references import ReferenceSample
 from cgactl.control.tasks import TaskValue
@@ -228,14 +230,10 @@ class TaskQPFastPath:
         POSE, PL, REF = np.empty((n, 4, 4)), np.empty((n, 9)), np.empty((n, lay.REF_SIZE))
         E, DIAG = np.empty((n, 6)), np.empty((n, tl.DIAG_SIZE))
         RES = np.empty((n, int(f.offsets[-1])))
-        Q[0] = q0
-        dt = float(dt)
         mats, vecs = self.mats, self.vecs
-        start = time.perf_counter()
-        for k in range(n):
-            t = k * dt
-            if k:
-                np.add(Q[k - 1], dt * QD[k - 1], out=Q[k])
+
+        def step(_: Any, t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool) -> int:
+            Q[k] = q
             code = sample(params, t, self.ref)
             REF[k] = self.ref
             if code == lay.OK:
@@ -246,35 +244,25 @@ class TaskQPFastPath:
             if code != lay.OK:
                 self._replay(reference, k, t, Q[k], QD[k], POSE[k], PL[k], REF[k], E[k], DIAG[k],
                              RES[k])  # fmt: skip
-                continue
-            QD[k] = self.qdot
-            POSE[k] = mats[tl.M_POSE]
-            PL[k] = vecs[tl.V_PL]
-            E[k] = vecs[tl.V_E]
-            DIAG[k] = self.diag
-            res = mats[tl.M_RES]
-            for i in range(len(f.names)):
-                a, b = f.offsets[i], f.offsets[i + 1]
-                RES[k, a:b] = res[i, : b - a]
-        wall = time.perf_counter() - start
-        arrays = {
-            "q": Q, "qdot": QD, "pose": POSE,
-            "position": np.ascontiguousarray(PL[:, :3]),
-            "direction": np.ascontiguousarray(PL[:, 3:6]),
-            "ref_position": np.ascontiguousarray(REF[:, lay.R_POS : lay.R_POS + 3]),
-            "ref_velocity": np.ascontiguousarray(REF[:, lay.R_VEL : lay.R_VEL + 3]),
-            "ref_direction": np.ascontiguousarray(REF[:, lay.R_DIR : lay.R_DIR + 3]),
-            "e_p": np.ascontiguousarray(E[:, :3]), "e_o": np.ascontiguousarray(E[:, 3:]),
-            "compute_time": np.full(n, wall / max(n, 1)),
-            "nullspace_dim": np.ascontiguousarray(DIAG[:, tl.D_NULL]),
-        }  # fmt: skip
-        for i, name in enumerate(lay.DIAG_NAMES):
-            arrays[name] = np.ascontiguousarray(DIAG[:, i])
-        residuals = {
-            name: np.ascontiguousarray(RES[:, f.offsets[i] : f.offsets[i + 1]])
-            for i, name in enumerate(f.names)
-        }
-        return LoopRun(arrays, lay.OK, n, wall, residuals, path="compiled-step")
+            else:
+                QD[k] = self.qdot
+                POSE[k] = mats[tl.M_POSE]
+                PL[k] = vecs[tl.V_PL]
+                E[k] = vecs[tl.V_E]
+                DIAG[k] = self.diag
+                res = mats[tl.M_RES]
+                for i in range(len(f.names)):
+                    a, b = f.offsets[i], f.offsets[i + 1]
+                    RES[k, a:b] = res[i, : b - a]
+            qdot[:] = QD[k]
+            return lay.OK
+
+        def finish(code: int, k: int, wall: float) -> LoopRun:
+            recs = (Q, QD, POSE, PL, REF, E, DIAG, RES)
+            arrays, residuals = task_arrays(f, recs, np.full(n, wall / max(n, 1)))
+            return LoopRun(arrays, code, k, wall, residuals, path="compiled-step")
+
+        return run_form(LoopForm(step, None, finish), q0, dt, n, integrator)
 
     def _replay(self, reference: Any, k: int, t: float, q: FloatArray, *rows: FloatArray) -> None:
         """Step k through the Python path: its errors as SimulationError, else its output

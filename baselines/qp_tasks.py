@@ -61,7 +61,7 @@ from cgactl.validation import real_array
 if TYPE_CHECKING:
     from cgactl.chain.result import ChainKinematics
     from cgactl.control import KinematicsProvider, SolveInfo
-    from cgactl.control.compiled.loop import LoopRun
+    from cgactl.control.compiled.integrate import LoopRun
     from cgactl.control.references import ReferenceSample
 
 FloatArray = NDArray[np.float64]

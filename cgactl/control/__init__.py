@@ -13,6 +13,7 @@ Public names: references (:class:`ReferenceSample`, :class:`CircleReference`,
 """
 
 from cgactl.control.biped import BipedResult, Leg, simulate_biped
+from cgactl.control.compiled import outputs as _outputs  # noqa: F401  # sets the compiled step
 from cgactl.control.compiled.path import use_path
 from cgactl.control.controller import (
     Controller,

@@ -10,7 +10,7 @@ Multivectors and is tested equal).
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -226,9 +226,12 @@ class TrackingController:
         return control_output(t, qdot, kin, info, self.law.h_measure, elapsed)
 
 
-def _compiled_step(controller: TrackingController) -> Any:
-    """The compiled public step of ``controller`` or None. Imported here, at a controller's
-    first step: the compiled package builds on this module (it recognises the controllers)."""
-    from cgactl.control.compiled.outputs import fast_step
+#: Hook: the builder of a controller's compiled public step (returns it or None), set by
+#: :mod:`cgactl.control.compiled.outputs` when :mod:`cgactl.control` imports it (the compiled
+#: package recognises the controllers, so it builds on this module, not the other way round).
+COMPILED_STEP: list[Callable[[Any], Any]] = []
 
-    return fast_step(controller)
+
+def _compiled_step(controller: TrackingController) -> Any:
+    """The compiled public step of ``controller`` or None (no builder: the Python step)."""
+    return COMPILED_STEP[-1](controller) if COMPILED_STEP else None

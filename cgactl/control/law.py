@@ -18,6 +18,7 @@ Gains may be scalars or per task axis (the biped's K₁ = [1.9]*3 + [3.2]*3 is
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -112,6 +113,11 @@ def _gain(name: str, value: ArrayLike, sizes: tuple[int, ...]) -> FloatArray:
             f"{name} must be finite and > 0 (ERRATA: the loop is stable for k > 0), got {arr}"
         )
     return arr
+
+
+#: Hook: the builder of a law's task list (:meth:`TaskLaw.tasks`), set by
+#: :mod:`cgactl.control.tasks.from_law` (the task objects build on this module).
+TASK_LIST: list[Callable[[TaskLaw], list[Any]]] = []
 
 
 @dataclass(frozen=True)
@@ -236,14 +242,4 @@ class TaskLaw:
         ``"priority"`` combination the orientation at priority 1). With ``error_path="cga"``, a
         :class:`~cgactl.control.tasks.TaskController` over ``TaskStack(law.tasks(), pinv=...,
         h_measure=...)`` computes the same q̇ (tests hold it equal bit for bit)."""
-        from cgactl.control.tasks import DirectionTask, LineTask, PositionTask
-
-        position = PositionTask(name="position", gain=np.asarray(self.k1))
-        second = 1 if self.combination == "priority" else 0
-        orientation: Any = (
-            DirectionTask(name="orientation", gain=np.asarray(self.k2), priority=second)
-            if self.orientation_mode == "direction"
-            else LineTask(name="orientation", gain=np.asarray(self.k2), priority=second)
-        )
-        chosen = {"position": [position], "orientation": [orientation]}
-        return chosen.get(self.combination, [position, orientation])
+        return TASK_LIST[-1](self)

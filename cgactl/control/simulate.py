@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cgactl.control.compiled.integrate import loop_for
 from cgactl.control.compiled.layout import FAILURES, OK
 from cgactl.control.compiled.run import compiled_run
 from cgactl.control.controller import Controller, ControlOutput
@@ -21,6 +22,7 @@ from cgactl.validation import bounds, ordered_bounds, real_array
 
 FloatArray = NDArray[np.float64]
 INTEGRATORS = ("zoh", "rk4")
+FAIL_REPLAY = -1  # the replay of a failed compiled step stops after that step
 
 
 @dataclass(frozen=True)
@@ -197,24 +199,18 @@ def simulate(
             raise SimulationError(k, t, f"q̇ is NaN/inf inside the RK4 stage at t = {t:.6g} s")
         return qdot
 
-    def advance(k: int, t: float, qk: FloatArray) -> FloatArray:
-        out, ref = evaluate(k, t, qk)
-        extra = 0.0
-        q_next = qk
-        if k < n - 1:
-            if integrator == "zoh":
-                q_next = qk + dt * out.qdot
-            else:
-                start = time.perf_counter()
-                s1 = out.qdot
-                s2 = rate(k, t + 0.5 * dt, qk + 0.5 * dt * s1)
-                s3 = rate(k, t + 0.5 * dt, qk + 0.5 * dt * s2)
-                s4 = rate(k, t + dt, qk + dt * s3)
-                q_next = qk + (dt / 6.0) * (s1 + 2.0 * s2 + 2.0 * s3 + s4)
-                extra = time.perf_counter() - start
-        record(k, out, ref, qk)
-        rec["compute_time"][k] += extra
-        return q_next
+    def step(_: Any, t: float, qk: FloatArray, qdot: FloatArray, k: int, sample: bool) -> int:
+        """The Python objects' step for the loop of :mod:`.compiled.integrate` (it raises)."""
+        qk = qk.copy()  # the loop overwrites its state in place
+        if sample:
+            out, ref = evaluate(k, t, qk)
+            record(k, out, ref, qk)
+            qdot[:] = out.qdot
+            return OK
+        start = time.perf_counter()
+        qdot[:] = rate(k, t, qk)
+        rec["compute_time"][k] += time.perf_counter() - start
+        return OK
 
     path = "python"
     compiled = compiled_run(controller, reference, q, dt, n, integrator)
@@ -223,13 +219,16 @@ def simulate(
         path = compiled.path
         if compiled.code != OK:  # the Python step raises the specific error
             k = compiled.step
-            advance(k, k * dt, compiled.arrays["q"][k])
+
+            def stop(_: Any, t: float, qk: FloatArray, qdot: FloatArray, i: int, s: bool) -> int:
+                return FAIL_REPLAY if s and i > k else step(_, t, qk, qdot, i, s)
+
+            loop_for(stop)(None, compiled.arrays["q"][k], dt, k, min(k + 2, n), integrator == "rk4")
             raise SimulationError(k, k * dt, f"the compiled step failed: {FAILURES[compiled.code]}")
         rec.update(compiled.arrays)
         residuals.update(compiled.residuals)
     else:
-        for k in range(n):
-            q = advance(k, k * dt, q)
+        loop_for(step)(None, q, dt, 0, n, integrator == "rk4")
 
     margin = None
     if lo is not None or hi is not None:

@@ -17,18 +17,16 @@ The position control law in CGA (ERRATA eq. 31) is
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cgactl import kernels
-from cgactl.conformal import einf, up_coefficients
+from cgactl.conformal import E, einf, up, up_coefficients
 from cgactl.entities.line import blades_to_plucker, plucker_multivector, plucker_to_blades
 from cgactl.errors import UnknownNameError
-
-if TYPE_CHECKING:
-    from cgactl.multivector import Multivector
+from cgactl.multivector import Multivector
 
 FloatArray = NDArray[np.float64]
 OrientationMode = Literal["direction", "line"]
@@ -60,8 +58,6 @@ def orientation_angle(direction: FloatArray, ref_direction: FloatArray) -> Float
 # ------------------------------------------------------------------ CGA path (Multivectors)
 def position_error_cga(position: FloatArray, ref_position: FloatArray) -> Multivector:
     """Eq. 29 with Multivectors: ``(up(x_ref) ∧ up(x'_p)) | e∞`` (a grade-1 multivector)."""
-    from cgactl.conformal import einf, up
-
     return (up(ref_position) ^ up(position)) | einf
 
 
@@ -72,8 +68,6 @@ def euclidean_part(mv: Multivector) -> FloatArray:
 
 def position_lyapunov_cga(position: FloatArray, ref_position: FloatArray) -> float:
     """Corrected eq. 35: ``V_p = ½ |(ε_p ∧ E) E|²`` with E = e4e5 (= ½|x'_p − x_ref|²)."""
-    from cgactl.conformal import E
-
     eps = position_error_cga(position, ref_position)
     euclid = (eps ^ E) * E
     return 0.5 * float((euclid * euclid).coefficients[0])
@@ -86,9 +80,6 @@ def position_command_cga(
 
     Equals the task velocity ``ẋ_ref − k₁ (x'_p − x_ref)`` [length/s].
     """
-    from cgactl.conformal import einf, up
-    from cgactl.multivector import Multivector
-
     eps = position_error_cga(position, ref_position)
     inner = eps * k1 - Multivector.vector(ref_velocity)
     return -euclidean_part((up(ref_position) ^ inner) | einf)
@@ -101,9 +92,6 @@ def printed_eq31_command(
 
     It is identically zero because ẋ_ref·e∞ = 0 and ε_p·e∞ = 0 (ERRATA); kept to show it.
     """
-    from cgactl.conformal import einf
-    from cgactl.multivector import Multivector
-
     eps = position_error_cga(position, ref_position)
     cmd = -((Multivector.vector(ref_velocity) ^ (eps * k1)) | einf)
     return np.array(cmd.coefficients[1:6], dtype=np.float64)

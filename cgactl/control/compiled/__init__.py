@@ -1,13 +1,15 @@
 """The compiled (numba) control path: the tracking and task-list steps and the closed loop.
 
-:func:`cgactl.control.simulate` runs :func:`loop.run` (:func:`task_loop.run` for a task list)
-when the controller (:func:`form.controller_form`, :func:`task_form.stack_form`) and the
-reference (:func:`reference.reference_params`) have compiled forms and the path in force
+:func:`cgactl.control.simulate` asks :func:`run.compiled_form` once for the controller's
+compiled form (:class:`integrate.LoopForm`: the step, its buffers and the reference
+parameters) and runs it in the one loop of :mod:`.integrate` (zero-order hold, RK4), when the
+controller (:func:`form.controller_form`, :func:`task_form.stack_form`) and the reference
+(:func:`reference.reference_params`) have compiled forms and the path in force
 (:func:`use_path`, ``$CGACTL_PATH``) allows it; over a kinematics provider numba cannot call
-(one with a ``kinematics_feed`` hook, e.g. Pinocchio) it runs :func:`feed.run`, the compiled
-step in a Python loop. The controllers' public ``step`` runs the compiled step too
-(:mod:`.outputs`: the same ``ControlOutput``). The Python objects remain the readable reference
-path, held equal by the tests.
+(one with a ``kinematics_feed`` hook, e.g. Pinocchio) the step is the provider's fill and one
+compiled call (:mod:`.feed`). The controllers' public ``step`` runs the compiled step too
+(:mod:`.outputs`: the same ``ControlOutput``). The Python objects remain the readable
+reference path, held equal by the tests.
 """
 
 from cgactl.control.compiled.form import ControllerForm, controller_form, law_params

@@ -1,8 +1,9 @@
 """The compiled step over a kinematics provider numba cannot call (a Python library such as
 Pinocchio): the loop stays in Python, and each step is the provider's own calls writing the
 tool kinematics into a preallocated buffer, then one compiled call for everything else (the
-reference sample, the law of :func:`.step.law_on_kinematics` with its diagnostics, the record of
-the sample and the integrator's update). ``SimulationResult.path`` is then ``"compiled-step"``.
+reference sample, the law of :func:`.step.law_on_kinematics` with its diagnostics and the record
+of the sample), in the loop of :mod:`.integrate`. ``SimulationResult.path`` is then
+``"compiled-step"``.
 
 The hook, on the provider: ``kinematics_feed(buffer)`` returns a callable ``fill(q)`` that
 writes the provider's ``kinematics(q)`` at chain coordinates q ``(dof,)`` [rad or m] into the
@@ -17,7 +18,6 @@ record array, and :func:`feed_step` makes their views inside the compiled code
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -27,12 +27,13 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.views as views
 from cgactl.chain.kernels import packed_size
 from cgactl.chain.serial_chain import SerialChain
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import views
 from cgactl.control.compiled.form import law_params
-from cgactl.control.compiled.loop import LoopRun, result_arrays
+from cgactl.control.compiled.integrate import LoopForm, LoopRun
+from cgactl.control.compiled.loop import result_arrays, split_records
 from cgactl.control.compiled.reference import PARAMS_SIZE, sample
 from cgactl.control.compiled.step import law_on_kinematics
 from cgactl.control.controller import TrackingController
@@ -68,21 +69,20 @@ def feed_form(controller: Any) -> FeedForm | None:
     return FeedForm(law, n_o, int(kin.dof), kin)
 
 
-# ---- the flat buffer: law | reference params | q | qs | S (4×dof) | ref | kinematics | rest
+# ---- the flat buffer: law | reference params | ref | kinematics | rest of the workspace
 FIXED = views.AFTER_WORKSPACE  # first view-table row of the fixed parts
 
 
 def _layout(dof: int, n_o: int) -> tuple[FloatArray, NDArray[np.int64], int, int]:
     """The flat buffer of one run (initial values: the workspace's) and its view table: one
     row (offset, rows, cols) per workspace matrix (M_*), then per vector (V_*) (cols 0),
-    then, from row ``FIXED``, law, params, q, qs, S and ref. The kinematics the provider
-    fills (pose, point and line, [J_x; J_w], J_L) are the workspace's own M_POSE, V_PL, M_JXW
-    and M_JL, laid out as one packed buffer. Returns (buffer, table, offset of the packed
-    kinematics, record width)."""
+    then, from row ``FIXED``, law, params and ref. The kinematics the provider fills (pose,
+    point and line, [J_x; J_w], J_L) are the workspace's own M_POSE, V_PL, M_JXW and M_JL,
+    laid out as one packed buffer. Returns (buffer, table, offset of the packed kinematics,
+    record width)."""
     mats, vecs = lay.workspace(dof)
-    fixed = [(lay.LAW_SIZE, 0), (PARAMS_SIZE, 0), (dof, 0), (dof, 0), (4, dof),
-             (lay.REF_SIZE, 0)]  # fmt: skip
-    kin = sum(r * max(c, 1) for r, c in fixed)
+    fixed = [lay.LAW_SIZE, PARAMS_SIZE, lay.REF_SIZE]
+    kin = sum(fixed)
     placed = {lay.M_POSE: kin, lay.M_JXW: kin + 25, lay.M_JL: kin + 25 + 6 * dof}
     offset = kin + packed_size(dof)
     rows: list[tuple[int, int, int]] = []
@@ -96,9 +96,9 @@ def _layout(dof: int, n_o: int) -> tuple[FloatArray, NDArray[np.int64], int, int
             offset += v.size
         rows.append((start, v.shape[0], 0))
     at = 0
-    for r, c in fixed:
-        rows.append((at, r, c))
-        at += r * max(c, 1)
+    for r in fixed:
+        rows.append((at, r, 0))
+        at += r
     buffer = np.zeros(offset)
     for row, arr in zip(rows, (*mats, *vecs), strict=False):
         buffer[row[0] : row[0] + arr.size] = arr.ravel()
@@ -108,103 +108,61 @@ def _layout(dof: int, n_o: int) -> tuple[FloatArray, NDArray[np.int64], int, int
 
 @njit(cache=True)
 def feed_step(
-    work: FloatArray, table: NDArray[np.int64], rec: FloatArray, k: int, stage: int, dt: float,
-    rk4: bool,
+    work: FloatArray, table: NDArray[np.int64], rec: FloatArray, k: int, t: float,
+    q: FloatArray, qdot: FloatArray, record: bool,
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """One evaluation of the law on the kinematics the provider wrote into ``work``.
-
-    ``stage`` 0: sample k at its state q (kinematics at q): record it in ``rec[k]`` (q, q̇,
-    pose, point and line, reference at t_k, errors, diagnostics) and, unless it is the last
-    sample, advance q by dt·q̇ (zoh) or write the first RK4 stage point into qs. ``stage``
-    1-3 (RK4, kinematics at qs): the stage rate into S[stage] and the next stage point into
-    qs, or after stage 3 the RK4 update of q. The arithmetic is that of
-    :func:`.loop.run_loop`. Returns layout.OK or a FAIL_* code."""
+    """q̇ at (t, q) into ``qdot``: the law on the kinematics the provider wrote into ``work``
+    for q; with ``record`` also sample k into ``rec[k]`` (q, q̇, pose, point and line,
+    reference at t_k, errors, diagnostics). Returns layout.OK or a FAIL_* code."""
     mats, vecs = views.workspace(work, table)
-    base = FIXED
-    law, params = views.vector(work, table, base), views.vector(work, table, base + 1)
-    q, qs = views.vector(work, table, base + 2), views.vector(work, table, base + 3)
-    S = views.matrix(work, table, base + 4)
-    n = rec.shape[0]
+    law, params = views.vector(work, table, FIXED), views.vector(work, table, FIXED + 1)
     dof = q.shape[0]
-    t = k * dt
-    if stage == 0:
-        row = rec[k]
-        n_e = 3 + (6 if law[lay.L_MODE] == 1.0 else 3)
-        o_qd, o_pose = dof, 2 * dof
-        o_ref = o_pose + 25
-        o_e = o_ref + lay.REF_SIZE
-        o_diag = o_e + n_e
-        for j in range(dof):
-            row[j] = q[j]
-            if not math.isfinite(q[j]):
-                return lay.FAIL_Q
-        ref = row[o_ref : o_ref + lay.REF_SIZE]
+    row = rec[k]
+    if record:
+        row[:dof] = q
+    for j in range(dof):
+        if not math.isfinite(q[j]):
+            return lay.FAIL_Q
+    if not record:
+        ref = views.vector(work, table, FIXED + 2)
         code = sample(params, t, ref)
         if code != lay.OK:
             return code
-        qdot = row[o_qd : o_qd + dof]
-        code = law_on_kinematics(
-            law, ref, mats, vecs, qdot, row[o_diag : o_diag + lay.DIAG_SIZE], True
-        )
-        if code != lay.OK:
-            return code
-        pose, pl, e = mats[lay.M_POSE], vecs[lay.V_PL], vecs[lay.V_E]
-        for a in range(4):
-            for b in range(4):
-                row[o_pose + 4 * a + b] = pose[a, b]
-        for i in range(9):
-            row[o_pose + 16 + i] = pl[i]
-        for i in range(n_e):
-            row[o_e + i] = e[i]
-        if k == n - 1:
-            return lay.OK
-        for j in range(dof):
-            S[0, j] = qdot[j]
-            if rk4:
-                qs[j] = q[j] + 0.5 * dt * qdot[j]
-            else:
-                q[j] = q[j] + dt * qdot[j]
-        return lay.OK
-    for j in range(dof):
-        if not math.isfinite(qs[j]):
-            return lay.FAIL_Q
-    ref = views.vector(work, table, base + 5)
-    code = sample(params, t + (dt if stage == 3 else 0.5 * dt), ref)
+        return law_on_kinematics(law, ref, mats, vecs, qdot, vecs[lay.V_TMP], False)
+    n_e = 3 + (6 if law[lay.L_MODE] == 1.0 else 3)
+    o_qd, o_pose = dof, 2 * dof
+    o_ref = o_pose + 25
+    o_e = o_ref + lay.REF_SIZE
+    o_diag = o_e + n_e
+    ref = row[o_ref : o_ref + lay.REF_SIZE]
+    code = sample(params, t, ref)
     if code != lay.OK:
         return code
-    code = law_on_kinematics(law, ref, mats, vecs, S[stage], vecs[lay.V_TMP], False)
+    code = law_on_kinematics(
+        law, ref, mats, vecs, row[o_qd : o_qd + dof], row[o_diag : o_diag + lay.DIAG_SIZE], True
+    )
     if code != lay.OK:
         return code
-    s1, s2, s3, s4 = S[0], S[1], S[2], S[3]
-    for j in range(dof):
-        if stage == 1:
-            qs[j] = q[j] + 0.5 * dt * s2[j]
-        elif stage == 2:
-            qs[j] = q[j] + dt * s3[j]
-        else:
-            q[j] = q[j] + (dt / 6.0) * (s1[j] + 2.0 * s2[j] + 2.0 * s3[j] + s4[j])
+    pose, pl, e = mats[lay.M_POSE], vecs[lay.V_PL], vecs[lay.V_E]
+    for a in range(4):
+        for b in range(4):
+            row[o_pose + 4 * a + b] = pose[a, b]
+    for i in range(9):
+        row[o_pose + 16 + i] = pl[i]
+    for i in range(n_e):
+        row[o_e + i] = e[i]
+    qdot[:] = row[o_qd : o_qd + dof]
     return lay.OK
 
 
-def _split(rec: FloatArray, dof: int, n_o: int) -> tuple[FloatArray, ...]:
-    """The record array as the :func:`.loop.records` tuple (contiguous copies)."""
-    n = rec.shape[0]
-    cuts = np.cumsum([0, dof, dof, 16, 9, lay.REF_SIZE, 3 + n_o, lay.DIAG_SIZE])
-    parts = [np.ascontiguousarray(rec[:, a:b]) for a, b in itertools.pairwise(cuts)]
-    parts[2] = parts[2].reshape(n, 4, 4)
-    return tuple(parts)
+def loop_form(form: FeedForm, params: FloatArray, n: int, dt: float) -> LoopForm | None:
+    """The loop form of n samples at the period dt [s]: the provider's fill and
+    :func:`feed_step` per evaluation, or None when the provider declines (its
+    ``kinematics_feed`` returns None). ``compute_time`` is each step's wall time (the fills
+    and compiled calls, RK4 stages included).
 
-
-def run(form: FeedForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
-        integrator: str) -> LoopRun | None:  # fmt: skip
-    """Run n samples with the provider's fill and :func:`feed_step` per step, or None when
-    the provider declines (its ``kinematics_feed`` returns None).
-
-    ``compute_time`` is each step's wall time (the fills and compiled calls, RK4 stages
-    included).
-
-    Raises:
-        SimulationError: the provider's fill raised a CgaError (names the step).
+    Its step raises SimulationError when the provider's fill raises a CgaError (names the
+    step).
     """
     dof = form.dof
     work, table, kin, width = _layout(dof, form.n_o)
@@ -214,33 +172,22 @@ def run(form: FeedForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
     fixed = table[FIXED:]
     work[fixed[0, 0] : fixed[0, 0] + lay.LAW_SIZE] = form.law
     work[fixed[1, 0] : fixed[1, 0] + PARAMS_SIZE] = params
-    q = work[fixed[2, 0] : fixed[2, 0] + dof]
-    qs = work[fixed[3, 0] : fixed[3, 0] + dof]
-    q[:] = q0
     rec = np.zeros((n, width))
     times = np.zeros(n)
-    rk4 = integrator == "rk4"
-    dt = float(dt)
     clock = time.perf_counter
-    start = clock()
-    code, k = lay.OK, 0
-    for k in range(n):
+
+    def step(_: Any, t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool) -> int:
         tic = clock()
         try:
             fill(q)
-            code = feed_step(work, table, rec, k, 0, dt, rk4)
-            if rk4 and code == lay.OK and k < n - 1:
-                for stage in (1, 2, 3):
-                    fill(qs)
-                    code = feed_step(work, table, rec, k, stage, dt, rk4)
-                    if code != lay.OK:
-                        break
         except CgaError as exc:
             raise SimulationError(k, k * dt, str(exc)) from exc
-        times[k] = clock() - tic
-        if code != lay.OK:
-            break
-    wall = clock() - start
-    step = n if code == lay.OK else k
-    arrays = result_arrays(_split(rec, dof, form.n_o), times)
-    return LoopRun(arrays, int(code), step, wall, path=PATH)
+        code = int(feed_step(work, table, rec, k, t, q, qdot, record))
+        times[k] += clock() - tic
+        return code
+
+    def finish(code: int, k: int, wall: float) -> LoopRun:
+        arrays = result_arrays(split_records(rec, dof, form.n_o), times)
+        return LoopRun(arrays, code, k, wall, path=PATH)
+
+    return LoopForm(step, None, finish)

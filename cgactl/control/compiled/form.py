@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.layout as lay
 from cgactl.chain.serial_chain import SerialChain
-from cgactl.control.compiled import layout as lay
 from cgactl.control.controller import TrackingController
 from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.law import TaskLaw

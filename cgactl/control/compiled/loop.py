@@ -1,112 +1,57 @@
-"""The whole closed loop of :func:`cgactl.control.simulate` in one compiled call (numba).
-
-Zero-order hold: ``q_{k+1} = q_k + dt·q̇_k``; RK4: the classical stages on the law without
-diagnostics, the reference sampled at t_k, t_k + dt/2 and t_k + dt — the same arithmetic as
-the Python loop, operation for operation. Every step is recorded (the metrics use them all).
+"""The whole closed loop of a tracking controller over a chain in one compiled call (numba):
+:func:`pose_step` in the loop of :mod:`.integrate`. Every step is recorded (the metrics use
+them all); :func:`records` and :func:`result_arrays` are the records the tracking loops share.
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+import itertools
+from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
+import cgactl.control.compiled.layout as lay
 from cgactl.control.compiled.form import ControllerForm
+from cgactl.control.compiled.integrate import LoopForm, LoopRun, stamped
 from cgactl.control.compiled.reference import sample
 from cgactl.control.compiled.step import law_step
 
 FloatArray = NDArray[np.float64]
 
 
-@njit(cache=True)
-def _rate(
-    chain: FloatArray, law: FloatArray, params: FloatArray, t: float, q: FloatArray,
-    ref: FloatArray, mats: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
-    out: FloatArray, diag: FloatArray,
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    code = sample(params, t, ref)
-    if code != lay.OK:
-        return code
-    return law_step(chain, law, q, ref, mats, vecs, out, diag, False)
+@stamped
+def pose_step(stamp: str) -> Any:
+    """The step as a closure over the sources' stamp (:func:`.integrate.stamped`)."""
 
-
-@njit(cache=True)
-def run_loop(
-    chain: FloatArray, law: FloatArray, params: FloatArray, q0: FloatArray, dt: float,
-    rk4: bool, mats: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...], Q: FloatArray,
-    QD: FloatArray, POSE: FloatArray, PL: FloatArray, REF: FloatArray, E: FloatArray,
-    DIAG: FloatArray,
-) -> tuple[int, int]:  # fmt: skip  # pragma: no cover - compiled
-    """Run ``Q.shape[0]`` samples from q0, writing each sample's state, command, pose, point
-    and line, reference, errors and diagnostics. Returns (OK, n) or (FAIL_*, failing step)."""
-    n, dof = Q.shape
-    n_e = E.shape[1]
-    q = q0.copy()
-    stage = np.empty(dof)
-    s2 = np.empty(dof)
-    s3 = np.empty(dof)
-    s4 = np.empty(dof)
-    ref = np.empty(lay.REF_SIZE)
-    scratch = np.empty(lay.DIAG_SIZE)
-    for k in range(n):
-        t = k * dt
-        Q[k] = q  # first, so that a failing step leaves its state for the replay
+    def pose_step(
+        args: tuple[Any, ...], t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool
+    ) -> int:  # pragma: no cover - compiled
+        """The step of :mod:`.integrate` for the tracking law over a chain: ``args`` (chain, law,
+        params, mats, vecs, ref, scratch, Q, QD, POSE, PL, REF, E, DIAG); ``record`` writes sample
+        k's state, command, pose, point and line, reference, errors and diagnostics."""
+        _ = stamp  # numba's cache key (integrate.stamped)
+        chain, law, params, mats, vecs, ref, scratch, Q, QD, POSE, PL, REF, E, DIAG = args
+        if not record:
+            code = sample(params, t, ref)
+            if code != lay.OK:
+                return code
+            return law_step(chain, law, q, ref, mats, vecs, qdot, scratch, False)
+        Q[k] = q
         code = sample(params, t, REF[k])
         if code != lay.OK:
-            return code, k
+            return code
         code = law_step(chain, law, q, REF[k], mats, vecs, QD[k], DIAG[k], True)
         if code != lay.OK:
-            return code, k
+            return code
         POSE[k] = mats[lay.M_POSE]
         PL[k] = vecs[lay.V_PL]
-        for i in range(n_e):
+        for i in range(E.shape[1]):
             E[k, i] = vecs[lay.V_E][i]
-        if k == n - 1:
-            break
-        s1 = QD[k]
-        if not rk4:
-            for j in range(dof):
-                q[j] = q[j] + dt * s1[j]
-            continue
-        half = t + 0.5 * dt
-        for j in range(dof):
-            stage[j] = q[j] + 0.5 * dt * s1[j]
-        code = _rate(chain, law, params, half, stage, ref, mats, vecs, s2, scratch)
-        if code != lay.OK:
-            return code, k
-        for j in range(dof):
-            stage[j] = q[j] + 0.5 * dt * s2[j]
-        code = _rate(chain, law, params, half, stage, ref, mats, vecs, s3, scratch)
-        if code != lay.OK:
-            return code, k
-        for j in range(dof):
-            stage[j] = q[j] + dt * s3[j]
-        code = _rate(chain, law, params, t + dt, stage, ref, mats, vecs, s4, scratch)
-        if code != lay.OK:
-            return code, k
-        for j in range(dof):
-            q[j] = q[j] + (dt / 6.0) * (s1[j] + 2.0 * s2[j] + 2.0 * s3[j] + s4[j])
-    return lay.OK, n
+        qdot[:] = QD[k]
+        return lay.OK
 
-
-@dataclass(frozen=True)
-class LoopRun:
-    """A compiled run: the recorded arrays (``SimulationResult`` field → array), the return
-    code and failing step (``code`` OK, ``step`` = samples, on success), the loop's wall
-    time [s], for a task list every task's residuals (name → ``(n, dim)``), and the ``path``
-    it took (``SimulationResult.path``)."""
-
-    arrays: dict[str, FloatArray]
-    code: int
-    step: int
-    wall_time: float
-    residuals: Mapping[str, FloatArray] = field(default_factory=dict)
-    path: str = "compiled"
+    return pose_step
 
 
 def records(n: int, dof: int, n_o: int) -> tuple[FloatArray, ...]:
@@ -137,16 +82,24 @@ def result_arrays(recs: tuple[FloatArray, ...], compute_time: FloatArray) -> dic
     return arrays
 
 
-def run(form: ControllerForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
-        integrator: str) -> LoopRun:  # fmt: skip
-    """Allocate the records of n samples and run the compiled loop over them."""
+def loop_form(form: ControllerForm, params: FloatArray, n: int) -> LoopForm:
+    """The loop form of n samples: :func:`pose_step`, its workspace and records."""
     mats, vecs = lay.workspace(form.dof)
     recs = records(n, form.dof, form.n_o)
-    start = time.perf_counter()
-    code, step = run_loop(
-        form.chain, form.law, params, np.ascontiguousarray(q0, dtype=np.float64), float(dt),
-        integrator == "rk4", mats, vecs, *recs,
-    )  # fmt: skip
-    wall = time.perf_counter() - start
-    arrays = result_arrays(recs, np.full(n, wall / max(n, 1)))
-    return LoopRun(arrays, int(code), int(step), wall)
+    args = (form.chain, form.law, params, mats, vecs, np.empty(lay.REF_SIZE),
+            np.empty(lay.DIAG_SIZE), *recs)  # fmt: skip
+
+    def finish(code: int, step: int, wall: float) -> LoopRun:
+        return LoopRun(result_arrays(recs, np.full(n, wall / max(n, 1))), code, step, wall)
+
+    return LoopForm(pose_step, args, finish)
+
+
+def split_records(rec: FloatArray, dof: int, n_o: int) -> tuple[FloatArray, ...]:
+    """One record array (a row per sample: q, q̇, pose, point and line, reference, errors,
+    diagnostics) as the :func:`records` tuple (contiguous copies)."""
+    n = rec.shape[0]
+    cuts = np.cumsum([0, dof, dof, 16, 9, lay.REF_SIZE, 3 + n_o, lay.DIAG_SIZE])
+    parts = [np.ascontiguousarray(rec[:, a:b]) for a, b in itertools.pairwise(cuts)]
+    parts[2] = parts[2].reshape(n, 4, 4)
+    return tuple(parts)

@@ -25,14 +25,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import task_layout as tl
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.stepper import CompiledStep
 from cgactl.control.compiled.task_form import stack_form
 from cgactl.control.compiled.task_stepper import CompiledTaskStep
-from cgactl.control.controller import ControlOutput
+from cgactl.control.controller import COMPILED_STEP, ControlOutput
 from cgactl.control.law import SolveInfo, Task
 from cgactl.control.references import ReferenceSample
 from cgactl.control.tasks.base import TaskValue
@@ -294,3 +294,6 @@ def fast_step(controller: Any) -> LawOutputStep | TaskOutputStep | None:
     if not isinstance(stack_form(controller), str):
         return TaskOutputStep(controller)
     return None
+
+
+COMPILED_STEP.append(fast_step)  # the hook of cgactl.control.controller

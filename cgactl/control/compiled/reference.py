@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
+import cgactl.control.compiled.layout as lay
 from cgactl.control.references import (
     BipedHipReference,
     CircleReference,

@@ -18,8 +18,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import task_layout as tl
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm
 from cgactl.control.controller import RANK_RTOL
 

@@ -19,14 +19,17 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.linalg as linalg
+import cgactl.control.compiled.stack_solve as stack_solve
+import cgactl.control.compiled.step as step
+import cgactl.control.compiled.task_eval as task_eval
+import cgactl.control.compiled.task_layout as tl
 from cgactl import basis, conformal, kernels
 from cgactl.chain import entity_jacobian, motor_algebra
 from cgactl.chain import kernels as ck
 from cgactl.chain.entity_jacobian import entity_jacobian_one
 from cgactl.chain.kernels import kinematics_one
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import linalg, stack_solve, step, task_eval
-from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_solve import solve_stack
 from cgactl.control.compiled.step import _finite
 from cgactl.control.compiled.task_eval import evaluate_task

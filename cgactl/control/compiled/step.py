@@ -21,9 +21,9 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.views as views
 from cgactl.chain.kernels import kinematics_one
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import views
 from cgactl.control.compiled.linalg import manipulability, pinv, pinv_warm, singular_values
 
 FloatArray = NDArray[np.float64]

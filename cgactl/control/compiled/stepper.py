@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import views
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.views as views
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.reference import load_sample
 from cgactl.control.compiled.step import flat_law_step
@@ -82,7 +83,6 @@ class CompiledStep:
 def _entry_point(q: FloatArray, work: FloatArray, table: NDArray[np.int64]) -> Any:
     """:func:`flat_law_step` compiled (or loaded from the cache) for exactly these argument
     types, called without numba's type dispatch (a few µs of a ~10 µs step)."""
-    import numba
 
     types = (q, work, table, True)
     return flat_law_step.compile(tuple(numba.typeof(a) for a in types))  # type: ignore[no-untyped-call]

@@ -20,12 +20,12 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
 from cgactl import kernels
 from cgactl.basis import NAME_TO_INDEX
 from cgactl.chain.motor_algebra import motor_from_pose
 from cgactl.conformal import einf, up_coefficients
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.step import _tangent_rows
 from cgactl.control.tasks.axis_in_plane import ON_AXIS_TOL
 from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL

@@ -2,8 +2,8 @@
 provider numba cannot call (Pinocchio), as :mod:`.feed` is for the tracking controller: the
 loop stays in Python and each evaluation is the compiled reference sample, the provider's own
 calls (its kinematics and the values of its tasks) and one compiled call for the rest (the
-level solve and diagnostics of :func:`.stack_solve.solve_stack`, the record of the sample and
-the integrator's update). ``SimulationResult.path`` is then ``"compiled-step"``.
+level solve and diagnostics of :func:`.stack_solve.solve_stack` and the record of the sample),
+in the loop of :mod:`.integrate`. ``SimulationResult.path`` is then ``"compiled-step"``.
 
 The hook, on the provider: ``task_feed(tasks, max_dim, kinematics, values, ref)`` returns a
 callable ``fill(q, t)`` that writes the provider's ``kinematics(q)`` at chain coordinates q
@@ -27,17 +27,21 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.linalg as linalg
+import cgactl.control.compiled.reference as reference
+import cgactl.control.compiled.stack_solve as stack_solve
+import cgactl.control.compiled.step as step
+import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.kernels import packed_size
 from cgactl.chain.serial_chain import SerialChain
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import linalg, reference, stack_solve, step
-from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.loop import LoopRun
+from cgactl.control.compiled.integrate import LoopForm, LoopRun
 from cgactl.control.compiled.reference import PARAMS_SIZE, sample
 from cgactl.control.compiled.stack_solve import solve_stack
 from cgactl.control.compiled.stack_step import source_stamp
 from cgactl.control.compiled.step import _finite
 from cgactl.control.compiled.task_form import StackForm, list_form
+from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.tasks import TaskController
 from cgactl.errors import CgaError, SimulationError
 
@@ -46,7 +50,7 @@ IntArray = NDArray[np.int64]
 PATH = "compiled-step"
 N_MATS, N_CUBES, N_VECS = 20, 3, 15  # task_layout.workspace
 #: view-table rows of the fixed parts, after the workspace's
-F_STACK, F_ROWS, F_PARAMS, F_Q, F_QS, F_S, F_REF, F_DIAG = range(38, 46)
+F_STACK, F_ROWS, F_PARAMS, F_REF, F_DIAG = range(38, 43)
 #: rows of the integer table ``ints``: order, starts, measured, offsets (offset, length)
 I_ORDER, I_STARTS, I_MEASURED, I_OFFSETS = range(4)
 
@@ -86,8 +90,8 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
     kinematics offset, values offset, values size)."""
     dof = form.dof
     mats, cubes, vecs = form.workspace()
-    fixed = [form.stack, form.rows, np.zeros(PARAMS_SIZE), np.zeros(dof), np.zeros(dof),
-             np.zeros((4, dof)), np.zeros(lay.REF_SIZE), np.zeros(tl.DIAG_SIZE)]  # fmt: skip
+    fixed = [form.stack, form.rows, np.zeros(PARAMS_SIZE), np.zeros(lay.REF_SIZE),
+             np.zeros(tl.DIAG_SIZE)]  # fmt: skip
     arrays = [*mats, *cubes, *vecs, *fixed]
     kin_at = sum(a.size for a in fixed)
     values_at = kin_at + packed_size(dof)
@@ -169,25 +173,23 @@ def _entry_point(stamp: str) -> Any:
 
     @njit(cache=True)
     def task_feed_step(
-        work: FloatArray, table: IntArray, ints: IntArray, rec: FloatArray, k: int, stage: int,
-        dt: float, rk4: bool,
+        work: FloatArray, table: IntArray, ints: IntArray, rec: FloatArray, k: int,
+        q: FloatArray, qdot: FloatArray, record: bool,
     ) -> int:  # fmt: skip  # pragma: no cover - compiled
-        """One evaluation of the task list on the kinematics and task values the provider wrote
-        into ``work`` (the reference sampled by :func:`prepare`), as :func:`.feed.feed_step`:
-        ``stage`` 0 records sample k (q, q̇, pose, point and line, reference, e_p and e_o, the
-        diagnostics and null-space dimension, every task's residual) and advances q (zoh) or
-        starts RK4; stages 1-3 are the RK4 stages at qs. Returns layout.OK or a FAIL_* code."""
+        """q̇ at q into ``qdot``: the task list on the kinematics and task values the provider
+        wrote into ``work`` for q (the reference sampled by :func:`prepare`); with ``record``
+        also sample k into ``rec[k]`` after its q (q̇, pose, point and line, reference, e_p and
+        e_o, the diagnostics and null-space dimension, every task's residual). Returns
+        layout.OK or a FAIL_* code."""
         _ = stamp
         mats, cubes, vecs = _views(work, table)
         stack, rows = _v(work, table, F_STACK), _m(work, table, F_ROWS)
-        q, qs, S = _v(work, table, F_Q), _v(work, table, F_QS), _m(work, table, F_S)
         ref = _v(work, table, F_REF)
         order, starts = _i(ints, I_ORDER), _i(ints, I_STARTS)
         measured, offsets = _i(ints, I_MEASURED), _i(ints, I_OFFSETS)
         dof = q.shape[0]
-        state = q if stage == 0 else qs
         for j in range(dof):
-            if not math.isfinite(state[j]):
+            if not math.isfinite(q[j]):
                 return lay.FAIL_Q
         pl = vecs[tl.V_PL]
         for i in range(9):
@@ -195,32 +197,20 @@ def _entry_point(stamp: str) -> Any:
                 return lay.FAIL_KIN
         if not (_finite(mats[tl.M_JXW], 6) and _finite(mats[tl.M_JL], 6)):
             return lay.FAIL_KIN
-        if stage > 0:
-            code = solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
-                               S[stage], _v(work, table, F_DIAG), False)  # fmt: skip
-            if code != lay.OK:
-                return code
-            for j in range(dof):
-                if stage == 1:
-                    qs[j] = q[j] + 0.5 * dt * S[1, j]
-                elif stage == 2:
-                    qs[j] = q[j] + dt * S[2, j]
-                else:
-                    q[j] = q[j] + (dt / 6.0) * (S[0, j] + 2.0 * S[1, j] + 2.0 * S[2, j] + S[3, j])
-            return lay.OK
+        if not record:
+            return int(solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
+                                   qdot, _v(work, table, F_DIAG), False))  # fmt: skip
         row = rec[k]
         o_pose = 2 * dof
         o_ref = o_pose + 25
         o_e = o_ref + lay.REF_SIZE
         o_diag = o_e + 6
         o_res = o_diag + tl.DIAG_SIZE
-        for j in range(dof):
-            row[j] = q[j]
-        qdot = row[dof : 2 * dof]
-        code = solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs, qdot,
-                           row[o_diag : o_diag + tl.DIAG_SIZE], True)  # fmt: skip
+        diag = row[o_diag : o_diag + tl.DIAG_SIZE]
+        code = solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
+                           row[dof : 2 * dof], diag, True)  # fmt: skip
         if code != lay.OK:
-            return code
+            return int(code)
         pose, E, RES = mats[tl.M_POSE], vecs[tl.V_E], mats[tl.M_RES]
         for a in range(4):
             for b in range(4):
@@ -234,14 +224,7 @@ def _entry_point(stamp: str) -> Any:
         for i in range(rows.shape[0]):
             for c in range(offsets[i + 1] - offsets[i]):
                 row[o_res + offsets[i] + c] = RES[i, c]
-        if k == rec.shape[0] - 1:
-            return lay.OK
-        for j in range(dof):
-            S[0, j] = qdot[j]
-            if rk4:
-                qs[j] = q[j] + 0.5 * dt * qdot[j]
-            else:
-                q[j] = q[j] + dt * qdot[j]
+        qdot[:] = row[dof : 2 * dof]
         return lay.OK
 
     return prepare, task_feed_step
@@ -252,42 +235,13 @@ SOURCE_STAMP = source_stamp(stack_solve, reference, linalg, step, lay, tl)
 prepare, task_feed_step = _entry_point(SOURCE_STAMP)
 
 
-def _arrays(form: StackForm, rec: FloatArray, times: FloatArray) -> tuple[dict[str, Any], Any]:
-    """The record array as ``SimulationResult`` fields and the residuals by task name."""
-    dof, n = form.dof, rec.shape[0]
-    cuts = np.cumsum([0, dof, dof, 16, 9, lay.REF_SIZE, 6, tl.DIAG_SIZE])
-    Q, QD, POSE, PL, REF, E, DIAG = (np.ascontiguousarray(rec[:, a:b])
-                                     for a, b in itertools.pairwise(cuts))  # fmt: skip
-    arrays = {
-        "q": Q, "qdot": QD, "pose": POSE.reshape(n, 4, 4),
-        "position": np.ascontiguousarray(PL[:, :3]),
-        "direction": np.ascontiguousarray(PL[:, 3:6]),
-        "ref_position": np.ascontiguousarray(REF[:, lay.R_POS : lay.R_POS + 3]),
-        "ref_velocity": np.ascontiguousarray(REF[:, lay.R_VEL : lay.R_VEL + 3]),
-        "ref_direction": np.ascontiguousarray(REF[:, lay.R_DIR : lay.R_DIR + 3]),
-        "e_p": np.ascontiguousarray(E[:, :3]), "e_o": np.ascontiguousarray(E[:, 3:]),
-        "compute_time": times, "nullspace_dim": np.ascontiguousarray(DIAG[:, tl.D_NULL]),
-    }  # fmt: skip
-    for i, name in enumerate(lay.DIAG_NAMES):
-        arrays[name] = np.ascontiguousarray(DIAG[:, i])
-    o = int(cuts[-1])
-    residuals = {
-        name: np.ascontiguousarray(rec[:, o + form.offsets[i] : o + form.offsets[i + 1]])
-        for i, name in enumerate(form.names)
-    }
-    return arrays, residuals
+def loop_form(fed: TaskFeedForm, params: FloatArray, n: int, dt: float) -> LoopForm | str:
+    """The loop form of n samples at the period dt [s]: the reference sample, the provider's
+    fill and :func:`task_feed_step` per evaluation, or why not (the provider's ``task_feed``
+    declined). ``compute_time`` is each step's wall time (RK4 stages included).
 
-
-def run(fed: TaskFeedForm, params: FloatArray, q0: FloatArray, dt: float, n: int,
-        integrator: str) -> LoopRun | str:  # fmt: skip
-    """Run n samples with the provider's fill and :func:`task_feed_step` per evaluation, or
-    say why not (the provider's ``task_feed`` declined).
-
-    ``compute_time`` is each step's wall time (reference samples, fills and compiled calls,
-    RK4 stages included).
-
-    Raises:
-        SimulationError: the provider's fill raised a CgaError (names the step).
+    Its step raises SimulationError when the provider's fill raises a CgaError (names the
+    step).
     """
     form = fed.form
     dof = form.dof
@@ -302,41 +256,31 @@ def run(fed: TaskFeedForm, params: FloatArray, q0: FloatArray, dt: float, n: int
     if isinstance(fill, str):
         return fill
     work[table[F_PARAMS, 0] : table[F_PARAMS, 0] + PARAMS_SIZE] = params
-    q = work[table[F_Q, 0] : table[F_Q, 0] + dof]
-    qs = work[table[F_QS, 0] : table[F_QS, 0] + dof]
-    q[:] = q0
     width = 2 * dof + 25 + lay.REF_SIZE + 6 + tl.DIAG_SIZE + int(form.offsets[-1])
     rec = np.zeros((n, width))
     times = np.zeros(n)
-    rk4 = integrator == "rk4"
-    dt = float(dt)
     clock = time.perf_counter
-    start = clock()
-    code, k = lay.OK, 0
-    for k in range(n):
+
+    def step(_: Any, t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool) -> int:
         tic = clock()
-        t = k * dt
+        if record:
+            rec[k, :dof] = q  # first, so that a failing step leaves its state for the replay
         try:
-            code = prepare(work, table, t)
+            code = int(prepare(work, table, t))
             if code == lay.OK:
                 fill(q, t)
-                code = task_feed_step(work, table, ints, rec, k, 0, dt, rk4)
-            if rk4 and code == lay.OK and k < n - 1:
-                for stage, at in ((1, t + 0.5 * dt), (2, t + 0.5 * dt), (3, t + dt)):
-                    code = prepare(work, table, at)
-                    if code != lay.OK:
-                        break
-                    fill(qs, at)
-                    code = task_feed_step(work, table, ints, rec, k, stage, dt, rk4)
-                    if code != lay.OK:
-                        break
+                code = int(task_feed_step(work, table, ints, rec, k, q, qdot, record))
         except CgaError as exc:
-            raise SimulationError(k, t, str(exc)) from exc
-        times[k] = clock() - tic
-        if code != lay.OK:
-            rec[k, :dof] = q  # the failing step's state, for the replay
-            break
-    wall = clock() - start
-    arrays, residuals = _arrays(form, rec, times)
-    step = n if code == lay.OK else k
-    return LoopRun(arrays, int(code), step, wall, residuals, path=PATH)
+            raise SimulationError(k, k * dt, str(exc)) from exc
+        times[k] += clock() - tic
+        return code
+
+    def finish(code: int, k: int, wall: float) -> LoopRun:
+        cuts = np.cumsum([0, dof, dof, 16, 9, lay.REF_SIZE, 6, tl.DIAG_SIZE, int(form.offsets[-1])])
+        Q, QD, POSE, PL, REF, E, DIAG, RES = (np.ascontiguousarray(rec[:, a:b])
+                                              for a, b in itertools.pairwise(cuts))  # fmt: skip
+        recs = (Q, QD, POSE.reshape(n, 4, 4), PL, REF, E, DIAG, RES)
+        arrays, residuals = task_arrays(form, recs, times)
+        return LoopRun(arrays, code, k, wall, residuals, path=PATH)
+
+    return LoopForm(step, None, finish)

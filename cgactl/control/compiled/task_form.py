@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up_coefficients
-from cgactl.control.compiled import task_layout as tl
 from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.tasks import (
     EQUALITY,

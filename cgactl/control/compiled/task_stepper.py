@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled import task_layout as tl
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.reference import load_sample
 from cgactl.control.compiled.stack_step import stack_step
 from cgactl.control.compiled.task_form import stack_form

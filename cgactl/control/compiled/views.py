@@ -18,7 +18,7 @@ from numba import njit
 from numpy.lib.stride_tricks import as_strided
 from numpy.typing import NDArray
 
-from cgactl.control.compiled import layout as lay
+import cgactl.control.compiled.layout as lay
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

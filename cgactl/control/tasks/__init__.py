@@ -36,6 +36,7 @@ from cgactl.control.tasks.base import (
 )
 from cgactl.control.tasks.controller import TaskController, TaskSolveInfo, evaluate_tasks
 from cgactl.control.tasks.direction import DirectionTask
+from cgactl.control.tasks.from_law import law_tasks
 from cgactl.control.tasks.inside_sphere import InsideSphere
 from cgactl.control.tasks.line import LineTask
 from cgactl.control.tasks.outside_sphere import OutsideSphere
@@ -76,4 +77,5 @@ __all__ = [
     "TaskValue",
     "ToolSource",
     "evaluate_tasks",
+    "law_tasks",
 ]
