@@ -1,8 +1,9 @@
 """The damped least-squares IK iteration with restarts, in Python, for kinematics computed
 elsewhere (Pinocchio). It is the iteration of :mod:`cgactl.ik.kernels` step for step: the same
-pose error, the same λ schedule (×0.1 after a taken step, ×10 after a refused one, give up past
-``lambda_max``), the same restarts and stopping test; only the step solver is a parameter
-(damped normal equations with limit pinning, or a QP with the limits as bounds).
+pose error, the same damping and the same rule to take a step or end an attempt (the kernels'
+own :func:`~cgactl.ik.kernels.damping` and :func:`~cgactl.ik.kernels.schedule`), the same
+restarts and stopping test; only the step solver is a parameter (damped normal equations with
+limit pinning, or a QP with the limits as bounds).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from numpy.typing import NDArray
 from scipy.linalg import lapack
 
 from cgactl.ik import DEFAULT_TOLERANCE, IKResult
-from cgactl.ik.kernels import LAMBDA_DOWN, LAMBDA_UP
+from cgactl.ik.kernels import damping, schedule
 
 FloatArray = NDArray[np.float64]
 _dposv = lapack.dposv
@@ -31,12 +32,13 @@ class LoopSettings:
     """Budget and damping of the iteration (the defaults of :class:`cgactl.ik.CgaIK`).
 
     Attributes: ``iterations`` per attempt, ``tolerance`` [m and rad] on every axis,
-    ``lambda0``/``lambda_min``/``lambda_max`` [units of Jᵀ J], ``max_step`` [rad or m].
+    ``lambda0``/``lambda_max``: start and giving-up value of μ, the damping per unit of ½|e|²;
+    ``lambda_min``: the damping's floor [units of Jᵀ J]; ``max_step`` [rad or m].
     """
 
     iterations: int = 100
     tolerance: float = DEFAULT_TOLERANCE
-    lambda0: float = 1e-3
+    lambda0: float = 0.1
     lambda_min: float = 1e-12
     lambda_max: float = 1e6
     max_step: float = 0.5
@@ -112,21 +114,22 @@ def solve_with_restarts(
         q = np.minimum(np.maximum(start, lower), upper)
         e, J = evaluate(q)
         err = float(e @ e)
-        lam = settings.lambda0
+        mu, stalled = settings.lambda0, 0
         for _ in range(settings.iterations):
             if within(e, settings.tolerance):
                 break
             total += 1
+            lam = damping(mu, err, settings.lambda_min)
             q_trial = np.minimum(np.maximum(q + step(J, e, lam, q), lower), upper)
             e_trial, J_trial = evaluate(q_trial)
             err_trial = float(e_trial @ e_trial)
-            if err_trial < err:
+            taken, mu, stalled, over = schedule(
+                err_trial, err, mu, stalled, settings.lambda0, settings.lambda_max
+            )
+            if taken:
                 q, e, J, err = q_trial, e_trial, J_trial, err_trial
-                lam = max(lam * LAMBDA_DOWN, settings.lambda_min)
-            else:
-                lam *= LAMBDA_UP
-                if lam > settings.lambda_max:
-                    break
+            if over:
+                break
         if within(e, settings.tolerance):
             return IKResult(q, True, total, attempt)
     return IKResult(q, False, total, attempt)

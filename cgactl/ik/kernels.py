@@ -6,17 +6,23 @@ error, both in the base frame. Near the solution ``e(q + dq) ≈ e(q) - J dq`` w
 world-aligned geometric Jacobian ``J = [J_x; J_w]`` of the end-effector point, so each
 iteration is one damped least-squares (Levenberg–Marquardt) step
 
-    (Jᵀ J + λ I) dq = Jᵀ e,
+    (Jᵀ J + λ I) dq = Jᵀ e,    λ = μ ½|e|² + λ_min,
 
 scaled down to ``|dq|_∞ ≤ max_step``, followed by clamping ``q + dq`` into the joint limits.
-A joint that sits on a limit and that the step would push further out is held (its column
-dropped) and the step is solved again on the other joints, so the iteration slides along the
-limit instead of stalling on it.
-A step that lowers ``|e|²`` is taken and λ shrinks (×0.1, down to ``lambda_min``); one that
-does not is refused and λ grows (×10). When λ passes ``lambda_max`` no step helps any more
-(a local minimum, or a minimum pressed against a limit) and the attempt ends; the solver then
-restarts from the next of the given restart configurations. Every decision depends only on
-the numbers, never on the clock, so a solve is reproducible bit for bit.
+The damping scales with the error (Chan and Lawrence's λ = k ½|e|², as in the Robotics
+Toolbox's ``ik_LM``): strong far from the target, vanishing at it, so the last iterations are
+Gauss–Newton steps and converge quadratically. A joint that sits on a limit and that the step
+would push further out is held (its column dropped) and the step is solved again on the other
+joints, so the iteration slides along the limit instead of stalling on it.
+A step that lowers ``|e|²`` is taken and μ shrinks (×0.1, down to its start μ₀ = k); one that
+does not is refused and μ grows (×10). A step makes progress when it brings ``|e|²`` below
+:data:`PROGRESS` × its value before the step; after :data:`PATIENCE` iterations in a row
+without progress (refused steps, or taken steps that gain less than 10 %), or when μ passes
+``lambda_max``, the attempt is stuck (a local minimum, or a minimum pressed against a limit)
+and ends; the solver then restarts from the next of the given restart configurations. Every
+decision depends only on the numbers, never on the clock, so a solve is reproducible bit for
+bit. :func:`damping` and :func:`schedule` are the rule, shared by every IK loop of the project
+(the pose and task kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
 """
 
 from __future__ import annotations
@@ -31,9 +37,34 @@ from cgactl.chain.kernels import kinematics_one
 
 FloatArray = NDArray[np.float64]
 
-#: λ is multiplied by these after a refused / taken step.
+#: μ (the damping per unit of ½|e|²) is multiplied by these after a refused / taken step.
 LAMBDA_UP = 10.0
 LAMBDA_DOWN = 0.1
+#: A taken step makes progress when it brings |e|² below this fraction of its value before.
+PROGRESS = 0.9
+#: An attempt ends after this many iterations in a row without progress.
+PATIENCE = 5
+
+
+@njit(cache=True)
+def damping(mu: float, err: float, lam_min: float) -> float:  # pragma: no cover - compiled
+    """The damping λ = μ ½|e|² + λ_min of a step from a configuration with ``|e|² = err``."""
+    return mu * 0.5 * err + lam_min
+
+
+@njit(cache=True)
+def schedule(
+    err_trial: float, err: float, mu: float, stalled: int, mu0: float, mu_max: float
+) -> tuple[bool, float, int, bool]:  # pragma: no cover - compiled
+    """The verdict on a trial step from ``|e|² = err`` to ``err_trial``: ``(taken, μ,
+    iterations in a row without progress, attempt over)`` (see the module docstring)."""
+    if err_trial < err:
+        stalled = stalled + 1 if err_trial > PROGRESS * err else 0
+        mu = max(mu * LAMBDA_DOWN, mu0)
+        return True, mu, stalled, stalled >= PATIENCE
+    mu *= LAMBDA_UP
+    stalled += 1
+    return False, mu, stalled, stalled >= PATIENCE or mu > mu_max
 
 
 @njit(cache=True)
@@ -214,7 +245,7 @@ def solve(
         target: ``(4, 4)`` base → tip target pose.
         seed: ``(dof,)`` first start; restarts ``(R, dof)`` the next ones, in order.
         lower, upper: ``(dof,)`` joint limits (±inf for none).
-        settings: ``(iterations per attempt, tolerance [m and rad], λ₀, λ_min, λ_max,
+        settings: ``(iterations per attempt, tolerance [m and rad], μ₀, λ_min, μ_max,
             max_step [rad or m])``.
         q_out: ``(dof,)`` the last configuration of the last attempt (the solution on success).
         error_out: ``(6,)`` its pose error.
@@ -251,26 +282,23 @@ def solve(
             q[j] = start[j]
         clamp(q, lower, upper)
         err = _error_at(data, q, target, pose, point_line, J_L, J, e)
-        lam = lam0
+        mu = lam0
+        stalled = 0
         for _ in range(iterations):
             if converged(e, tolerance):
                 break
             total_iterations += 1
+            lam = damping(mu, err, lam_min)
             limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
             err_trial = _error_at(data, q_trial, target, pose, point_line, J_L, J_trial, e_trial)
-            if err_trial < err:
+            taken, mu, stalled, over = schedule(err_trial, err, mu, stalled, lam0, lam_max)
+            if taken:
                 err = err_trial
-                for j in range(dof):
-                    q[j] = q_trial[j]
-                for k in range(6):
-                    e[k] = e_trial[k]
-                    for j in range(dof):
-                        J[k, j] = J_trial[k, j]
-                lam = max(lam * LAMBDA_DOWN, lam_min)
-            else:
-                lam *= LAMBDA_UP
-                if lam > lam_max:
-                    break
+                q, q_trial = q_trial, q
+                e, e_trial = e_trial, e
+                J, J_trial = J_trial, J
+            if over:
+                break
         success = converged(e, tolerance)
         if success:
             break

@@ -167,9 +167,10 @@ class CgaIK:
         upper: ``(dof,)`` upper joint limits [rad or m], +inf for none.
         iterations: iterations per attempt (≥ 1).
         tolerance: stop when every position axis [m] and rotation axis [rad] is within it.
-        lambda0: initial damping λ [m² or rad², the units of Jᵀ J].
-        lambda_min: smallest damping λ [m² or rad²].
-        lambda_max: giving-up damping λ [m² or rad²]: the attempt stops above it.
+        lambda0: μ₀, the damping per unit of ½|e|² at the start of an attempt and its floor
+            (Chan's k: λ = μ ½|e|² + λ_min; :mod:`cgactl.ik.kernels`).
+        lambda_min: the damping's floor λ_min [units of Jᵀ J].
+        lambda_max: giving-up μ: the attempt stops when μ passes it.
         max_step: largest joint change per iteration [rad or m].
 
     Joints whose limits are both infinite are continuous: their result is wrapped into
@@ -184,7 +185,7 @@ class CgaIK:
         upper: Any = None,
         iterations: int = 100,
         tolerance: float = DEFAULT_TOLERANCE,
-        lambda0: float = 1e-3,
+        lambda0: float = 0.1,
         lambda_min: float = 1e-12,
         lambda_max: float = 1e6,
         max_step: float = 0.5,

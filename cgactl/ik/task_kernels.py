@@ -6,7 +6,8 @@ algebra by :func:`cgactl.control.compiled.task_eval.evaluate_task` (the same ari
 task objects' ``evaluate``) on the chain's kinematics and carried tool entities. With the
 stacked residual ``r(q)`` (each task's ``dim`` rows, in its units) and its Jacobian ``J = ∂r/∂q``
 each iteration solves ``(Jᵀ J + λ I) dq = −Jᵀ r`` (:func:`~cgactl.ik.kernels.damped_step`, the
-same limit pinning, λ schedule and restarts as the pose IK). Only the residual rows are
+same limit pinning, damping schedule :func:`~cgactl.ik.kernels.schedule` and restarts as
+the pose IK). Only the residual rows are
 constrained: the directions the tasks leave free stay free (no pose is invented). An attempt
 converges when every residual row is within the tolerance; a configuration at which a task
 cannot be evaluated (the tool point at a sphere's centre) is refused like a step that does not
@@ -29,7 +30,7 @@ from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.ik import kernels as ik
-from cgactl.ik.kernels import LAMBDA_DOWN, LAMBDA_UP, clamp, limited_step
+from cgactl.ik.kernels import clamp, damping, limited_step, schedule
 
 FloatArray = NDArray[np.float64]
 
@@ -138,29 +139,26 @@ def _entry_point(stamp: str) -> Any:
                 q[j] = start[j]
             clamp(q, lower, upper)
             err = _stacked(data, rows, homes, q, r, J, work, jac, ind, bas)
-            lam = lam0
+            mu = lam0
+            stalled = 0
             for _ in range(iterations):
                 if not math.isfinite(err) or _within(r, tolerance):
                     break
                 total_iterations += 1
                 for k in range(m):
                     e[k] = -r[k]
+                lam = damping(mu, err, lam_min)
                 limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
                 err_trial = _stacked(data, rows, homes, q_trial, r_trial, J_trial, work, jac, ind,
                                      bas)  # fmt: skip
-                if err_trial < err:
+                taken, mu, stalled, over = schedule(err_trial, err, mu, stalled, lam0, lam_max)
+                if taken:
                     err = err_trial
-                    for j in range(dof):
-                        q[j] = q_trial[j]
-                    for k in range(m):
-                        r[k] = r_trial[k]
-                        for j in range(dof):
-                            J[k, j] = J_trial[k, j]
-                    lam = max(lam * LAMBDA_DOWN, lam_min)
-                else:
-                    lam *= LAMBDA_UP
-                    if lam > lam_max:
-                        break
+                    q, q_trial = q_trial, q
+                    r, r_trial = r_trial, r
+                    J, J_trial = J_trial, J
+                if over:
+                    break
             success = math.isfinite(err) and _within(r, tolerance)
             if success:
                 break
