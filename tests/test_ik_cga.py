@@ -83,8 +83,16 @@ def test_bad_input_is_refused_with_the_reason():
         solver.solve(np.eye(4), chain.mid[:3])
     with pytest.raises(ShapeError, match="restarts"):
         solver.solve(np.eye(4), chain.mid, np.zeros((2, 3)))
-    with pytest.raises(NonFiniteError):
+    with pytest.raises(NonFiniteError, match="seed"):
         solver.solve(np.eye(4), np.full(chain.dof, np.nan))
+    target = np.eye(4)
+    target[1, 3] = np.inf
+    with pytest.raises(NonFiniteError, match="target"):  # a ready array: the kernel finds it
+        solver.solve(target, chain.mid)
+    rows = np.zeros((3, chain.dof))
+    rows[2, 4] = -np.inf
+    with pytest.raises(NonFiniteError, match="restarts"):
+        solver.solve(np.eye(4), chain.mid, rows)
     with pytest.raises(InvalidInputError, match="iterations"):
         CgaIK(chain.chain, iterations=0)
     with pytest.raises(InvalidInputError, match="tolerance"):

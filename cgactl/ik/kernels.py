@@ -44,6 +44,7 @@ LAMBDA_DOWN = 0.1
 PROGRESS = 0.9
 #: An attempt ends after this many iterations in a row without progress.
 PATIENCE = 5
+_LARGEST = np.finfo(np.float64).max
 
 
 @njit(cache=True)
@@ -198,6 +199,17 @@ def _error_at(
 
 
 @njit(cache=True)
+def all_finite(a: FloatArray) -> bool:  # pragma: no cover - compiled
+    """No entry of ``a`` (any shape, C-contiguous) is NaN or ±inf (a loop without branches or
+    a floating-point dependency chain, so it vectorises)."""
+    flat = a.ravel()
+    bad = False
+    for k in range(flat.shape[0]):
+        bad |= not abs(flat[k]) <= _LARGEST
+    return not bad
+
+
+@njit(cache=True)
 def clamp(q: FloatArray, lower: FloatArray, upper: FloatArray) -> None:  # pragma: no cover
     """``q`` clipped into ``[lower, upper]`` in place."""
     for j in range(q.shape[0]):
@@ -249,9 +261,15 @@ def solve(
             max_step [rad or m])``.
         q_out: ``(dof,)`` the last configuration of the last attempt (the solution on success).
         error_out: ``(6,)`` its pose error.
-        counts: ``(2,)`` written with (iterations in total, restarts used).
+        counts: ``(2,)`` written with (iterations in total, restarts used); ``(-1, -1)``, and
+            nothing else written, when target, seed or restarts hold NaN or ±inf (the caller
+            then names the entry).
     Returns True when the pose error is within the tolerance on every axis.
     """
+    if not (all_finite(target) and all_finite(seed) and all_finite(restarts)):
+        counts[0] = -1
+        counts[1] = -1
+        return False
     dof = seed.shape[0]
     iterations = int(settings[0])
     tolerance, lam0, lam_min, lam_max, max_step = (

@@ -33,6 +33,7 @@ from cgactl.kernel_entry import entry_point
 from cgactl.validation import bounds, ordered_bounds, real_array
 
 FloatArray = NDArray[np.float64]
+_F64 = np.dtype(np.float64)
 
 #: TRAC-IK's tolerance: every position axis within 1e-5 m and every rotation axis within 1e-5 rad.
 DEFAULT_TOLERANCE = 1e-5
@@ -152,6 +153,17 @@ def wrap_angles(q: FloatArray, continuous: NDArray[np.bool_]) -> FloatArray:
     return out
 
 
+def _ready(value: Any, ndim: int) -> bool:
+    """``value`` is a C-contiguous float64 ndarray of ``ndim`` dimensions (a kernel argument
+    as it is)."""
+    return (
+        type(value) is np.ndarray
+        and value.dtype is _F64
+        and value.ndim == ndim
+        and value.flags.c_contiguous
+    )
+
+
 def _pose(value: Any, name: str) -> FloatArray:
     """A finite (4, 4) float64 C-contiguous array (the rigidity of a target is not checked on
     this hot path: a pose error is defined for any finite matrix pair it is given)."""
@@ -202,6 +214,7 @@ class CgaIK:
         )
         ordered_bounds(self.lower, self.upper, chain.joint_names)
         self.continuous = np.isinf(self.lower) & np.isinf(self.upper)
+        self._wraps = bool(self.continuous.any())
         if isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1:
             raise InvalidInputError(f"iterations must be a whole number >= 1, got {iterations!r}")
         numbers = {
@@ -227,12 +240,19 @@ class CgaIK:
     def solve(self, target: Any, seed: Any, restarts: Any = None) -> IKResult:
         """Solve for the 4×4 base → tip ``target`` from ``seed (dof,)``, then from each row
         of ``restarts (R, dof)`` while the previous attempt failed."""
-        t = _pose(target, "target")
-        q0 = self._seed(seed)
-        starts = self._restarts(restarts)
+        # float64 C-contiguous arrays of the right shapes go to the kernel as they are (it
+        # refuses NaN and inf itself); anything else is converted and checked first
+        t = target if _ready(target, 2) and target.shape == (4, 4) else _pose(target, "target")
+        q0 = seed if _ready(seed, 1) and seed.shape[0] == self.dof else self._seed(seed)
+        if restarts is None:
+            starts = self._no_restarts
+        elif _ready(restarts, 2) and restarts.shape[1] == self.dof:
+            starts = restarts
+        else:
+            starts = self._restarts(restarts)
         q = np.empty(self.dof)
         error = np.empty(6)
-        counts = np.zeros(2, dtype=np.int64)
+        counts = np.empty(2, dtype=np.int64)
         ok = self._solve(
             self.chain._data,
             t,
@@ -245,9 +265,18 @@ class CgaIK:
             error,
             counts,
         )
-        if self.continuous.any():
+        if counts[0] < 0:
+            self._refuse(target, seed, restarts)
+        if self._wraps:
             q = wrap_angles(q, self.continuous)
         return IKResult(q, bool(ok), int(counts[0]), int(counts[1]))
+
+    def _refuse(self, target: Any, seed: Any, restarts: Any) -> None:
+        """Raise the validators' error on inputs the kernel found not finite."""
+        _pose(target, "target")
+        self._seed(seed)
+        self._restarts(restarts)
+        raise InvalidInputError("target, seed and restarts must be finite")  # not reached
 
     def solve_many(
         self, targets: Any, seeds: Any, restarts: Any = None, *, threads: int | None = None
@@ -284,7 +313,7 @@ class CgaIK:
         data = (self.chain._data, ts, q0, starts, self.lower, self.upper, self._settings, q,
                 error, counts, ok)  # fmt: skip
         _run_rows(kernel, data, n, count)
-        if self.continuous.any():
+        if self._wraps:
             q[:, self.continuous] = wrap_angles(q.T, self.continuous).T[:, self.continuous]
         return BatchResult(q, ok, counts[:, 0].copy(), counts[:, 1].copy())
 
