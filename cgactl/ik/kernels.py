@@ -14,20 +14,24 @@ Toolbox's ``ik_LM``): strong far from the target, vanishing at it, so the last i
 Gauss–Newton steps and converge quadratically. A joint that sits on a limit and that the step
 would push further out is held (its column dropped) and the step is solved again on the other
 joints, so the iteration slides along the limit instead of stalling on it.
-A step that lowers ``|e|²`` is taken and μ shrinks (×0.1, down to its start μ₀ = k); one that
-does not is refused and μ grows (×10). A step makes progress when it brings ``|e|²`` below
-:data:`PROGRESS` × its value before the step; after :data:`PATIENCE` iterations in a row
-without progress (refused steps, or taken steps that gain less than 10 %), or when μ passes
-``lambda_max``, the attempt is stuck (a local minimum, or a minimum pressed against a limit)
-and ends; the solver then restarts from the next of the given restart configurations. Every
-decision depends only on the numbers, never on the clock, so a solve is reproducible bit for
-bit. :func:`damping` and :func:`schedule` are the rule, shared by every IK loop of the project
-(the pose and task kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
+A step that lowers ``|e|²`` is taken, one that does not is refused and μ grows (×10). After a
+taken step μ follows its gain ratio ρ, the drop of ``|e|²`` over the drop the linear model
+predicts for the step taken (Fletcher's rule): ρ > 0.75, μ shrinks (×0.1, down to its start
+μ₀ = k); ρ < 0.25, μ grows (×4); otherwise it stays. A step makes progress when it brings
+``|e|²`` below :data:`PROGRESS` = 0.9 × its value before the step; after :data:`PATIENCE` = 5
+iterations in a row without progress (refused steps, or taken steps that gain less than 10 %),
+or when μ passes ``lambda_max``, the attempt is stuck (a local minimum, or a minimum pressed
+against a limit, or a crawl) and ends; the solver then restarts from the next of the given
+restart configurations. Every decision depends only on the numbers, never on the clock, so a
+solve is reproducible bit for bit. :func:`damping`, :func:`predicted_drop` and
+:func:`schedule` are the rule, shared by every IK loop of the project (the pose and task
+kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -37,9 +41,14 @@ from cgactl.chain.kernels import kinematics_one
 
 FloatArray = NDArray[np.float64]
 
-#: μ (the damping per unit of ½|e|²) is multiplied by these after a refused / taken step.
+#: μ (the damping per unit of ½|e|²) is multiplied by LAMBDA_DOWN after a taken step whose gain
+#: ratio is above GOOD_GAIN, by SHRUNK_GAIN_UP after one below POOR_GAIN, by LAMBDA_UP after a
+#: refused step.
 LAMBDA_UP = 10.0
 LAMBDA_DOWN = 0.1
+SHRUNK_GAIN_UP = 4.0
+GOOD_GAIN = 0.75
+POOR_GAIN = 0.25
 #: A taken step makes progress when it brings |e|² below this fraction of its value before.
 PROGRESS = 0.9
 #: An attempt ends after this many iterations in a row without progress.
@@ -54,31 +63,53 @@ def damping(mu: float, err: float, lam_min: float) -> float:  # pragma: no cover
 
 
 @njit(cache=True)
+def predicted_drop(
+    J: FloatArray, e: FloatArray, q: FloatArray, q_trial: FloatArray
+) -> float:  # pragma: no cover - compiled
+    """``|e|² - |e - J (q_trial - q)|²``: the drop of ``|e|²`` the linear model predicts for the
+    step actually taken (after scaling and clamping); J ``(m, n)``, e ``(m,)``."""
+    total = 0.0
+    for k in range(J.shape[0]):
+        moved = 0.0
+        for j in range(J.shape[1]):
+            moved += J[k, j] * (q_trial[j] - q[j])
+        total += moved * (2.0 * e[k] - moved)
+    return total
+
+
+@njit(cache=True)
 def schedule(
-    err_trial: float, err: float, mu: float, stalled: int, mu0: float, mu_max: float
-) -> tuple[bool, float, int, bool]:  # pragma: no cover - compiled
-    """The verdict on a trial step from ``|e|² = err`` to ``err_trial``: ``(taken, μ,
-    iterations in a row without progress, attempt over)`` (see the module docstring)."""
+    err_trial: float, err: float, predicted: float, mu: float, stalled: int, mu0: float,
+    mu_max: float,
+) -> tuple[bool, float, int, bool]:  # fmt: skip  # pragma: no cover - compiled
+    """The verdict on a trial step from ``|e|² = err`` to ``err_trial`` (``predicted``: the
+    drop :func:`predicted_drop`): ``(taken, μ, iterations in a row without progress, attempt
+    over)`` (see the module docstring)."""
     if err_trial < err:
         stalled = stalled + 1 if err_trial > PROGRESS * err else 0
-        mu = max(mu * LAMBDA_DOWN, mu0)
-        return True, mu, stalled, stalled >= PATIENCE
+        gain = (err - err_trial) / predicted if predicted > 0.0 else 0.0
+        if gain > GOOD_GAIN:
+            mu = max(mu * LAMBDA_DOWN, mu0)
+        elif gain < POOR_GAIN:
+            mu *= SHRUNK_GAIN_UP
+        return True, mu, stalled, stalled >= PATIENCE or mu > mu_max
     mu *= LAMBDA_UP
     stalled += 1
     return False, mu, stalled, stalled >= PATIENCE or mu > mu_max
 
 
 @njit(cache=True)
-def rotation_log(R: FloatArray, out: FloatArray) -> None:  # pragma: no cover - compiled
-    """Rotation vector θ a [rad] of the rotation matrix ``R (3, 3)`` into ``out (3,)``.
+def rotation_log(R: Any, out: FloatArray) -> None:  # pragma: no cover - compiled
+    """Rotation vector θ a [rad] of the rotation matrix ``R (3, 3)`` (an array, or a tuple of
+    three row tuples) into ``out (3,)``.
 
     θ = atan2(|s|, c) with ``s = vee(R - Rᵀ)/2 = sin θ a`` and ``c = (tr R - 1)/2`` is accurate
     near θ = 0; past 3π/4 the axis comes from the symmetric part ``(R + Rᵀ)/2 - c I =
     (1 - c) a aᵀ`` (its largest diagonal entry), its sign from s."""
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    s0 = 0.5 * (R[2, 1] - R[1, 2])
-    s1 = 0.5 * (R[0, 2] - R[2, 0])
-    s2 = 0.5 * (R[1, 0] - R[0, 1])
+    c = 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1.0)
+    s0 = 0.5 * (R[2][1] - R[1][2])
+    s1 = 0.5 * (R[0][2] - R[2][0])
+    s2 = 0.5 * (R[1][0] - R[0][1])
     sn = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
     c = min(1.0, max(-1.0, c))
     theta = math.atan2(sn, c)
@@ -87,21 +118,21 @@ def rotation_log(R: FloatArray, out: FloatArray) -> None:  # pragma: no cover - 
         out[0], out[1], out[2] = k * s0, k * s1, k * s2
         return
     one_minus_c = 1.0 - c
-    d0 = (R[0, 0] - c) / one_minus_c
-    d1 = (R[1, 1] - c) / one_minus_c
-    d2 = (R[2, 2] - c) / one_minus_c
+    d0 = (R[0][0] - c) / one_minus_c
+    d1 = (R[1][1] - c) / one_minus_c
+    d2 = (R[2][2] - c) / one_minus_c
     if d0 >= d1 and d0 >= d2:
         a0 = math.sqrt(max(d0, 0.0))
-        a1 = 0.5 * (R[0, 1] + R[1, 0]) / (one_minus_c * a0)
-        a2 = 0.5 * (R[0, 2] + R[2, 0]) / (one_minus_c * a0)
+        a1 = 0.5 * (R[0][1] + R[1][0]) / (one_minus_c * a0)
+        a2 = 0.5 * (R[0][2] + R[2][0]) / (one_minus_c * a0)
     elif d1 >= d2:
         a1 = math.sqrt(max(d1, 0.0))
-        a0 = 0.5 * (R[0, 1] + R[1, 0]) / (one_minus_c * a1)
-        a2 = 0.5 * (R[1, 2] + R[2, 1]) / (one_minus_c * a1)
+        a0 = 0.5 * (R[0][1] + R[1][0]) / (one_minus_c * a1)
+        a2 = 0.5 * (R[1][2] + R[2][1]) / (one_minus_c * a1)
     else:
         a2 = math.sqrt(max(d2, 0.0))
-        a0 = 0.5 * (R[0, 2] + R[2, 0]) / (one_minus_c * a2)
-        a1 = 0.5 * (R[1, 2] + R[2, 1]) / (one_minus_c * a2)
+        a0 = 0.5 * (R[0][2] + R[2][0]) / (one_minus_c * a2)
+        a1 = 0.5 * (R[1][2] + R[2][1]) / (one_minus_c * a2)
     if a0 * s0 + a1 * s1 + a2 * s2 < 0.0:
         a0, a1, a2 = -a0, -a1, -a2
     norm = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
@@ -111,16 +142,23 @@ def rotation_log(R: FloatArray, out: FloatArray) -> None:  # pragma: no cover - 
 @njit(cache=True)
 def pose_error(target: FloatArray, pose: FloatArray, out: FloatArray) -> None:  # pragma: no cover
     """``out (6,)`` = (p_t - p [m], log(R_t Rᵀ) [rad]) of two 4×4 poses in one frame."""
-    E = np.empty((3, 3))
     for r in range(3):
         out[r] = target[r, 3] - pose[r, 3]
-        for c in range(3):
-            E[r, c] = (
-                target[r, 0] * pose[c, 0] + target[r, 1] * pose[c, 1] + target[r, 2] * pose[c, 2]
-            )
-    rot = np.empty(3)
-    rotation_log(E, rot)
-    out[3], out[4], out[5] = rot[0], rot[1], rot[2]
+    rows = (_row_times_rt(target, pose, 0), _row_times_rt(target, pose, 1),
+            _row_times_rt(target, pose, 2))  # fmt: skip
+    rotation_log(rows, out[3:])
+
+
+@njit(cache=True, inline="always")
+def _row_times_rt(
+    target: FloatArray, pose: FloatArray, r: int
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """Row r of ``R_t Rᵀ`` (the rotation blocks of two 4×4 poses)."""
+    return (
+        target[r, 0] * pose[0, 0] + target[r, 1] * pose[0, 1] + target[r, 2] * pose[0, 2],
+        target[r, 0] * pose[1, 0] + target[r, 1] * pose[1, 1] + target[r, 2] * pose[1, 2],
+        target[r, 0] * pose[2, 0] + target[r, 1] * pose[2, 1] + target[r, 2] * pose[2, 2],
+    )
 
 
 @njit(cache=True)
@@ -141,40 +179,38 @@ def damped_step(
     dq = 0) by Cholesky (J (m, n), e (m,), A (n, n) workspace), then scaled so that
     ``max |dq_j| ≤ max_step``."""
     m, n = J.shape[0], J.shape[1]
-    for i in range(n):
+    for i in range(n):  # the products for every joint, then zero where a joint is held
         g = 0.0
-        if free[i]:
-            for k in range(m):
-                g += J[k, i] * e[k]
-        dq[i] = g
+        for k in range(m):
+            g += J[k, i] * e[k]
+        dq[i] = g if free[i] else 0.0
         for j in range(i + 1):
             s = 0.0
-            if free[i] and free[j]:
-                for k in range(m):
-                    s += J[k, i] * J[k, j]
-            A[i, j] = s
+            for k in range(m):
+                s += J[k, i] * J[k, j]
+            A[i, j] = s if free[i] and free[j] else 0.0
         A[i, i] += lam
-    for j in range(n):  # in-place Cholesky, lower triangle
+    for j in range(n):  # in-place Cholesky, lower triangle; the diagonal holds 1 / L_jj
         s = A[j, j]
         for k in range(j):
             s -= A[j, k] * A[j, k]
-        d = math.sqrt(s) if s > 0.0 else 1e-300
-        A[j, j] = d
+        inv = 1.0 / math.sqrt(s) if s > 0.0 else 1e300
+        A[j, j] = inv
         for i in range(j + 1, n):
             t = A[i, j]
             for k in range(j):
                 t -= A[i, k] * A[j, k]
-            A[i, j] = t / d
+            A[i, j] = t * inv
     for i in range(n):  # L y = g
         t = dq[i]
         for k in range(i):
             t -= A[i, k] * dq[k]
-        dq[i] = t / A[i, i]
+        dq[i] = t * A[i, i]
     for i in range(n - 1, -1, -1):  # Lᵀ x = y
         t = dq[i]
         for k in range(i + 1, n):
             t -= A[k, i] * dq[k]
-        dq[i] = t / A[i, i]
+        dq[i] = t * A[i, i]
     biggest = 0.0
     for i in range(n):
         biggest = max(biggest, abs(dq[i]))
@@ -308,8 +344,10 @@ def solve(
             total_iterations += 1
             lam = damping(mu, err, lam_min)
             limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
+            predicted = predicted_drop(J, e, q, q_trial)
             err_trial = _error_at(data, q_trial, target, pose, point_line, J_L, J_trial, e_trial)
-            taken, mu, stalled, over = schedule(err_trial, err, mu, stalled, lam0, lam_max)
+            verdict = schedule(err_trial, err, predicted, mu, stalled, lam0, lam_max)
+            taken, mu, stalled, over = verdict
             if taken:
                 err = err_trial
                 q, q_trial = q_trial, q

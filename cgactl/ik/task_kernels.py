@@ -30,7 +30,7 @@ from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.ik import kernels as ik
-from cgactl.ik.kernels import clamp, damping, limited_step, schedule
+from cgactl.ik.kernels import clamp, damping, limited_step, predicted_drop, schedule
 
 FloatArray = NDArray[np.float64]
 
@@ -149,9 +149,11 @@ def _entry_point(stamp: str) -> Any:
                     e[k] = -r[k]
                 lam = damping(mu, err, lam_min)
                 limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
+                predicted = predicted_drop(J, e, q, q_trial)
                 err_trial = _stacked(data, rows, homes, q_trial, r_trial, J_trial, work, jac, ind,
                                      bas)  # fmt: skip
-                taken, mu, stalled, over = schedule(err_trial, err, mu, stalled, lam0, lam_max)
+                verdict = schedule(err_trial, err, predicted, mu, stalled, lam0, lam_max)
+                taken, mu, stalled, over = verdict
                 if taken:
                     err = err_trial
                     q, q_trial = q_trial, q
