@@ -1,8 +1,8 @@
 """The damped least-squares IK iteration with restarts, in Python, for kinematics computed
 elsewhere (Pinocchio). It is the iteration of :mod:`cgactl.ik.kernels` step for step: the same
 pose error, the same damping and the same rule to take a step or end an attempt (the kernels'
-own :func:`~cgactl.ik.kernels.damping`, :func:`~cgactl.ik.kernels.predicted_drop` and
-:func:`~cgactl.ik.kernels.schedule`), the same
+own :func:`~cgactl.ik.kernels.damping`, :func:`~cgactl.ik.kernels.damping_floor`,
+:func:`~cgactl.ik.kernels.predicted_drop` and :func:`~cgactl.ik.kernels.schedule`), the same
 restarts and stopping test; only the step solver is a parameter (damped normal equations with
 limit pinning, or a QP with the limits as bounds).
 """
@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from scipy.linalg import lapack
 
 from cgactl.ik import DEFAULT_TOLERANCE, IKResult
-from cgactl.ik.kernels import damping, predicted_drop, schedule
+from cgactl.ik.kernels import damping, damping_floor, predicted_drop, schedule
 
 FloatArray = NDArray[np.float64]
 _dposv = lapack.dposv
@@ -33,7 +33,7 @@ class LoopSettings:
     """Budget and damping of the iteration (the defaults of :class:`cgactl.ik.CgaIK`).
 
     Attributes: ``iterations`` per attempt, ``tolerance`` [m and rad] on every axis,
-    ``lambda0``/``lambda_max``: start and giving-up value of μ, the damping per unit of ½|e|²;
+    ``lambda0``/``lambda_max``: start and giving-up value of μ (:class:`cgactl.ik.CgaIK`);
     ``lambda_min``: the damping's floor [units of Jᵀ J]; ``max_step`` [rad or m].
     """
 
@@ -116,17 +116,18 @@ def solve_with_restarts(
         e, J = evaluate(q)
         err = float(e @ e)
         mu, stalled = settings.lambda0, 0
+        floor = damping_floor(settings.lambda0, settings.lambda_min, attempt)
         for _ in range(settings.iterations):
             if within(e, settings.tolerance):
                 break
             total += 1
-            lam = damping(mu, err, settings.lambda_min)
+            lam = damping(mu, err, settings.lambda_min, attempt)
             q_trial = np.minimum(np.maximum(q + step(J, e, lam, q), lower), upper)
             predicted = predicted_drop(J, e, q, q_trial)
             e_trial, J_trial = evaluate(q_trial)
             err_trial = float(e_trial @ e_trial)
             taken, mu, stalled, over = schedule(
-                err_trial, err, predicted, mu, stalled, settings.lambda0, settings.lambda_max
+                err_trial, err, predicted, mu, stalled, floor, settings.lambda_max
             )
             if taken:
                 q, e, J, err = q_trial, e_trial, J_trial, err_trial

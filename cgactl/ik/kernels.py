@@ -6,26 +6,32 @@ error, both in the base frame. Near the solution ``e(q + dq) ≈ e(q) - J dq`` w
 world-aligned geometric Jacobian ``J = [J_x; J_w]`` of the end-effector point, so each
 iteration is one damped least-squares (Levenberg–Marquardt) step
 
-    (Jᵀ J + λ I) dq = Jᵀ e,    λ = μ ½|e|² + λ_min,
+    (Jᵀ J + λ I) dq = Jᵀ e,    λ = μ ½|e|² + λ_min  (then λ = μ + λ_min),
 
 scaled down to ``|dq|_∞ ≤ max_step``, followed by clamping ``q + dq`` into the joint limits.
-The damping scales with the error (Chan and Lawrence's λ = k ½|e|², as in the Robotics
-Toolbox's ``ik_LM``): strong far from the target, vanishing at it, so the last iterations are
-Gauss–Newton steps and converge quadratically. A joint that sits on a limit and that the step
-would push further out is held (its column dropped) and the step is solved again on the other
-joints, so the iteration slides along the limit instead of stalling on it.
+In the first :data:`SCALED_ATTEMPTS` = 10 attempts of a solve the damping scales with the
+error (Chan and Lawrence's λ = k ½|e|², as in the Robotics Toolbox's ``ik_LM``): strong far
+from the target, vanishing at it, so the last iterations are Gauss–Newton steps and converge
+quadratically; it takes the fewest iterations from most starts. A target that ten attempts
+did not reach is a hard one (near the edge of the workspace or the limits), from which the
+error-scaled damping steers into a local minimum from nearly every start; the later attempts
+use λ = μ + λ_min, which falls to Gauss–Newton steps within the ``max_step`` box after a few
+good steps and finds those solutions from 1-5 % of the starts. A joint that sits on a limit
+and that the step would push further out is held (its column dropped) and the step is solved
+again on the other joints, so the iteration slides along the limit instead of stalling on it.
 A step that lowers ``|e|²`` is taken, one that does not is refused and μ grows (×10). After a
 taken step μ follows its gain ratio ρ, the drop of ``|e|²`` over the drop the linear model
 predicts for the step taken (Fletcher's rule): ρ > 0.75, μ shrinks (×0.1, down to its start
-μ₀ = k); ρ < 0.25, μ grows (×4); otherwise it stays. A step makes progress when it brings
+μ₀ = k while the damping scales with the error, to λ_min after); ρ < 0.25, μ grows (×4);
+otherwise it stays. Every attempt starts at μ = μ₀. A step makes progress when it brings
 ``|e|²`` below :data:`PROGRESS` = 0.9 × its value before the step; after :data:`PATIENCE` = 5
 iterations in a row without progress (refused steps, or taken steps that gain less than 10 %),
 or when μ passes ``lambda_max``, the attempt is stuck (a local minimum, or a minimum pressed
 against a limit, or a crawl) and ends; the solver then restarts from the next of the given
 restart configurations. Every decision depends only on the numbers, never on the clock, so a
-solve is reproducible bit for bit. :func:`damping`, :func:`predicted_drop` and
-:func:`schedule` are the rule, shared by every IK loop of the project (the pose and task
-kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
+solve is reproducible bit for bit. :func:`damping`, :func:`damping_floor`,
+:func:`predicted_drop` and :func:`schedule` are the rule, shared by every IK loop of the
+project (the pose and task kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
 """
 
 from __future__ import annotations
@@ -56,10 +62,23 @@ PATIENCE = 5
 _LARGEST = np.finfo(np.float64).max
 
 
+#: The first attempts of a solve scale the damping with the error; the later ones do not.
+SCALED_ATTEMPTS = 10
+
+
 @njit(cache=True)
-def damping(mu: float, err: float, lam_min: float) -> float:  # pragma: no cover - compiled
-    """The damping λ = μ ½|e|² + λ_min of a step from a configuration with ``|e|² = err``."""
-    return mu * 0.5 * err + lam_min
+def damping(mu: float, err: float, lam_min: float, attempt: int) -> float:  # pragma: no cover
+    """The damping of a step from a configuration with ``|e|² = err`` in attempt ``attempt``
+    (0 from the seed): λ = μ ½|e|² + λ_min in the first :data:`SCALED_ATTEMPTS`, then
+    λ = μ + λ_min."""
+    return (mu * 0.5 * err if attempt < SCALED_ATTEMPTS else mu) + lam_min
+
+
+@njit(cache=True)
+def damping_floor(mu0: float, lam_min: float, attempt: int) -> float:  # pragma: no cover
+    """The smallest μ of attempt ``attempt``: μ₀ while the damping scales with the error, then
+    λ_min."""
+    return mu0 if attempt < SCALED_ATTEMPTS else lam_min
 
 
 @njit(cache=True)
@@ -79,17 +98,17 @@ def predicted_drop(
 
 @njit(cache=True)
 def schedule(
-    err_trial: float, err: float, predicted: float, mu: float, stalled: int, mu0: float,
+    err_trial: float, err: float, predicted: float, mu: float, stalled: int, mu_floor: float,
     mu_max: float,
 ) -> tuple[bool, float, int, bool]:  # fmt: skip  # pragma: no cover - compiled
     """The verdict on a trial step from ``|e|² = err`` to ``err_trial`` (``predicted``: the
-    drop :func:`predicted_drop`): ``(taken, μ, iterations in a row without progress, attempt
-    over)`` (see the module docstring)."""
+    drop :func:`predicted_drop`; ``mu_floor``: :func:`damping_floor`): ``(taken, μ,
+    iterations in a row without progress, attempt over)`` (see the module docstring)."""
     if err_trial < err:
         stalled = stalled + 1 if err_trial > PROGRESS * err else 0
         gain = (err - err_trial) / predicted if predicted > 0.0 else 0.0
         if gain > GOOD_GAIN:
-            mu = max(mu * LAMBDA_DOWN, mu0)
+            mu = max(mu * LAMBDA_DOWN, mu_floor)
         elif gain < POOR_GAIN:
             mu *= SHRUNK_GAIN_UP
         return True, mu, stalled, stalled >= PATIENCE or mu > mu_max
@@ -337,16 +356,17 @@ def solve(
         clamp(q, lower, upper)
         err = _error_at(data, q, target, pose, point_line, J_L, J, e)
         mu = lam0
+        floor = damping_floor(lam0, lam_min, attempt)
         stalled = 0
         for _ in range(iterations):
             if converged(e, tolerance):
                 break
             total_iterations += 1
-            lam = damping(mu, err, lam_min)
+            lam = damping(mu, err, lam_min, attempt)
             limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
             predicted = predicted_drop(J, e, q, q_trial)
             err_trial = _error_at(data, q_trial, target, pose, point_line, J_L, J_trial, e_trial)
-            verdict = schedule(err_trial, err, predicted, mu, stalled, lam0, lam_max)
+            verdict = schedule(err_trial, err, predicted, mu, stalled, floor, lam_max)
             taken, mu, stalled, over = verdict
             if taken:
                 err = err_trial

@@ -179,8 +179,9 @@ class CgaIK:
         upper: ``(dof,)`` upper joint limits [rad or m], +inf for none.
         iterations: iterations per attempt (≥ 1).
         tolerance: stop when every position axis [m] and rotation axis [rad] is within it.
-        lambda0: μ₀, the damping per unit of ½|e|² at the start of an attempt and its floor
-            (Chan's k: λ = μ ½|e|² + λ_min; :mod:`cgactl.ik.kernels`).
+        lambda0: μ₀, the start of μ in every attempt: the damping per unit of ½|e|² (Chan's
+            k, λ = μ ½|e|² + λ_min) in the first ten attempts, and its floor there; the damping
+            itself [units of Jᵀ J] (λ = μ + λ_min) in the later ones (:mod:`cgactl.ik.kernels`).
         lambda_min: the damping's floor λ_min [units of Jᵀ J].
         lambda_max: giving-up μ: the attempt stops when μ passes it.
         max_step: largest joint change per iteration [rad or m].

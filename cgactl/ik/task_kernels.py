@@ -30,7 +30,14 @@ from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.ik import kernels as ik
-from cgactl.ik.kernels import clamp, damping, limited_step, predicted_drop, schedule
+from cgactl.ik.kernels import (
+    clamp,
+    damping,
+    damping_floor,
+    limited_step,
+    predicted_drop,
+    schedule,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -140,6 +147,7 @@ def _entry_point(stamp: str) -> Any:
             clamp(q, lower, upper)
             err = _stacked(data, rows, homes, q, r, J, work, jac, ind, bas)
             mu = lam0
+            floor = damping_floor(lam0, lam_min, attempt)
             stalled = 0
             for _ in range(iterations):
                 if not math.isfinite(err) or _within(r, tolerance):
@@ -147,12 +155,12 @@ def _entry_point(stamp: str) -> Any:
                 total_iterations += 1
                 for k in range(m):
                     e[k] = -r[k]
-                lam = damping(mu, err, lam_min)
+                lam = damping(mu, err, lam_min, attempt)
                 limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
                 predicted = predicted_drop(J, e, q, q_trial)
                 err_trial = _stacked(data, rows, homes, q_trial, r_trial, J_trial, work, jac, ind,
                                      bas)  # fmt: skip
-                verdict = schedule(err_trial, err, predicted, mu, stalled, lam0, lam_max)
+                verdict = schedule(err_trial, err, predicted, mu, stalled, floor, lam_max)
                 taken, mu, stalled, over = verdict
                 if taken:
                     err = err_trial
