@@ -6,22 +6,38 @@ error, both in the base frame. Near the solution ``e(q + dq) ≈ e(q) - J dq`` w
 world-aligned geometric Jacobian ``J = [J_x; J_w]`` of the end-effector point, so each
 iteration is one damped least-squares (Levenberg–Marquardt) step
 
-    (Jᵀ J + λ I) dq = Jᵀ e,
+    (Jᵀ J + λ I) dq = Jᵀ e,    λ = μ ½|e|² + λ_min  (then λ = μ + λ_min),
 
 scaled down to ``|dq|_∞ ≤ max_step``, followed by clamping ``q + dq`` into the joint limits.
-A joint that sits on a limit and that the step would push further out is held (its column
-dropped) and the step is solved again on the other joints, so the iteration slides along the
-limit instead of stalling on it.
-A step that lowers ``|e|²`` is taken and λ shrinks (×0.1, down to ``lambda_min``); one that
-does not is refused and λ grows (×10). When λ passes ``lambda_max`` no step helps any more
-(a local minimum, or a minimum pressed against a limit) and the attempt ends; the solver then
-restarts from the next of the given restart configurations. Every decision depends only on
-the numbers, never on the clock, so a solve is reproducible bit for bit.
+In the first :data:`SCALED_ATTEMPTS` = 10 attempts of a solve the damping scales with the
+error (Chan and Lawrence's λ = k ½|e|², as in the Robotics Toolbox's ``ik_LM``): strong far
+from the target, vanishing at it, so the last iterations are Gauss–Newton steps and converge
+quadratically; it takes the fewest iterations from most starts. A target that ten attempts
+did not reach is a hard one (near the edge of the workspace or the limits), from which the
+error-scaled damping steers into a local minimum from nearly every start; the later attempts
+use λ = μ + λ_min, which falls to Gauss–Newton steps within the ``max_step`` box after a few
+good steps and finds those solutions from 1-5 % of the starts. A joint that sits on a limit
+and that the step would push further out is held (its column dropped) and the step is solved
+again on the other joints, so the iteration slides along the limit instead of stalling on it.
+A step that lowers ``|e|²`` is taken, one that does not is refused and μ grows (×10). After a
+taken step μ follows its gain ratio ρ, the drop of ``|e|²`` over the drop the linear model
+predicts for the step taken (Fletcher's rule): ρ > 0.75, μ shrinks (×0.1, down to its start
+μ₀ = k while the damping scales with the error, to λ_min after); ρ < 0.25, μ grows (×4);
+otherwise it stays. Every attempt starts at μ = μ₀. A step makes progress when it brings
+``|e|²`` below :data:`PROGRESS` = 0.9 × its value before the step; after :data:`PATIENCE` = 5
+iterations in a row without progress (refused steps, or taken steps that gain less than 10 %),
+or when μ passes ``lambda_max``, the attempt is stuck (a local minimum, or a minimum pressed
+against a limit, or a crawl) and ends; the solver then restarts from the next of the given
+restart configurations. Every decision depends only on the numbers, never on the clock, so a
+solve is reproducible bit for bit. :func:`damping`, :func:`damping_floor`,
+:func:`predicted_drop` and :func:`schedule` are the rule, shared by every IK loop of the
+project (the pose and task kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -31,22 +47,88 @@ from cgactl.chain.kernels import kinematics_one
 
 FloatArray = NDArray[np.float64]
 
-#: λ is multiplied by these after a refused / taken step.
+#: μ (the damping per unit of ½|e|²) is multiplied by LAMBDA_DOWN after a taken step whose gain
+#: ratio is above GOOD_GAIN, by SHRUNK_GAIN_UP after one below POOR_GAIN, by LAMBDA_UP after a
+#: refused step.
 LAMBDA_UP = 10.0
 LAMBDA_DOWN = 0.1
+SHRUNK_GAIN_UP = 4.0
+GOOD_GAIN = 0.75
+POOR_GAIN = 0.25
+#: A taken step makes progress when it brings |e|² below this fraction of its value before.
+PROGRESS = 0.9
+#: An attempt ends after this many iterations in a row without progress.
+PATIENCE = 5
+_LARGEST = np.finfo(np.float64).max
+
+
+#: The first attempts of a solve scale the damping with the error; the later ones do not.
+SCALED_ATTEMPTS = 10
 
 
 @njit(cache=True)
-def rotation_log(R: FloatArray, out: FloatArray) -> None:  # pragma: no cover - compiled
-    """Rotation vector θ a [rad] of the rotation matrix ``R (3, 3)`` into ``out (3,)``.
+def damping(mu: float, err: float, lam_min: float, attempt: int) -> float:  # pragma: no cover
+    """The damping of a step from a configuration with ``|e|² = err`` in attempt ``attempt``
+    (0 from the seed): λ = μ ½|e|² + λ_min in the first :data:`SCALED_ATTEMPTS`, then
+    λ = μ + λ_min."""
+    return (mu * 0.5 * err if attempt < SCALED_ATTEMPTS else mu) + lam_min
+
+
+@njit(cache=True)
+def damping_floor(mu0: float, lam_min: float, attempt: int) -> float:  # pragma: no cover
+    """The smallest μ of attempt ``attempt``: μ₀ while the damping scales with the error, then
+    λ_min."""
+    return mu0 if attempt < SCALED_ATTEMPTS else lam_min
+
+
+@njit(cache=True)
+def predicted_drop(
+    J: FloatArray, e: FloatArray, q: FloatArray, q_trial: FloatArray
+) -> float:  # pragma: no cover - compiled
+    """``|e|² - |e - J (q_trial - q)|²``: the drop of ``|e|²`` the linear model predicts for the
+    step actually taken (after scaling and clamping); J ``(m, n)``, e ``(m,)``."""
+    total = 0.0
+    for k in range(J.shape[0]):
+        moved = 0.0
+        for j in range(J.shape[1]):
+            moved += J[k, j] * (q_trial[j] - q[j])
+        total += moved * (2.0 * e[k] - moved)
+    return total
+
+
+@njit(cache=True)
+def schedule(
+    err_trial: float, err: float, predicted: float, mu: float, stalled: int, mu_floor: float,
+    mu_max: float,
+) -> tuple[bool, float, int, bool]:  # fmt: skip  # pragma: no cover - compiled
+    """The verdict on a trial step from ``|e|² = err`` to ``err_trial`` (``predicted``: the
+    drop :func:`predicted_drop`; ``mu_floor``: :func:`damping_floor`): ``(taken, μ,
+    iterations in a row without progress, attempt over)`` (see the module docstring)."""
+    if err_trial < err:
+        stalled = stalled + 1 if err_trial > PROGRESS * err else 0
+        gain = (err - err_trial) / predicted if predicted > 0.0 else 0.0
+        if gain > GOOD_GAIN:
+            mu = max(mu * LAMBDA_DOWN, mu_floor)
+        elif gain < POOR_GAIN:
+            mu *= SHRUNK_GAIN_UP
+        return True, mu, stalled, stalled >= PATIENCE or mu > mu_max
+    mu *= LAMBDA_UP
+    stalled += 1
+    return False, mu, stalled, stalled >= PATIENCE or mu > mu_max
+
+
+@njit(cache=True)
+def rotation_log(R: Any, out: FloatArray) -> None:  # pragma: no cover - compiled
+    """Rotation vector θ a [rad] of the rotation matrix ``R (3, 3)`` (an array, or a tuple of
+    three row tuples) into ``out (3,)``.
 
     θ = atan2(|s|, c) with ``s = vee(R - Rᵀ)/2 = sin θ a`` and ``c = (tr R - 1)/2`` is accurate
     near θ = 0; past 3π/4 the axis comes from the symmetric part ``(R + Rᵀ)/2 - c I =
     (1 - c) a aᵀ`` (its largest diagonal entry), its sign from s."""
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    s0 = 0.5 * (R[2, 1] - R[1, 2])
-    s1 = 0.5 * (R[0, 2] - R[2, 0])
-    s2 = 0.5 * (R[1, 0] - R[0, 1])
+    c = 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1.0)
+    s0 = 0.5 * (R[2][1] - R[1][2])
+    s1 = 0.5 * (R[0][2] - R[2][0])
+    s2 = 0.5 * (R[1][0] - R[0][1])
     sn = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
     c = min(1.0, max(-1.0, c))
     theta = math.atan2(sn, c)
@@ -55,21 +137,21 @@ def rotation_log(R: FloatArray, out: FloatArray) -> None:  # pragma: no cover - 
         out[0], out[1], out[2] = k * s0, k * s1, k * s2
         return
     one_minus_c = 1.0 - c
-    d0 = (R[0, 0] - c) / one_minus_c
-    d1 = (R[1, 1] - c) / one_minus_c
-    d2 = (R[2, 2] - c) / one_minus_c
+    d0 = (R[0][0] - c) / one_minus_c
+    d1 = (R[1][1] - c) / one_minus_c
+    d2 = (R[2][2] - c) / one_minus_c
     if d0 >= d1 and d0 >= d2:
         a0 = math.sqrt(max(d0, 0.0))
-        a1 = 0.5 * (R[0, 1] + R[1, 0]) / (one_minus_c * a0)
-        a2 = 0.5 * (R[0, 2] + R[2, 0]) / (one_minus_c * a0)
+        a1 = 0.5 * (R[0][1] + R[1][0]) / (one_minus_c * a0)
+        a2 = 0.5 * (R[0][2] + R[2][0]) / (one_minus_c * a0)
     elif d1 >= d2:
         a1 = math.sqrt(max(d1, 0.0))
-        a0 = 0.5 * (R[0, 1] + R[1, 0]) / (one_minus_c * a1)
-        a2 = 0.5 * (R[1, 2] + R[2, 1]) / (one_minus_c * a1)
+        a0 = 0.5 * (R[0][1] + R[1][0]) / (one_minus_c * a1)
+        a2 = 0.5 * (R[1][2] + R[2][1]) / (one_minus_c * a1)
     else:
         a2 = math.sqrt(max(d2, 0.0))
-        a0 = 0.5 * (R[0, 2] + R[2, 0]) / (one_minus_c * a2)
-        a1 = 0.5 * (R[1, 2] + R[2, 1]) / (one_minus_c * a2)
+        a0 = 0.5 * (R[0][2] + R[2][0]) / (one_minus_c * a2)
+        a1 = 0.5 * (R[1][2] + R[2][1]) / (one_minus_c * a2)
     if a0 * s0 + a1 * s1 + a2 * s2 < 0.0:
         a0, a1, a2 = -a0, -a1, -a2
     norm = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
@@ -79,16 +161,23 @@ def rotation_log(R: FloatArray, out: FloatArray) -> None:  # pragma: no cover - 
 @njit(cache=True)
 def pose_error(target: FloatArray, pose: FloatArray, out: FloatArray) -> None:  # pragma: no cover
     """``out (6,)`` = (p_t - p [m], log(R_t Rᵀ) [rad]) of two 4×4 poses in one frame."""
-    E = np.empty((3, 3))
     for r in range(3):
         out[r] = target[r, 3] - pose[r, 3]
-        for c in range(3):
-            E[r, c] = (
-                target[r, 0] * pose[c, 0] + target[r, 1] * pose[c, 1] + target[r, 2] * pose[c, 2]
-            )
-    rot = np.empty(3)
-    rotation_log(E, rot)
-    out[3], out[4], out[5] = rot[0], rot[1], rot[2]
+    rows = (_row_times_rt(target, pose, 0), _row_times_rt(target, pose, 1),
+            _row_times_rt(target, pose, 2))  # fmt: skip
+    rotation_log(rows, out[3:])
+
+
+@njit(cache=True, inline="always")
+def _row_times_rt(
+    target: FloatArray, pose: FloatArray, r: int
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """Row r of ``R_t Rᵀ`` (the rotation blocks of two 4×4 poses)."""
+    return (
+        target[r, 0] * pose[0, 0] + target[r, 1] * pose[0, 1] + target[r, 2] * pose[0, 2],
+        target[r, 0] * pose[1, 0] + target[r, 1] * pose[1, 1] + target[r, 2] * pose[1, 2],
+        target[r, 0] * pose[2, 0] + target[r, 1] * pose[2, 1] + target[r, 2] * pose[2, 2],
+    )
 
 
 @njit(cache=True)
@@ -109,40 +198,38 @@ def damped_step(
     dq = 0) by Cholesky (J (m, n), e (m,), A (n, n) workspace), then scaled so that
     ``max |dq_j| ≤ max_step``."""
     m, n = J.shape[0], J.shape[1]
-    for i in range(n):
+    for i in range(n):  # the products for every joint, then zero where a joint is held
         g = 0.0
-        if free[i]:
-            for k in range(m):
-                g += J[k, i] * e[k]
-        dq[i] = g
+        for k in range(m):
+            g += J[k, i] * e[k]
+        dq[i] = g if free[i] else 0.0
         for j in range(i + 1):
             s = 0.0
-            if free[i] and free[j]:
-                for k in range(m):
-                    s += J[k, i] * J[k, j]
-            A[i, j] = s
+            for k in range(m):
+                s += J[k, i] * J[k, j]
+            A[i, j] = s if free[i] and free[j] else 0.0
         A[i, i] += lam
-    for j in range(n):  # in-place Cholesky, lower triangle
+    for j in range(n):  # in-place Cholesky, lower triangle; the diagonal holds 1 / L_jj
         s = A[j, j]
         for k in range(j):
             s -= A[j, k] * A[j, k]
-        d = math.sqrt(s) if s > 0.0 else 1e-300
-        A[j, j] = d
+        inv = 1.0 / math.sqrt(s) if s > 0.0 else 1e300
+        A[j, j] = inv
         for i in range(j + 1, n):
             t = A[i, j]
             for k in range(j):
                 t -= A[i, k] * A[j, k]
-            A[i, j] = t / d
+            A[i, j] = t * inv
     for i in range(n):  # L y = g
         t = dq[i]
         for k in range(i):
             t -= A[i, k] * dq[k]
-        dq[i] = t / A[i, i]
+        dq[i] = t * A[i, i]
     for i in range(n - 1, -1, -1):  # Lᵀ x = y
         t = dq[i]
         for k in range(i + 1, n):
             t -= A[k, i] * dq[k]
-        dq[i] = t / A[i, i]
+        dq[i] = t * A[i, i]
     biggest = 0.0
     for i in range(n):
         biggest = max(biggest, abs(dq[i]))
@@ -164,6 +251,17 @@ def _error_at(
     for k in range(6):
         total += e[k] * e[k]
     return total
+
+
+@njit(cache=True)
+def all_finite(a: FloatArray) -> bool:  # pragma: no cover - compiled
+    """No entry of ``a`` (any shape, C-contiguous) is NaN or ±inf (a loop without branches or
+    a floating-point dependency chain, so it vectorises)."""
+    flat = a.ravel()
+    bad = False
+    for k in range(flat.shape[0]):
+        bad |= not abs(flat[k]) <= _LARGEST
+    return not bad
 
 
 @njit(cache=True)
@@ -214,13 +312,19 @@ def solve(
         target: ``(4, 4)`` base → tip target pose.
         seed: ``(dof,)`` first start; restarts ``(R, dof)`` the next ones, in order.
         lower, upper: ``(dof,)`` joint limits (±inf for none).
-        settings: ``(iterations per attempt, tolerance [m and rad], λ₀, λ_min, λ_max,
+        settings: ``(iterations per attempt, tolerance [m and rad], μ₀, λ_min, μ_max,
             max_step [rad or m])``.
         q_out: ``(dof,)`` the last configuration of the last attempt (the solution on success).
         error_out: ``(6,)`` its pose error.
-        counts: ``(2,)`` written with (iterations in total, restarts used).
+        counts: ``(2,)`` written with (iterations in total, restarts used); ``(-1, -1)``, and
+            nothing else written, when target, seed or restarts hold NaN or ±inf (the caller
+            then names the entry).
     Returns True when the pose error is within the tolerance on every axis.
     """
+    if not (all_finite(target) and all_finite(seed) and all_finite(restarts)):
+        counts[0] = -1
+        counts[1] = -1
+        return False
     dof = seed.shape[0]
     iterations = int(settings[0])
     tolerance, lam0, lam_min, lam_max, max_step = (
@@ -251,26 +355,26 @@ def solve(
             q[j] = start[j]
         clamp(q, lower, upper)
         err = _error_at(data, q, target, pose, point_line, J_L, J, e)
-        lam = lam0
+        mu = lam0
+        floor = damping_floor(lam0, lam_min, attempt)
+        stalled = 0
         for _ in range(iterations):
             if converged(e, tolerance):
                 break
             total_iterations += 1
+            lam = damping(mu, err, lam_min, attempt)
             limited_step(J, e, lam, max_step, q, lower, upper, free, A, dq, q_trial)
+            predicted = predicted_drop(J, e, q, q_trial)
             err_trial = _error_at(data, q_trial, target, pose, point_line, J_L, J_trial, e_trial)
-            if err_trial < err:
+            verdict = schedule(err_trial, err, predicted, mu, stalled, floor, lam_max)
+            taken, mu, stalled, over = verdict
+            if taken:
                 err = err_trial
-                for j in range(dof):
-                    q[j] = q_trial[j]
-                for k in range(6):
-                    e[k] = e_trial[k]
-                    for j in range(dof):
-                        J[k, j] = J_trial[k, j]
-                lam = max(lam * LAMBDA_DOWN, lam_min)
-            else:
-                lam *= LAMBDA_UP
-                if lam > lam_max:
-                    break
+                q, q_trial = q_trial, q
+                e, e_trial = e_trial, e
+                J, J_trial = J_trial, J
+            if over:
+                break
         success = converged(e, tolerance)
         if success:
             break
