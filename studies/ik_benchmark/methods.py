@@ -220,6 +220,7 @@ METHODS.register(
         (_iterations(40), _restarts(200)),
         2000,
         build_tasks=_cga_tasks,
+        revision=1,  # error-scaled damping, gain-ratio μ, stall rule
     ),
 )
 METHODS.register(
@@ -230,6 +231,7 @@ METHODS.register(
         (_iterations(40), _restarts(20)),
         250,
         build_tasks=_pinocchio_tasks,
+        revision=1,  # the iteration of cgactl.ik.kernels, whose rule changed
     ),
 )
 METHODS.register(
@@ -240,6 +242,7 @@ METHODS.register(
         _qp,
         (_iterations(40), _restarts(20)),
         250,
+        revision=1,  # the iteration of cgactl.ik.kernels, whose rule changed
     ),
 )
 METHODS.register(
