@@ -167,7 +167,10 @@ class QPFastPath:
                                              self.out, self.solve)  # fmt: skip
         _, o_E, o_diag, *_ = self.o
 
+        times, clock = np.zeros(n), time.perf_counter
+
         def step(_: Any, t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool) -> int:
+            tic = clock()
             row = rec[k]
             row[:dof] = q
             ref = row[o_ref:o_e]
@@ -185,10 +188,10 @@ class QPFastPath:
                 raise SimulationError(k, t, str(exc)) from exc
             _minimum(_maximum(x, self.lb), self.ub, out=qdot)
             row[dof : 2 * dof] = qdot
+            times[k] = clock() - tic
             return lay.OK
 
         def finish(code: int, k: int, wall: float) -> LoopRun:
-            times = np.full(n, wall / max(n, 1))
             return LoopRun(result_arrays(split_records(rec, dof, self.n_o), times), code, k, wall,
                            path="compiled-step")  # fmt: skip
 

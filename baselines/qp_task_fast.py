@@ -235,8 +235,10 @@ class TaskQPFastPath:
         E, DIAG = np.empty((n, 6)), np.empty((n, tl.DIAG_SIZE))
         RES = np.empty((n, int(f.offsets[-1])))
         mats, vecs = self.mats, self.vecs
+        times, clock = np.zeros(n), time.perf_counter
 
         def step(_: Any, t: float, q: FloatArray, qdot: FloatArray, k: int, record: bool) -> int:
+            tic = clock()
             Q[k] = q
             code = sample(params, t, self.ref)
             REF[k] = self.ref
@@ -259,11 +261,12 @@ class TaskQPFastPath:
                     a, b = f.offsets[i], f.offsets[i + 1]
                     RES[k, a:b] = res[i, : b - a]
             qdot[:] = QD[k]
+            times[k] = clock() - tic
             return lay.OK
 
         def finish(code: int, k: int, wall: float) -> LoopRun:
             recs = (Q, QD, POSE, PL, REF, E, DIAG, RES)
-            arrays, residuals = task_arrays(f, recs, np.full(n, wall / max(n, 1)))
+            arrays, residuals = task_arrays(f, recs, times)
             return LoopRun(arrays, code, k, wall, residuals, path="compiled-step")
 
         return run_form(LoopForm(step, None, finish), q0, dt, n, integrator)

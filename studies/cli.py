@@ -307,10 +307,10 @@ def _run(args: argparse.Namespace, case_fn: CaseFn) -> int:
         )  # fmt: skip
         print(f"report: {index.resolve()}")
     alone = [a for a in addons if a.name not in pooled]
+    shared = [*pooled, *(["the report's figures and replays"] if plan else [])]
     times = (
         f"cases {cases_time:.1f} s"
-        + "".join(f" with {name} in the same pool" for name in pooled)
-        + (" with the report's figures and replays in the same pool" if plan else "")
+        + (f" (with {' and '.join(shared)} in the same pool)" if shared else "")
         + ", "
         + "".join(f"{a.name} {a.seconds:.1f} s, " for a in alone)
         + f"report {time.perf_counter() - report_start:.1f} s"

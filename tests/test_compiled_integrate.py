@@ -77,3 +77,30 @@ def test_both_steps_give_the_same_bits_and_the_failing_step() -> None:
     assert runs[0][0] == runs[1][0] == (7, 17)
     assert np.array_equal(runs[0][1], runs[1][1]) and runs[0][1][18:].max() == 0.0
     assert loop_for(_linear) is loop_for(_linear)  # compiled once per step
+
+
+@njit(cache=False)
+def _fresh(args: Any, t: float, q: Any, qdot: Any, k: int, record: bool) -> int:
+    """A step no earlier run compiled (no on-disk cache): its loop compiles at the first run."""
+    qdot[0] = -q[0]
+    return 0
+
+
+def test_the_timed_call_starts_after_the_loop_is_compiled(monkeypatch: Any) -> None:
+    """A run's wall time (the cases' compute time per step) never includes numba compiling the
+    loop on a cold cache: when the clock starts, the loop already has its machine code."""
+    import cgactl.control.compiled.integrate as integrate
+
+    loop = loop_for(_fresh)
+    assert loop.signatures == []  # nothing compiled yet
+    seen: list[int] = []
+    clock = integrate.time.perf_counter
+
+    def perf_counter() -> float:
+        seen.append(len(loop.signatures))
+        return clock()
+
+    monkeypatch.setattr(integrate.time, "perf_counter", perf_counter)
+    run = run_form(LoopForm(_fresh, (), lambda c, k, w: LoopRun({}, c, k, w)), np.ones(1), DT, 5,
+                   "zoh")  # fmt: skip
+    assert (run.code, run.step) == (0, 5) and seen[0] == 1

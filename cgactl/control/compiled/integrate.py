@@ -155,6 +155,8 @@ class LoopForm:
 def run_form(form: LoopForm, q0: FloatArray, dt: float, n: int, integrator: str) -> LoopRun:
     """n samples of ``form`` from q0 at the period dt [s] (``integrator`` ``"zoh"``/``"rk4"``)."""
     q = np.array(q0, dtype=np.float64)
+    loop, rk4 = loop_for(form.step), integrator == "rk4"
+    loop(form.args, q, float(dt), 0, 0, rk4)  # no step: compiles or loads it, outside the time
     start = time.perf_counter()
-    code, k = loop_for(form.step)(form.args, q, float(dt), 0, n, integrator == "rk4")
+    code, k = loop(form.args, q, float(dt), 0, n, rk4)
     return form.finish(int(code), int(k), time.perf_counter() - start)
