@@ -109,7 +109,9 @@ def temporary_path(path: Path) -> Path:
     return path.with_name(f".{path.name}.{_HOST}-{os.getpid()}.{token}{TMP_SUFFIX}")
 
 
-def _atomic(path: Path, write: Any) -> None:
+def atomic_write(path: Path, write: Any) -> None:
+    """Write ``path`` through ``write(handle)`` on a temporary sibling renamed into place, so
+    a reader never sees a partial file."""
     tmp = temporary_path(path)
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, CASE_FILE_MODE)
     try:
@@ -156,7 +158,7 @@ def write_case(
         arrays = {k: np.ascontiguousarray(v) for k, v in result.arrays.items()}
         # compressed: the checksum is of the array content, so an older uncompressed .npz
         # (np.load reads both) verifies against the same digest
-        _atomic(npz, lambda handle: np.savez_compressed(handle, **arrays))  # type: ignore[arg-type]
+        atomic_write(npz, lambda handle: np.savez_compressed(handle, **arrays))  # type: ignore[arg-type]
         record["arrays_sha256"] = arrays_digest(arrays)
         metrics = {k: clean_metric(v) for k, v in result.metrics.items()}
         not_applicable = sorted(
@@ -177,7 +179,7 @@ def write_case(
             info={**(case_info or {}), "traceback": trace},
         )
     text = json.dumps(record, indent=1, sort_keys=True)  # ±inf as Infinity
-    _atomic(js, lambda handle: handle.write(text.encode()))
+    atomic_write(js, lambda handle: handle.write(text.encode()))
 
 
 def _record(data: Any, npz: Path) -> CaseRecord | str:
@@ -224,7 +226,7 @@ def add_checksum(cases_dir: Path, record: CaseRecord) -> CaseRecord:
     data = json.loads(js.read_text(encoding="utf-8"))
     data["arrays_sha256"] = arrays_digest(record.arrays())
     text = json.dumps(data, indent=1, sort_keys=True)
-    _atomic(js, lambda handle: handle.write(text.encode()))
+    atomic_write(js, lambda handle: handle.write(text.encode()))
     return replace(record, digest=data["arrays_sha256"])
 
 

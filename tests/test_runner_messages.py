@@ -109,7 +109,7 @@ def test_a_full_disk_with_one_job_is_a_message_and_the_case_is_missing(
     def full(path: Path, write: Any) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr(studies_results, "_atomic", full)
+    monkeypatch.setattr(studies_results, "atomic_write", full)
     study = write_study(tmp_path, duration=0.2)
     out = tmp_path / "out"
     code = main(["run", str(study), "--out", str(out), "--jobs", "1", "--quiet", "--no-report",

@@ -18,8 +18,7 @@ from numpy.typing import NDArray
 
 from cgactl.studies.ik_benchmark.chunks import Chunk
 from cgactl.studies.ik_benchmark.protocol import COLUMNS
-from cgactl.studies.results import TMP_SUFFIX
-from cgactl.studies.results import _atomic as atomic_write  # the one atomic file writer
+from cgactl.studies.results import TMP_SUFFIX, atomic_write  # the one atomic file writer
 
 RESULTS_DIR = "ik_results.parquet"
 LOG_FILE = "ik_run.log"
