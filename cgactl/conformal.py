@@ -90,13 +90,13 @@ def up(x: Any) -> Multivector:
             size = float(np.max(np.abs(v)))
         raise NonFiniteError("x", detail=f"½|x|² overflows float64 (max |x_i| = {size:.3g})")
     if v.dtype != object:
-        return Multivector._wrap(up_coefficients(v))
+        return Multivector.wrap(up_coefficients(v))
     arr = np.zeros(N_BLADES, dtype=object)  # casadi symbols
     arr[1:4] = v
     # ½|x|² (e4 + e5) + ½ (e5 - e4)
     arr[4] = half_sq - 0.5
     arr[5] = half_sq + 0.5
-    return Multivector._wrap(arr)
+    return Multivector.wrap(arr)
 
 
 def point_weight(X: Multivector) -> Any:

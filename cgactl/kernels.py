@@ -138,7 +138,7 @@ def product(kind: str, a: Any, b: Any) -> Any:
     return symbolic_product(SPARSE[kind], a, b)
 
 
-def _is_zero(value: Any) -> bool:
+def is_zero(value: Any) -> bool:
     if isinstance(value, (int, float)):
         return value == 0
     is_zero = getattr(value, "is_zero", None)
@@ -153,10 +153,10 @@ def _is_zero(value: Any) -> bool:
 def symbolic_product(tab: SparseTable, a: Any, b: Any) -> Any:
     """The product table run in Python on object arrays; exact zeros are skipped."""
     out: list[Any] = [0.0] * N_BLADES
-    nz_b = [not _is_zero(v) for v in b]
+    nz_b = [not is_zero(v) for v in b]
     for i in range(N_BLADES):
         ai = a[i]
-        if _is_zero(ai):
+        if is_zero(ai):
             continue
         for p in range(int(tab.ptr[i]), int(tab.ptr[i + 1])):
             j = int(tab.cols[p])

@@ -66,7 +66,7 @@ def _scaled_plus_scalar(scalar: Any, bivector: FloatArray, factor: Any) -> Multi
         return Multivector(arr)
     out = bivector * float(factor)
     out[0] = float(scalar)
-    return Multivector._wrap(out)
+    return Multivector.wrap(out)
 
 
 def translator(a: Any) -> Multivector:
@@ -77,7 +77,7 @@ def translator(a: Any) -> Multivector:
     for i in range(3):  # a_i e_i∧e∞ = a_i (e_i4 + e_i5)
         arr[_INF4[i]] = -0.5 * v[i]
         arr[_INF5[i]] = -0.5 * v[i]
-    return Multivector._wrap(arr)
+    return Multivector.wrap(arr)
 
 
 def rotor(axis: Any, angle: Any) -> Multivector:
@@ -225,7 +225,7 @@ def motor_log(M: Multivector) -> Multivector:
     h = float(c[_N4]) / sinc
     euclid = np.zeros(N_BLADES)
     euclid[_EUCLIDEAN_BIVECTORS] = c[_EUCLIDEAN_BIVECTORS] / sinc
-    b_e = Multivector._wrap(euclid)
+    b_e = Multivector.wrap(euclid)
     infinite = Mn.grade(2)  # a fresh array
     infinite.coefficients[_EUCLIDEAN_BIVECTORS] = 0.0
     t_inf = (infinite + (b_e * _N) * (h * g)) * (1.0 / sinc)

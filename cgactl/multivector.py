@@ -63,8 +63,9 @@ class Multivector:
         self.coefficients = arr
 
     @classmethod
-    def _wrap(cls, arr: NDArray[Any]) -> Multivector:
-        """Build from an array produced internally (no copy, no validation)."""
+    def wrap(cls, arr: NDArray[Any]) -> Multivector:
+        """Wrap a (32,) coefficient array the caller built and owns (no copy, no validation:
+        for the library's own kernels)."""
         obj = object.__new__(cls)
         obj.coefficients = arr
         return obj
@@ -72,7 +73,7 @@ class Multivector:
     # ----------------------------------------------------------------- construction
     @classmethod
     def zero(cls) -> Multivector:
-        return cls._wrap(np.zeros(N_BLADES))
+        return cls.wrap(np.zeros(N_BLADES))
 
     @classmethod
     def scalar(cls, value: Any) -> Multivector:
@@ -130,7 +131,7 @@ class Multivector:
         o = _coerce(other)
         if o is None:
             return NotImplemented
-        return Multivector._wrap(self.coefficients + o.coefficients)
+        return Multivector.wrap(self.coefficients + o.coefficients)
 
     __radd__ = __add__
 
@@ -138,16 +139,16 @@ class Multivector:
         o = _coerce(other)
         if o is None:
             return NotImplemented
-        return Multivector._wrap(self.coefficients - o.coefficients)
+        return Multivector.wrap(self.coefficients - o.coefficients)
 
     def __rsub__(self, other: Operand) -> Multivector:
         o = _coerce(other)
         if o is None:
             return NotImplemented
-        return Multivector._wrap(o.coefficients - self.coefficients)
+        return Multivector.wrap(o.coefficients - self.coefficients)
 
     def __neg__(self) -> Multivector:
-        return Multivector._wrap(-self.coefficients)
+        return Multivector.wrap(-self.coefficients)
 
     def __pos__(self) -> Multivector:
         return self
@@ -160,7 +161,7 @@ class Multivector:
             if not is_symbol(other) and float(other) == 0.0:
                 raise NotInvertibleError("division of a multivector by zero")
             if is_symbol(other):
-                return Multivector._wrap(scale(self.coefficients, 1.0 / other))
+                return Multivector.wrap(scale(self.coefficients, 1.0 / other))
             return _checked_scaled(self.coefficients / other)
         return NotImplemented
 
@@ -177,12 +178,12 @@ class Multivector:
                 return _checked_scaled(scale(self.coefficients, other))
             if kind == "left":  # s ⌋ A = s A ; A ⌋ s = <A>_0 s
                 if reflected:
-                    return Multivector._wrap(scale(self.coefficients, other))
+                    return Multivector.wrap(scale(self.coefficients, other))
                 return Multivector.scalar(times(_scalar_part(self), other))
             if kind == "right":  # A ⌊ s = s A ; s ⌊ A = <A>_0 s
                 if reflected:
                     return Multivector.scalar(times(_scalar_part(self), other))
-                return Multivector._wrap(scale(self.coefficients, other))
+                return Multivector.wrap(scale(self.coefficients, other))
             if kind == "inner":
                 return Multivector.zero()
             return Multivector.scalar(times(_scalar_part(self), other))
@@ -194,7 +195,7 @@ class Multivector:
             if reflected
             else (self.coefficients, o.coefficients)
         )
-        return Multivector._wrap(kernels.product(kind, a, b))
+        return Multivector.wrap(kernels.product(kind, a, b))
 
     def __mul__(self, other: Operand) -> Multivector:
         if type(other) is Multivector:
@@ -252,24 +253,24 @@ class Multivector:
         """``self x ~self`` (versor application without normalisation)."""
         if not (self.is_symbolic or x.is_symbolic):
             rev = self.coefficients * REVERSE_SIGNS
-            return Multivector._wrap(kernels.sandwich(self.coefficients, x.coefficients, rev))
+            return Multivector.wrap(kernels.sandwich(self.coefficients, x.coefficients, rev))
         return self * x * ~self
 
     # ----------------------------------------------------------------- unary
     def __invert__(self) -> Multivector:
         """Reversion (eq. 15)."""
-        return Multivector._wrap(self.coefficients * REVERSE_SIGNS)
+        return Multivector.wrap(self.coefficients * REVERSE_SIGNS)
 
     def reverse(self) -> Multivector:
         return ~self
 
     def involute(self) -> Multivector:
         """Grade involution: (-1)^k on grade k."""
-        return Multivector._wrap(self.coefficients * INVOLUTION_SIGNS)
+        return Multivector.wrap(self.coefficients * INVOLUTION_SIGNS)
 
     def conjugate(self) -> Multivector:
         """Clifford conjugate: reversion composed with grade involution."""
-        return Multivector._wrap(self.coefficients * CONJUGATE_SIGNS)
+        return Multivector.wrap(self.coefficients * CONJUGATE_SIGNS)
 
     def grade(self, *grades: int) -> Multivector:
         """Projection onto the given grade(s)."""
@@ -277,7 +278,7 @@ class Multivector:
             if not 0 <= g <= 5:
                 raise InvalidInputError(f"grade must be in 0..5, got {g}")
         mask = np.isin(GRADES, np.array(grades, dtype=np.int64))
-        return Multivector._wrap(
+        return Multivector.wrap(
             np.where(mask, self.coefficients, 0.0).astype(self.coefficients.dtype)
         )
 
@@ -314,21 +315,21 @@ class Multivector:
                 "cannot normalise a multivector whose norm sqrt(|<A ~A>_0|) is zero "
                 "(a null vector such as a point, or zero)"
             )
-        return Multivector._wrap(self.coefficients / n)
+        return Multivector.wrap(self.coefficients / n)
 
     def inverse(self) -> Multivector:
         """Multiplicative inverse. Versors use ~A/(A ~A); others solve the 32×32 system."""
         if self.is_symbolic:
             rr = self * ~self
-            if all(kernels._is_zero(c) for c in rr.coefficients[1:]):
+            if all(kernels.is_zero(c) for c in rr.coefficients[1:]):
                 inv_scale = 1.0 / rr.coefficients[0]
-                return Multivector._wrap(scale((~self).coefficients, inv_scale))
+                return Multivector.wrap(scale((~self).coefficients, inv_scale))
             raise NotInvertibleError("symbolic inverse is only available for versors")
         c = self.coefficients
         rr = kernels.product("gp", c, c * REVERSE_SIGNS)
         size = max(1.0, float(np.max(np.abs(c))) ** 2)
         if np.max(np.abs(rr[1:])) <= 1e-12 * size and abs(rr[0]) > 1e-12 * size:
-            return Multivector._wrap(c * REVERSE_SIGNS / rr[0])
+            return Multivector.wrap(c * REVERSE_SIGNS / rr[0])
         left = _left_matrix(c)
         unit = np.zeros(N_BLADES)
         unit[0] = 1.0
@@ -338,7 +339,7 @@ class Multivector:
             raise NotInvertibleError(f"multivector {self!r} has no inverse") from exc
         if not np.all(np.isfinite(sol)) or np.linalg.cond(left) > 1e12:
             raise NotInvertibleError(f"multivector {self!r} has no inverse")
-        return Multivector._wrap(sol)
+        return Multivector.wrap(sol)
 
     # ----------------------------------------------------------------- comparison
     def isclose(self, other: Operand, atol: float = DEFAULT_ATOL, rtol: float = 0.0) -> bool:
@@ -367,7 +368,7 @@ class Multivector:
             terms = [
                 f"({c}) {BLADE_NAMES[i]}"
                 for i, c in enumerate(self.coefficients)
-                if not kernels._is_zero(c)
+                if not kernels.is_zero(c)
             ]
             return " + ".join(terms) if terms else "0"
         from cgactl.display import format_null_basis
@@ -384,7 +385,7 @@ def _checked_scaled(coefficients: NDArray[Any]) -> Multivector:
         raise NonFiniteError(
             "scaled multivector", bad, f"{BLADE_NAMES[bad]} overflowed float64; scale down first"
         )
-    return Multivector._wrap(coefficients)
+    return Multivector.wrap(coefficients)
 
 
 def _scalar_part(mv: Multivector) -> Any:

@@ -36,7 +36,7 @@ def scale(coefficients: NDArray[Any], factor: Any) -> NDArray[Any]:
         return scaled
     out = np.empty(N_BLADES, dtype=object)
     for i, c in enumerate(coefficients):
-        out[i] = 0.0 if kernels._is_zero(c) else factor * c
+        out[i] = 0.0 if kernels.is_zero(c) else factor * c
     return out
 
 

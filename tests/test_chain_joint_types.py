@@ -310,8 +310,9 @@ def test_mimic_chains_equal_pinocchio_mimic_model(mimic_model, base, tip, names)
     fol = mimic_model.getJointId("fol")
     parent = data.oMi[mimic_model.parents[fol]] * mimic_model.jointPlacements[fol]
     relative = parent.inverse() * data.oMi[fol]
-    angle = np.linalg.norm(pin.log3(relative.rotation))
-    assert abs(angle - abs(-2.5 * lead + 0.3)) < 1e-12
+    angle = np.linalg.norm(pin.log3(relative.rotation))  # in [0, π]
+    expected = abs(np.angle(np.exp(1j * (-2.5 * lead + 0.3))))  # the same angle wrapped
+    assert abs(angle - expected) < 1e-12
 
 
 def test_mimic_jacobian_column_is_the_sum(mimic_model):

@@ -69,7 +69,7 @@ def test_down_rejects_non_multivectors_and_overflow() -> None:
     overflowed = np.zeros(32)
     overflowed[[1, 4, 5]] = [1e200, np.inf, np.inf]  # what up() used to build
     with pytest.raises(NonFiniteError, match="overflows"):
-        down(Multivector._wrap(overflowed))
+        down(Multivector.wrap(overflowed))
     assert np.array_equal(down(up(np.array([1e6, -2.0, 3.0]))), [1e6, -2.0, 3.0])
 
 

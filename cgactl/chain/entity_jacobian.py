@@ -112,7 +112,7 @@ def _kernel(stamp: str) -> Any:
         lines = np.empty((1, dof, 6))
         ck.joint_lines_batch(data, q.reshape((1, dof)), lines)
         base = 1 + ck.JOINT_STRIDE * dof
-        motor = ck.motor_mul(ck._chain_motor(data, q), ck._read_motor(data, base))
+        motor = ck.motor_mul(ck.chain_motor(data, q), ck.read_motor(data, base))
         x = _motor_times(motor, _motor_times(motor, entity, False, True), True, False)
         nonzero = np.empty(32, dtype=np.int64)
         count = 0

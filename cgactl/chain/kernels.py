@@ -123,7 +123,7 @@ def joint_motor(
 
 
 @njit(cache=True, inline="always", fastmath=FASTMATH)
-def _read_motor(data: FloatArray, start: int) -> Motor:  # pragma: no cover
+def read_motor(data: FloatArray, start: int) -> Motor:  # pragma: no cover
     return (
         data[start], data[start + 1], data[start + 2], data[start + 3],
         data[start + 4], data[start + 5], data[start + 6], data[start + 7],
@@ -141,7 +141,7 @@ def first_non_finite(q: FloatArray) -> int:  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always", fastmath=FASTMATH)
-def _chain_motor(data: FloatArray, q: FloatArray) -> Motor:  # pragma: no cover
+def chain_motor(data: FloatArray, q: FloatArray) -> Motor:  # pragma: no cover
     dof = int(data[0])
     acc = joint_motor(data[1], data[2], data[3], data[4], data[5], data[6], data[7], q[0])
     for j in range(1, dof):
@@ -195,7 +195,7 @@ def _kinematics(
         if data[o] == HELICAL:
             acc = screw_term(acc, prev, mj[7])
     base = 1 + JOINT_STRIDE * dof
-    g = rigid_map(motor_mul(acc, _read_motor(data, base)))  # M = M_1 … M_n M_home
+    g = rigid_map(motor_mul(acc, read_motor(data, base)))  # M = M_1 … M_n M_home
     write_rigid(g, pose)
     p1, p2, p3 = data[base + 8], data[base + 9], data[base + 10]
     x = (
@@ -240,7 +240,7 @@ def _entry_points(stamp: str) -> tuple[Any, ...]:
             if not math.isfinite(q[j]):
                 return j
         base = 1 + JOINT_STRIDE * dof
-        write_pose(motor_mul(_chain_motor(data, q), _read_motor(data, base)), pose)
+        write_pose(motor_mul(chain_motor(data, q), read_motor(data, base)), pose)
         return -1
 
     @njit(cache=True, fastmath=FASTMATH)
@@ -251,9 +251,9 @@ def _entry_points(stamp: str) -> tuple[Any, ...]:
         if bad >= 0:
             return bad
         base = 1 + JOINT_STRIDE * int(data[0])
-        home = _read_motor(data, base)
+        home = read_motor(data, base)
         for i in range(q.shape[0]):
-            write_pose(motor_mul(_chain_motor(data, q[i]), home), pose[i])
+            write_pose(motor_mul(chain_motor(data, q[i]), home), pose[i])
         return -1
 
     @njit(cache=True, fastmath=FASTMATH)

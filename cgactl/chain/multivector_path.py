@@ -52,7 +52,7 @@ def motor_multivector(coefficients: Sequence[Any] | NDArray[Any]) -> Multivector
     for value, blades in zip(coefficients, _MOTOR_INDEX, strict=True):
         for idx, sign in blades:
             arr[idx] = sign * value
-    return Multivector._wrap(arr)
+    return Multivector.wrap(arr)
 
 
 def joint_motor_multivector(

@@ -72,6 +72,6 @@ def translated(X: Multivector, a: FloatArray) -> Multivector:
         out[1:4] = x_new
         out[4] = alpha_new - 0.5 * beta  # α e∞ + β e0 = (α − ½β) e4 + (α + ½β) e5
         out[5] = alpha_new + 0.5 * beta
-        return Multivector._wrap(out)
+        return Multivector.wrap(out)
     T = 1.0 - 0.5 * (Multivector.vector(a) * einf)
     return T.sandwich(X)

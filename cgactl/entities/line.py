@@ -66,7 +66,7 @@ def blades_to_plucker(c: Any) -> NDArray[Any]:
 
 def plucker_multivector(plucker: Any) -> Multivector:
     """:func:`plucker_to_blades` as a :class:`~cgactl.Multivector` (numbers or casadi)."""
-    return Multivector._wrap(plucker_to_blades(plucker))
+    return Multivector.wrap(plucker_to_blades(plucker))
 
 
 def _line_from_unit(n: FloatArray, m: FloatArray) -> Multivector:

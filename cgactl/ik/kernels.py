@@ -308,7 +308,7 @@ def solve(
     """Levenberg–Marquardt IK with restarts (see the module docstring).
 
     Args:
-        data: the chain's packed kernel data (``SerialChain._data``).
+        data: the chain's packed kernel data (``SerialChain.packed``).
         target: ``(4, 4)`` base → tip target pose.
         seed: ``(dof,)`` first start; restarts ``(R, dof)`` the next ones, in order.
         lower, upper: ``(dof,)`` joint limits (±inf for none).

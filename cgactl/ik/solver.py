@@ -255,7 +255,7 @@ class CgaIK:
         error = np.empty(6)
         counts = np.empty(2, dtype=np.int64)
         ok = self._solve(
-            self.chain._data,
+            self.chain.packed,
             t,
             q0,
             starts,
@@ -311,7 +311,7 @@ class CgaIK:
         counts = np.zeros((n, 2), dtype=np.int64)
         ok = np.zeros(n, dtype=np.bool_)
         kernel = _compiled_many()
-        data = (self.chain._data, ts, q0, starts, self.lower, self.upper, self._settings, q,
+        data = (self.chain.packed, ts, q0, starts, self.lower, self.upper, self._settings, q,
                 error, counts, ok)  # fmt: skip
         _run_rows(kernel, data, n, count)
         if self._wraps:
@@ -343,7 +343,7 @@ class CgaIK:
         residual = np.empty(m)
         counts = np.zeros(2, dtype=np.int64)
         ok = _compiled_tasks()(
-            self.chain._data, rows, homes, q0, starts, self.lower, self.upper, settings, q,
+            self.chain.packed, rows, homes, q0, starts, self.lower, self.upper, settings, q,
             residual, counts,
         )  # fmt: skip
         if self.continuous.any():
