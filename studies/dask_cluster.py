@@ -1,14 +1,17 @@
 """A ``dask.distributed`` client for study cases and the IK benchmark, local or remote.
 
 ``with dask_client(scheduler=None, workers=2) as client`` starts a ``LocalCluster`` of
-``workers`` processes (one thread each, dashboard off, bound to 127.0.0.1, one BLAS thread per
-worker) and closes it on exit; ``scheduler="tcp://host:8786"`` connects to an existing cluster
-instead (its workers need cgactl installed) and leaves it running. An address that does not
-answer raises :class:`studies.errors.SchedulerUnreachableError` within ``timeout`` seconds.
+``workers`` processes (one thread each, dashboard off, bound to 127.0.0.1 with its HTTP server
+on a free port, so that two runs at once do not collide; one BLAS thread per worker) and closes
+it on exit; ``scheduler="tcp://host:8786"`` connects to an existing cluster instead (its
+workers need cgactl installed) and leaves it running. An address that does not answer raises
+:class:`studies.errors.SchedulerUnreachableError` within ``timeout`` seconds.
 
 ``log_file``: Dask's own log (the loggers of :data:`DASK_LOGGERS`: ``distributed.client``,
 ``distributed.core``, … and the event loop's) goes to that file instead of the terminal while
-the client is open (:func:`dask_log`), so that a failed run shows the command's one line only.
+the client is open (:func:`dask_log`), and so does the log of a local cluster's worker
+processes (:class:`~studies.dask_worker_log.WorkerLogFile`), so that a failed run shows the
+command's one line only.
 """
 
 from __future__ import annotations
@@ -51,12 +54,8 @@ def dask_log(path: str | Path | None) -> Iterator[None]:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     handler = logging.FileHandler(path, encoding="utf-8", delay=True)
     handler.setFormatter(logging.Formatter("%(asctime)s - %(name)s - %(levelname)s - %(message)s"))
-    names = set(DASK_LOGGERS) | {
-        name for name in logging.root.manager.loggerDict
-        if any(name.startswith(f"{root}.") for root in DASK_LOGGERS)
-    }  # fmt: skip
     saved = []
-    for name in sorted(names):
+    for name in sorted(dask_logger_names()):
         logger = logging.getLogger(name)
         saved.append((logger, list(logger.handlers), logger.propagate))
         for old in list(logger.handlers):
@@ -88,6 +87,14 @@ def _restore(saved: list[tuple[logging.Logger, list[logging.Handler], bool]],
     handler.close()
 
 
+def dask_logger_names() -> set[str]:
+    """:data:`DASK_LOGGERS` and every child logger created so far."""
+    return set(DASK_LOGGERS) | {
+        name for name in logging.root.manager.loggerDict
+        if any(name.startswith(f"{root}.") for root in DASK_LOGGERS)
+    }  # fmt: skip
+
+
 @contextmanager
 def dask_client(
     scheduler: str | None = None,
@@ -105,14 +112,15 @@ def dask_client(
     """
     with dask_log(log_file):
         try:
-            yield from _client(scheduler, workers, timeout)
+            yield from _client(scheduler, workers, timeout, log_file)
         except SchedulerLostError as exc:  # say where Dask's account of it is
             if log_file is None or exc.log:
                 raise
             raise SchedulerLostError(exc.address, str(log_file)) from None
 
 
-def _client(scheduler: str | None, workers: int, timeout: float) -> Iterator[Any]:
+def _client(scheduler: str | None, workers: int, timeout: float,
+            log_file: str | Path | None = None) -> Iterator[Any]:  # fmt: skip
     from distributed import Client, LocalCluster
 
     if scheduler is None:
@@ -125,9 +133,16 @@ def _client(scheduler: str | None, workers: int, timeout: float) -> Iterator[Any
             dashboard_address=None,
             host="127.0.0.1",
             env=dict(WORKER_ENV),
+            # the scheduler's HTTP server (health and metrics routes) on a free loopback port:
+            # its default 8787 is taken by any other cluster, and Dask then warns on stderr
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
         )
         client = Client(cluster)
         try:
+            if log_file is not None:
+                from cgactl.studies.dask_worker_log import WorkerLogFile
+
+                client.register_plugin(WorkerLogFile(str(Path(log_file).resolve())))
             yield client
         finally:
             client.close()

@@ -128,3 +128,42 @@ def test_dask_log_moves_every_dask_logger_to_the_file_and_back(tmp_path, caplog)
     with pytest.raises(SchedulerUnreachableError), dask_log(path):  # a failure: restored too
         raise SchedulerUnreachableError("tcp://127.0.0.1:1", 1.0, "refused")
     assert state() == before
+
+
+def test_a_second_local_cluster_says_nothing_about_taken_ports(tmp_path, capfd, recwarn):
+    """With port 8787 (Dask's default HTTP port) taken, as by another run's cluster, a local
+    cluster starts, computes and closes without a warning or a line on the terminal."""
+    import socket
+
+    from cgactl.studies.dask_cluster import dask_client
+
+    taken = socket.socket()
+    try:
+        taken.bind(("127.0.0.1", 8787))
+        taken.listen()
+    except OSError:
+        pass  # already taken by another cluster: the same situation
+    try:
+        with dask_client(workers=1, log_file=tmp_path / "dask.log") as client:
+            assert client.submit(sum, [1, 2, 3]).result() == 6
+    finally:
+        taken.close()
+    assert not [w for w in recwarn if "already in use" in str(w.message)]
+    captured = capfd.readouterr()
+    assert "already in use" not in captured.err and "8787" not in captured.err, captured.err
+
+
+def test_a_local_workers_log_goes_to_the_file(tmp_path, capfd):
+    """A record logged inside a worker process of the local cluster lands in the run's log
+    file, and nothing reaches the terminal the worker inherited."""
+    from cgactl.studies.dask_cluster import dask_client
+
+    log = tmp_path / "dask.log"
+    with dask_client(workers=1, log_file=log) as client:
+        pids = client.run(os.getpid)
+        client.run(lambda: logging.getLogger("distributed.worker").warning("probe from a worker"))
+    (pid,) = pids.values()
+    assert pid != os.getpid()
+    text = log.read_text()
+    assert f"worker {pid} - distributed.worker - WARNING - probe from a worker" in text
+    assert "probe from a worker" not in capfd.readouterr().err
