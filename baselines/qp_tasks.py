@@ -48,6 +48,7 @@ from cgactl.baselines.qp_task_rows import EXACT_TOLERANCE, HELD_RTOL, MAX_CORREC
 from cgactl.control import ControlOutput, manipulability
 from cgactl.control.compiled import active_path
 from cgactl.control.controller import check_kinematics
+from cgactl.control.references import check_sample
 from cgactl.control.tasks import TaskStack, TaskValue, evaluate_tasks
 from cgactl.control.tasks.controller import (
     diagnostic_task,
@@ -190,6 +191,7 @@ class TaskQPController:
     ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
         """``(q̇, kinematics, SolveInfo)`` at q [rad] for the reference sample ``ref`` (on the
         fast path when there is one and the path in force is not ``"python"``)."""
+        check_sample(ref)
         if self._fast is not None and active_path() != "python":
             solved = self._fast.velocity(q, ref)
             if solved is not None:
@@ -266,6 +268,7 @@ class TaskQPController:
         """Evaluate the QP law at time t [s], configuration q and reference sample ref: on the
         fast path when there is one and the path in force is not ``"python"``, else (and for
         any step the fast path hands back) :meth:`python_step`."""
+        check_sample(ref)
         if self._fast is not None and active_path() != "python":
             out = self._fast.step(t, q, ref)
             if out is not None:

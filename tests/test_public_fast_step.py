@@ -192,9 +192,9 @@ def test_bad_input_gives_the_same_errors_on_both_paths() -> None:
         for q, kind in cases:
             (a, text_a), (b, text_b) = _errors(controller, q, sample)
             assert a is b and issubclass(a, kind) and text_a == text_b, (text_a, text_b)
-        # (the task list's Python path raises AttributeError here: the same on both paths)
-        fast, slow = _errors(controller, q0, "not a sample", Exception)
-        assert fast == slow
+        for not_a_sample in ("not a sample", None, q0[:3]):
+            (a, text_a), (b, text_b) = _errors(controller, q0, not_a_sample, InvalidInputError)
+            assert a is b and text_a == text_b and "ref must be a ReferenceSample" in text_a
         # a list or a strided view of good numbers is converted, as the Python path does
         wide = np.stack([q0, q0], axis=1)[:, 0]
         assert_same(*_both(controller, 0.0, wide, sample))

@@ -12,7 +12,7 @@ from task_fixtures import robot
 from cgactl.baselines.errors import QPSolveError
 from cgactl.baselines.qp_constrained import ConstrainedQP
 from cgactl.baselines.qp_tasks import TaskQPController
-from cgactl.control import CircleReference, PlainPinv, SetPoint, simulate
+from cgactl.control import CircleReference, PlainPinv, SetPoint, simulate, use_path
 from cgactl.control.tasks import (
     AbovePlane,
     DirectionTask,
@@ -116,3 +116,8 @@ def test_task_qp_errors():
     stack = TaskStack([PositionTask()])
     with pytest.raises(InvalidInputError, match="dt"):
         TaskQPController(UR5.chain, stack, dt=0.0, **SPEC_LIMITS)
+    controller = TaskQPController(UR5.chain, stack, dt=1e-3, **SPEC_LIMITS)
+    for not_a_sample in (None, np.zeros(3)):
+        for path in ("auto", "python"):
+            with use_path(path), pytest.raises(InvalidInputError, match="ReferenceSample"):
+                controller.step(0.0, UR5.q[0], not_a_sample)  # type: ignore[arg-type]

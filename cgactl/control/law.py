@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from cgactl.chain.result import ChainKinematics
 from cgactl.control.dls import DampedPinv, Pinv, PlainPinv, make_pinv
 from cgactl.control.hierarchy import solve_levels
-from cgactl.control.references import ReferenceSample
+from cgactl.control.references import ReferenceSample, check_sample
 from cgactl.control.task_errors import (
     ORIENTATION_MODES,
     euclidean_part,
@@ -178,11 +178,7 @@ class TaskLaw:
     # ------------------------------------------------------------------ task
     def task(self, kin: ChainKinematics, ref: ReferenceSample) -> Task:
         """Errors, Jacobian rows and desired velocities at one configuration."""
-        if not isinstance(ref, ReferenceSample):
-            raise InvalidInputError(
-                f"ref must be a ReferenceSample (what reference.sample(t) returns, e.g. "
-                f"CircleReference().sample(t)), got {type(ref).__name__}"
-            )
+        check_sample(ref)
         k1 = np.asarray(self.k1)
         k2 = np.asarray(self.k2)
         line = kin.line

@@ -101,6 +101,16 @@ class ReferenceSample:
         return np.concatenate([self.direction_rate, moment_rate])
 
 
+def check_sample(ref: object) -> ReferenceSample:
+    """``ref`` if it is a :class:`ReferenceSample`, else InvalidInputError naming its type."""
+    if not isinstance(ref, ReferenceSample):
+        raise InvalidInputError(
+            f"ref must be a ReferenceSample (what reference.sample(t) returns, e.g. "
+            f"CircleReference().sample(t)), got {type(ref).__name__}"
+        )
+    return ref
+
+
 class Reference(Protocol):
     """Anything that yields a :class:`ReferenceSample` for a time t [s]."""
 

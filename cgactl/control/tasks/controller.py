@@ -31,7 +31,7 @@ from cgactl.control.controller import (
     control_output,
 )
 from cgactl.control.law import SolveInfo, Task
-from cgactl.control.references import ReferenceSample
+from cgactl.control.references import ReferenceSample, check_sample
 from cgactl.control.tasks.base import ControlTask, TaskInput, TaskValue, ToolSource
 from cgactl.control.tasks.stack import TaskStack
 from cgactl.errors import InvalidInputError
@@ -142,6 +142,7 @@ class TaskController(TrackingController):
         self, q: FloatArray, ref: ReferenceSample
     ) -> tuple[FloatArray, ChainKinematics, SolveInfo]:
         """q̇ [rad/s] (no diagnostics): the continuous-time law for integrators."""
+        check_sample(ref)
         kin = self.kinematics.kinematics(q)
         check_kinematics(kin)
         state = TaskInput(q, kin, ref, ref.t, self._source)
