@@ -29,9 +29,9 @@ from cgactl.chain.result import ChainKinematics, PackedKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput, SolveInfo
 from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled.form import law_params
+from cgactl.control.compiled.feed import law_params
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
-from cgactl.control.compiled.loop import result_arrays, split_records
+from cgactl.control.compiled.records import result_arrays, split_records
 from cgactl.control.compiled.reference import load_sample, reference_params, sample
 from cgactl.control.law import Task
 from cgactl.control.references import ReferenceSample

@@ -11,7 +11,8 @@
    QPController: the pen on a table (3 levels) and the keep-out obstacle (an inequality).
 3. ``SerialChain.entity_jacobian`` of the tool point and line vs one ``kinematics`` call.
 4. The compiled steps (``cgactl.control.compiled``): the paper's pair as a compiled task list
-   (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (``CompiledStep``), and the shipped
+   (``CompiledTaskStep``) vs the compiled ``TaskLaw`` step (the same engine over
+   ``law.tasks()``), and the shipped
    task-list studies' cga lists compiled vs their Python ``TaskController.step``.
 5. The task-list QP (``TaskQPController``, OSQP cascade) of the shipped qp cases, over
    cgactl's chain and (``ur5_keep_out/qp_pinocchio``) over Pinocchio: its fast step (compiled
@@ -182,7 +183,7 @@ def compiled_loop(
 def section_compiled(steps: int) -> None:
     from cgactl import robots
     from cgactl.control import CircleReference, TaskLaw, TrackingController
-    from cgactl.control.compiled import CompiledStep, CompiledTaskStep
+    from cgactl.control.compiled import CompiledTaskStep
     from cgactl.control.tasks import TaskController, TaskStack
 
     entry = robots.load("ur5")
@@ -192,10 +193,10 @@ def section_compiled(steps: int) -> None:
                                 omega=np.pi, plane="xy", direction=kin.direction)  # fmt: skip
     law = TaskLaw(k1=5.0, k2=5.0, error_path="cga")
     stack = TaskStack(law.tasks(), pinv=law.pinv_solver, exact_null=False)
-    law_step = CompiledStep(TrackingController(chain, law))
+    law_step = CompiledTaskStep(TrackingController(chain, law))  # over law.tasks()
     list_step = CompiledTaskStep(TaskController(chain, stack))
     t = interleaved(
-        {"law": compiled_loop(law_step, reference, q0, False, steps),
+        {"law": compiled_loop(law_step, reference, q0, True, steps),
          "list": compiled_loop(list_step, reference, q0, True, steps)}, steps,
     )  # fmt: skip
     print(f"\n[4] compiled steps with diagnostics, {steps} interleaved closed-loop steps (the "
@@ -207,7 +208,7 @@ def section_compiled(steps: int) -> None:
         call = python_loop(controller, ref, q_start)
         n = max(steps // 4, 100)
         fast = compiled_loop(CompiledTaskStep(controller), ref, q_start, True, n)
-        peer = compiled_loop(law_step, reference, q0, False, n)
+        peer = compiled_loop(law_step, reference, q0, True, n)
         t = interleaved({"compiled": fast, "law": peer}, n)  # the Python step apart: it
         slow = interleaved({"python": call}, n)["python"]  # evicts the caches of the others
         print(f"  {file:24} compiled {t['compiled']:6.2f} µs   compiled TaskLaw step "

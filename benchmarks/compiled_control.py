@@ -2,7 +2,7 @@
 
 [4] one ur5 step with diagnostics: ``TrackingController.step`` on the Python path (Python
     objects, ``use_path("python")``) vs the public ``step`` (the compiled step and its
-    ``ControlOutput``) vs the bare compiled step (``cgactl.control.compiled.CompiledStep``,
+    ``ControlOutput``) vs the bare compiled step (``cgactl.control.compiled.CompiledTaskStep``,
     buffers only) vs the Pinocchio baseline's step
     vs pink's ``solve_ik`` with daqp, interleaved in one closed loop each; then the Pinocchio
     baseline on the ``"compiled-step"`` path of ``simulate`` (Pinocchio's calls and one
@@ -73,7 +73,8 @@ def section_compiled_step(
     """[4]: the compiled step against the Python step, Pinocchio's and pink's."""
     from cgactl import robots
     from cgactl.control import CircleReference, TaskLaw, TrackingController, use_path
-    from cgactl.control.compiled import CompiledStep, layout, linalg
+    from cgactl.control.compiled import CompiledTaskStep, linalg
+    from cgactl.control.compiled import task_layout as tl
 
     print(f"\n[4] one ur5 step with diagnostics, {steps} closed-loop steps each, dt = {dt} s")
     entry = robots.load("ur5")
@@ -87,7 +88,7 @@ def section_compiled_step(
         centre=kin.position - np.array([0.05, 0.0, 0.0]), radius=0.05, omega=np.pi,
         plane="xy", direction=kin.direction,
     )  # fmt: skip
-    compiled = CompiledStep(cga)
+    compiled = CompiledTaskStep(cga)  # the task-list engine over the law's task list
 
     def python_loop(controller: Any, path: str = "python") -> Callable[[int], float]:
         """The public ``controller.step`` in a closed loop on ``path`` (``"auto"``: the
@@ -112,14 +113,14 @@ def section_compiled_step(
             ref = compiled.load_reference(reference.sample(k * dt))
             q = state["q"]
             tic = time.perf_counter()
-            compiled(q, ref)  # q̇ and the diagnostics into compiled.qdot / compiled.diag
+            compiled(k * dt, q, ref)  # q̇ and the diagnostics into compiled.qdot / .diag
             elapsed = time.perf_counter() - tic
             state["q"] = q + dt * compiled.qdot
             return elapsed
 
         return step
 
-    compiled(q0, compiled.load_reference(reference.sample(0.0)))  # compile / load the cache
+    compiled(0.0, q0, compiled.load_reference(reference.sample(0.0)))  # compile / load the cache
     try:
         import qpsolvers
 
@@ -142,11 +143,11 @@ def section_compiled_step(
     )  # fmt: skip
     # the sweeps of one closed-loop step: Jacobi from the rotations of the step before
     q = q0.copy()
-    compiled(q, compiled.load_reference(reference.sample(0.0)))
-    start = compiled.mats[layout.M_WARM][:5, :5].copy()
+    compiled(0.0, q, compiled.load_reference(reference.sample(0.0)))
+    start = compiled.mats[tl.M_WARM_IND][:5, :5].copy()
     q = q + dt * compiled.qdot
-    compiled(q, compiled.load_reference(reference.sample(dt)))
-    W = np.ascontiguousarray(compiled.mats[layout.M_JIND][:5].T @ start)
+    compiled(dt, q, compiled.load_reference(reference.sample(dt)))
+    W = np.ascontiguousarray(compiled.mats[tl.M_JI][:5].T @ start)
     sweeps = linalg.jacobi(W, spec.dof, 5, start.copy(), True, np.zeros(9))
     flops = step_flops(spec.dof, 5, sweeps)
     with use_path("python"):
@@ -190,7 +191,8 @@ def section_compiled_step(
     )
     print(
         f"  compiled step: ~{flops} flops (operation count, {sweeps} Jacobi sweeps on the 5×6 "
-        f"independent rows) → {flops / (t['compiled'] * 1e3):.2f} GFLOP/s achieved; "
+        f"independent rows; the 6×6 solve rows' own SVD not counted) → "
+        f"{flops / (t['compiled'] * 1e3):.2f} GFLOP/s achieved; "
         f"max |q̇ compiled − python| = {worst:.1e} rad/s"
     )
 

@@ -1,6 +1,7 @@
 """The compiled control path (cgactl.control.compiled) against the Python objects and numpy:
 the Jacobi SVD and pseudo-inverses against LAPACK, one step against TrackingController.step for
-every law the compiled step takes, the reference forms against their sample methods, whole
+every law the compiled step takes (the task-list engine over the law's task list), the
+reference forms against their sample methods, whole
 runs (ZOH and RK4) on both paths, the path switch, and the same errors on both paths."""
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from cgactl.control import (
     simulate,
     transformed,
 )
-from cgactl.control.compiled import CompiledStep, layout, linalg, reference, use_path
+from cgactl.control.compiled import CompiledTaskStep, layout, linalg, reference, use_path
 from cgactl.control.dls import manipulability, svd_pinv
 from cgactl.errors import CgaError, ShapeError, SimulationError, UnknownNameError
 
@@ -103,7 +104,6 @@ QS = [np.zeros(6), np.array([0.3, -0.2, 0.5, 0.7, -0.4, 1.0]), np.array([0, 0, 0
 @pytest.mark.parametrize("law", LAWS, ids=lambda law: repr(law)[8:60])
 def test_compiled_step_equals_the_python_step(law: TaskLaw) -> None:
     controller = TrackingController(CHAIN, law)
-    step = CompiledStep(controller)
     for q, t in itertools.product(QS, (0.0, 0.3)):
         sample = OscillationReference(
             np.array([0.6, 0.1, 0.7]), np.array([0, 1.0, 0]), 0.2, 3.0,
@@ -111,46 +111,45 @@ def test_compiled_step_equals_the_python_step(law: TaskLaw) -> None:
         ).sample(t)  # fmt: skip
         with use_path("python"):
             want = controller.step(t, q, sample)
-        assert step(q, step.load_reference(sample)) == layout.OK
+        got = controller.step(t, q, sample)
+        assert type(got.info).__name__ == "CompiledSolveInfo"  # the task-list engine's step
         scale = max(1.0, float(np.abs(want.qdot).max()))
-        np.testing.assert_allclose(step.qdot, want.qdot, rtol=0, atol=1e-12 * scale)
-        np.testing.assert_allclose(step.pose, want.pose, rtol=0, atol=1e-14)
-        np.testing.assert_allclose(step.errors, np.concatenate([want.e_p, want.e_o]), atol=1e-15)
-        for i, name in enumerate(layout.DIAG_NAMES):
-            assert step.diag[i] == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-14), name
+        np.testing.assert_allclose(got.qdot, want.qdot, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(got.pose, want.pose, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(got.e_p, want.e_p, atol=1e-15)
+        np.testing.assert_allclose(got.e_o, want.e_o, atol=1e-15)
+        for name in layout.DIAG_NAMES:
+            want_value = getattr(want, name)
+            assert getattr(got, name) == pytest.approx(want_value, rel=1e-12, abs=1e-14), name
+        task, task_want = got.info.task, want.info.task
+        for name in ("J", "v", "J_x", "v_p", "J_o", "v_o", "J_independent"):
+            np.testing.assert_allclose(getattr(task, name), getattr(task_want, name), rtol=0,
+                                       atol=1e-14, err_msg=name)  # fmt: skip
 
 
 def test_compiled_step_flags_a_non_finite_state() -> None:
-    step = CompiledStep(TrackingController(CHAIN, TaskLaw()))
+    step = CompiledTaskStep(TrackingController(CHAIN, TaskLaw()))
     ref = step.load_reference(CircleReference().sample(0.0))
-    assert step(np.array([0.0, np.nan, 0, 0, 0, 0]), ref) == layout.FAIL_Q
+    assert step(0.0, np.array([0.0, np.nan, 0, 0, 0, 0]), ref) == layout.FAIL_Q
 
 
 def test_compiled_step_converts_or_refuses_other_q() -> None:
-    """The kernel is called without numba's dispatch: a q of another type, layout or byte
-    order, and a reference given as a list instead of the step's buffer, are converted first
-    (the same q̇ as float64), a q of the wrong shape is refused by name."""
-    from cgactl.errors import ShapeError
-
+    """A q of another type, layout or byte order is converted first (the same q̇ as
+    float64), a q of the wrong shape is refused by name."""
     q = [0.3, -0.2, 0.5, 0.7, -0.4, 1.0]
     q_strided = np.zeros(12)
     q_strided[::2] = q
     results = []
     swapped = np.array(q, dtype=">f8")
+    ref = CircleReference().sample(0.0)
     for given in (np.array(q), q, q_strided[::2], swapped):  # a fresh step each: it warm-starts
-        step = CompiledStep(TrackingController(CHAIN, TaskLaw()))
-        ref = step.load_reference(CircleReference().sample(0.0))
-        assert step(given, ref) == layout.OK
-        results.append(step.qdot.copy())
+        out = TrackingController(CHAIN, TaskLaw()).step(0.0, given, ref)
+        assert type(out.info).__name__ == "CompiledSolveInfo"
+        results.append(out.qdot.copy())
     for result in results[1:]:
         np.testing.assert_array_equal(result, results[0])
-    step = CompiledStep(TrackingController(CHAIN, TaskLaw()))
-    listed = list(step.load_reference(CircleReference().sample(0.0)))
-    step.ref[:] = 0.0
-    assert step(np.array(q), listed) == layout.OK
-    np.testing.assert_array_equal(step.qdot, results[0])
     with pytest.raises(ShapeError, match="q"):
-        step(np.zeros(5), ref)
+        TrackingController(CHAIN, TaskLaw()).step(0.0, np.zeros(5), ref)
 
 
 BASE = np.array([[0.0, -1, 0, 0.1], [1, 0, 0, -0.2], [0, 0, 1, 0.3], [0, 0, 0, 1]])

@@ -22,13 +22,13 @@ WORKLOAD = """
 import numpy as np
 from cgactl import robots
 from cgactl.control import CircleReference, TaskLaw, TrackingController, simulate
-from cgactl.control.compiled import CompiledStep
+from cgactl.control.compiled import CompiledTaskStep
 from cgactl.ik import CgaIK, pose_error
 chain = robots.load("paper_arm").cga_chain("arm")
 controller = TrackingController(chain, TaskLaw(error_path="cga"))
 run = simulate(controller, CircleReference(), np.zeros(6), dt=1e-3, duration=0.01)
-step = CompiledStep(controller)
-code = step(np.zeros(6), step.load_reference(CircleReference().sample(0.0)))
+step = CompiledTaskStep(controller)
+code = step(0.0, np.zeros(6), step.load_reference(CircleReference().sample(0.0)))
 ik = CgaIK(chain, iterations=5)  # the IK kernels: the solve, and the pose error it calls
 result = ik.solve(chain.pose(np.full(6, 0.1)), np.zeros(6))
 error = pose_error(np.eye(4), np.eye(4))

@@ -1,33 +1,30 @@
-"""The compiled (numba) control path: the tracking and task-list steps and the closed loop.
+"""The compiled (numba) control path: one task-list engine for the tracking and task-list
+controllers, and the closed loop.
 
 :func:`cgactl.control.simulate` asks :func:`run.compiled_form` once for the controller's
 compiled form (:class:`integrate.LoopForm`: the step, its buffers and the reference
 parameters) and runs it in the one loop of :mod:`.integrate` (zero-order hold, RK4), when the
-controller (:func:`form.controller_form`, :func:`task_form.stack_form`) and the reference
-(:func:`reference.reference_params`) have compiled forms and the path in force
+controller (:func:`form.controller_form`: a task list, or a ``TaskLaw``'s task list) and the
+reference (:func:`reference.reference_params`) have compiled forms and the path in force
 (:func:`use_path`, ``$CGACTL_PATH``) allows it; over a kinematics provider numba cannot call
-(one with a ``kinematics_feed`` hook, e.g. Pinocchio) the step is the provider's fill and one
-compiled call (:mod:`.feed`). The controllers' public ``step`` runs the compiled step too
-(:mod:`.outputs`: the same ``ControlOutput``). The Python objects remain the readable
-reference path, held equal by the tests.
+(one with a ``kinematics_feed`` or ``task_feed`` hook, e.g. Pinocchio) the step is the
+provider's fill and one compiled call (:mod:`.feed`, :mod:`.task_feed`). The controllers'
+public ``step`` runs the compiled step too (:mod:`.outputs`: the same ``ControlOutput``). The
+Python objects remain the readable reference path, held equal by the tests.
 """
 
-from cgactl.control.compiled.form import ControllerForm, controller_form, law_params
+from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import PATHS, active_path, use_path
 from cgactl.control.compiled.reference import reference_params
-from cgactl.control.compiled.stepper import CompiledStep
 from cgactl.control.compiled.task_form import StackForm, stack_form
 from cgactl.control.compiled.task_stepper import CompiledTaskStep
 
 __all__ = [
     "PATHS",
-    "CompiledStep",
     "CompiledTaskStep",
-    "ControllerForm",
     "StackForm",
     "active_path",
     "controller_form",
-    "law_params",
     "reference_params",
     "stack_form",
     "use_path",

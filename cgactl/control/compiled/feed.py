@@ -31,16 +31,41 @@ import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.views as views
 from cgactl.chain.kernels import packed_size
 from cgactl.chain.serial_chain import SerialChain
-from cgactl.control.compiled.form import law_params
 from cgactl.control.compiled.integrate import LoopForm, LoopRun
-from cgactl.control.compiled.loop import result_arrays, split_records
+from cgactl.control.compiled.records import result_arrays, split_records
 from cgactl.control.compiled.reference import PARAMS_SIZE, sample
 from cgactl.control.compiled.step import law_on_kinematics
 from cgactl.control.controller import TrackingController
+from cgactl.control.dls import DampedPinv, PlainPinv
+from cgactl.control.law import TaskLaw
 from cgactl.errors import CgaError, SimulationError
 
 FloatArray = NDArray[np.float64]
 PATH = "compiled-step"
+
+
+def law_params(law: TaskLaw) -> FloatArray | None:
+    """The law as a ``(LAW_SIZE,)`` array, or None for a law the compiled step does not do."""
+    if type(law) is not TaskLaw:
+        return None
+    pinv = law.pinv_solver
+    out = np.zeros(lay.LAW_SIZE)
+    out[lay.L_MODE] = 1.0 if law.orientation_mode == "line" else 0.0
+    out[lay.L_COMB] = lay.COMBINATION_CODES[law.combination]
+    if type(pinv) is DampedPinv:
+        out[lay.L_PINV] = 1.0
+        out[lay.L_ALPHA0] = float(pinv.alpha0)
+        out[lay.L_HS] = float(pinv.h_s)
+        out[lay.L_SCHED] = 0.0 if pinv.schedule == "linear" else 1.0
+    elif type(pinv) is not PlainPinv:
+        return None
+    out[lay.L_RTOL] = float(pinv.rtol)
+    out[lay.L_HMEAS] = 0.0 if law.h_measure == "position" else 1.0
+    k1 = np.asarray(law.k1, dtype=np.float64)
+    k2 = np.asarray(law.k2, dtype=np.float64)
+    out[lay.L_K1 : lay.L_K1 + 3] = k1
+    out[lay.L_K2 : lay.L_K2 + k2.size] = k2
+    return out
 
 
 @dataclass(frozen=True)

@@ -1,68 +1,88 @@
-"""Compiled forms of controllers: a :class:`~cgactl.control.TrackingController` whose law is a
-:class:`~cgactl.control.TaskLaw` and whose kinematics is a :class:`~cgactl.SerialChain` packs
-into ``(chain data, law numbers)``; anything else has no compiled form (None)."""
+"""The one compiled form of a controller (:class:`.task_form.StackForm`, the task-list engine):
+a :class:`~cgactl.control.tasks.TaskController` over a :class:`~cgactl.SerialChain` packs its
+stack; a :class:`~cgactl.control.TrackingController` whose law is a
+:class:`~cgactl.control.TaskLaw` packs :func:`law_stack`, the law's task list
+(:meth:`TaskLaw.tasks`) solved as the law solves it. Anything else has none (the reason).
+
+What makes the task list compute the law's numbers (:mod:`cgactl.control.law` is the readable
+reference): the law's gains, pseudo-inverse and h measure, the damped null-space projector
+(``exact_null=False``), and the one of position and orientation that the combination does not
+control evaluated as a monitor, so that e_p, e_o, V_p and V_o are always the law's errors (a
+line's six for e_o). The law's independent rows (h of ``h_measure="task"``, σ_min, condition)
+take a line's two direction rows when the position is also controlled (``[J_x; J_dir]``, as
+:meth:`TaskLaw.task`), its four rows when it is alone. With ``error_path="numpy"`` the position
+residual is x' − x_ref (the task row's ``T_PLAIN``), else eq. 29 in the algebra.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.serial_chain import SerialChain
+from cgactl.control.compiled.task_form import StackForm, stack_form, task_list_form
 from cgactl.control.controller import TrackingController
-from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.law import TaskLaw
+from cgactl.control.tasks import DirectionTask, LineTask, PositionTask, TaskController, TaskStack
 
-FloatArray = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class ControllerForm:
-    """What the compiled step needs: the packed chain (``SerialChain`` data), the law's
-    numbers (layout ``L_*``), the orientation error size (3 or 6) and the dof."""
-
-    chain: FloatArray
-    law: FloatArray
-    n_o: int
-    dof: int
+#: The names of the law's two tasks (:func:`cgactl.control.tasks.from_law.law_tasks`).
+POSITION, ORIENTATION = "position", "orientation"
 
 
-def law_params(law: TaskLaw) -> FloatArray | None:
-    """The law as a ``(LAW_SIZE,)`` array, or None for a law the compiled step does not do."""
+def law_stack(law: TaskLaw) -> TaskStack:
+    """The law's task list as a :class:`TaskStack` solved as the law solves it (module
+    docstring); the task the combination leaves out is a monitor."""
+    tasks = law.tasks()
+    names = {task.name for task in tasks}
+    other: list[Any] = []
+    if POSITION not in names:
+        other.append(PositionTask(name=POSITION, gain=np.asarray(law.k1)))
+    if ORIENTATION not in names:
+        kind = DirectionTask if law.orientation_mode == "direction" else LineTask
+        other.append(kind(name=ORIENTATION, gain=np.asarray(law.k2)))
+    return TaskStack(tasks, pinv=law.pinv_solver, h_measure=law.h_measure, monitors=other,
+                     exact_null=False)  # fmt: skip
+
+
+def law_form(controller: Any) -> StackForm | str:
+    """The compiled form of a ``TrackingController`` with a ``TaskLaw`` over a SerialChain, or
+    why it has none."""
+    law = controller.law
     if type(law) is not TaskLaw:
-        return None
-    pinv = law.pinv_solver
-    out = np.zeros(lay.LAW_SIZE)
-    out[lay.L_MODE] = 1.0 if law.orientation_mode == "line" else 0.0
-    out[lay.L_COMB] = lay.COMBINATION_CODES[law.combination]
-    if type(pinv) is DampedPinv:
-        out[lay.L_PINV] = 1.0
-        out[lay.L_ALPHA0] = float(pinv.alpha0)
-        out[lay.L_HS] = float(pinv.h_s)
-        out[lay.L_SCHED] = 0.0 if pinv.schedule == "linear" else 1.0
-    elif type(pinv) is not PlainPinv:
-        return None
-    out[lay.L_RTOL] = float(pinv.rtol)
-    out[lay.L_HMEAS] = 0.0 if law.h_measure == "position" else 1.0
-    k1 = np.asarray(law.k1, dtype=np.float64)
-    k2 = np.asarray(law.k2, dtype=np.float64)
-    out[lay.L_K1 : lay.L_K1 + 3] = k1
-    out[lay.L_K2 : lay.L_K2 + k2.size] = k2
-    return out
+        return f"its law {type(law).__name__} is not a TaskLaw"
+    if type(controller.kinematics) is not SerialChain:
+        return f"its kinematics {type(controller.kinematics).__name__} is not a SerialChain"
+    stack = law_stack(law)
+    names = [task.name for task in (*stack.tasks, *stack.monitors)]
+    form = task_list_form(controller.kinematics, stack, (names.index(POSITION),
+                          names.index(ORIENTATION)))  # fmt: skip
+    if isinstance(form, str):
+        return form
+    return law_rows(form, law)
 
 
-def controller_form(controller: Any) -> ControllerForm | None:
-    """The compiled form of ``controller``, or None (then the Python loop runs)."""
-    if type(controller) is not TrackingController:
-        return None
-    kin = controller.kinematics
-    if type(kin) is not SerialChain:
-        return None
-    law = law_params(controller.law)
-    if law is None:
-        return None
-    n_o = 6 if controller.law.orientation_mode == "line" else 3
-    return ControllerForm(np.ascontiguousarray(kin._data), law, n_o, int(kin.dof))
+def law_rows(form: StackForm, law: TaskLaw) -> StackForm:
+    """``form`` of :func:`law_stack` with the law's position error and independent rows (module
+    docstring) and its errors as the reported ones (no residuals, no null-space dimension)."""
+    rows = form.rows.copy()
+    orientation = int(form.stack[tl.S_EO])
+    if law.error_path == "numpy":  # x' − x_ref, not eq. 29 (the law's numpy error path)
+        rows[int(form.stack[tl.S_EP]), tl.T_PLAIN] = 1.0
+    if law.orientation_mode == "line" and law.combination in ("stacked", "priority"):
+        rows[orientation, tl.T_NIND] = 2.0  # [J_x; J_dir]
+    independent = sum(int(rows[i, tl.T_NIND]) for i in form.measured)
+    return replace(form, rows=np.ascontiguousarray(rows), independent=independent,
+                   reports_tasks=False)  # fmt: skip
+
+
+def controller_form(controller: Any) -> StackForm | str:
+    """The compiled form of ``controller`` (module docstring), or why it has none (then the
+    Python path runs)."""
+    if type(controller) is TaskController:
+        return stack_form(controller)
+    if type(controller) is TrackingController:
+        return law_form(controller)
+    return f"{type(controller).__name__} has no compiled form"

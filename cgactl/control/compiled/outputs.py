@@ -1,6 +1,7 @@
 """The public ``step`` of :class:`~cgactl.control.TrackingController` and
-:class:`~cgactl.control.tasks.TaskController` on the compiled path: one compiled step
-(:class:`.stepper.CompiledStep`, :class:`.task_stepper.CompiledTaskStep`) and the
+:class:`~cgactl.control.tasks.TaskController` on the compiled path: one compiled step of the
+task-list engine (:class:`.task_stepper.CompiledTaskStep`, over a law's task list for the
+tracking controller) and the
 :class:`~cgactl.control.ControlOutput` the Python path builds, made from copies of its buffers.
 
 :func:`fast_step` builds it for a controller (None: no compiled form, the step stays in
@@ -29,14 +30,12 @@ import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import active_path
-from cgactl.control.compiled.stepper import CompiledStep
-from cgactl.control.compiled.task_form import stack_form
 from cgactl.control.compiled.task_stepper import CompiledTaskStep
 from cgactl.control.controller import COMPILED_STEP, ControlOutput
 from cgactl.control.law import SolveInfo, Task
 from cgactl.control.references import ReferenceSample
 from cgactl.control.tasks.base import TaskValue
-from cgactl.control.tasks.controller import TaskSolveInfo
+from cgactl.control.tasks.controller import TaskController, TaskSolveInfo
 
 FloatArray = NDArray[np.float64]
 _ND, _F64 = np.ndarray, np.dtype(np.float64)
@@ -111,82 +110,79 @@ class CompiledTaskSolveInfo(TaskSolveInfo):
 
 
 class LawOutputStep:
-    """``TrackingController.step`` (a TaskLaw over a SerialChain) on :class:`CompiledStep`.
+    """``TrackingController.step`` (a TaskLaw over a SerialChain) on :class:`CompiledTaskStep`
+    over the law's task list (:mod:`.form`).
 
     Each output's arrays are views of one gathered copy of the step's buffers (q̇, pose, tool
-    point and direction, e, the diagnostics, then v, [J_x; J_o] and the independent rows)."""
+    point and direction, e_p, e_o, the diagnostics, then the solve's rows and velocities,
+    [J_x; J_o], the independent rows and both tasks' feed-forwards)."""
 
     def __init__(self, controller: Any) -> None:
-        self.compiled = s = CompiledStep(controller)
+        self.compiled = s = CompiledTaskStep(controller)
         self.check_q = controller.check_q
-        form = s.form
-        self.dof = dof = form.dof
-        self.n_o = n_o = form.n_o
-        self.comb = comb = form.law[lay.L_COMB]
-        if comb == lay.POSITION:
-            self.ni = 3
-        elif comb == lay.ORIENTATION:
-            self.ni = 4 if n_o == 6 else 2
-        else:
-            self.ni = 5
+        f = s.form
+        self.dof = dof = f.dof
+        law = controller.law
+        self.n_o = n_o = 6 if law.orientation_mode == "line" else 3
+        self.gains = (np.asarray(law.k1), np.asarray(law.k2))
+        self.total, self.ni = total, ni = int(f.solve_rows), int(f.independent)
+        ip, io = int(f.stack[tl.S_EP]), int(f.stack[tl.S_EO])
+        mats, vecs = s.mats, s.vecs
         self._work = s.work
         self._index, self._at = _offsets(s.work, (
-            ("qdot", s.qdot, dof), ("pose", s.pose, 16), ("pl", s.point_line, 6),
-            ("e", s.errors, 3 + n_o), ("diag", s.diag, lay.DIAG_SIZE),
-            ("v", s.vecs[lay.V_V], 3 + n_o), ("Jx", s.mats[lay.M_JXW], 3 * dof),
-            ("Jo", s.mats[lay.M_JL], n_o * dof), ("Jind", s.mats[lay.M_JIND], self.ni * dof),
+            ("qdot", s.qdot, dof), ("pose", mats[tl.M_POSE], 16), ("pl", vecs[tl.V_PL], 6),
+            ("ep", mats[tl.M_RES][ip], 3), ("eo", mats[tl.M_RES][io], n_o),
+            ("diag", s.diag, lay.DIAG_SIZE), ("J", mats[tl.M_JA], total * dof),
+            ("v", vecs[tl.V_VA], total), ("Jx", mats[tl.M_JXW], 3 * dof),
+            ("Jo", mats[tl.M_JL], n_o * dof), ("Jind", mats[tl.M_JI], ni * dof),
+            ("fp", mats[tl.M_FF][ip], 3), ("fo", mats[tl.M_FF][io], n_o),
         ))  # fmt: skip
         at = self._at
         self._slices = (slice(0, dof), slice(at["pose"], at["pose"] + 16),
                         slice(at["pl"], at["pl"] + 3), slice(at["pl"] + 3, at["pl"] + 6),
-                        slice(at["e"], at["e"] + 3), slice(at["e"] + 3, at["e"] + 3 + n_o),
+                        slice(at["ep"], at["ep"] + 3), slice(at["eo"], at["eo"] + n_o),
                         slice(at["diag"], at["diag"] + lay.DIAG_SIZE))  # fmt: skip
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
-        if _python() or type(ref) is not ReferenceSample:
+        if _python():
+            return None
+        q = _plain_q(q, self.dof, self.check_q)
+        if type(ref) is not ReferenceSample:
             return None
         s = self.compiled
         start = _clock()
         s.load_reference(ref)
-        code = s(q, s.ref)  # converts q as check_q does (the same errors), NaN: FAIL_Q
+        code = s(ref.t, q, s.ref)
         elapsed = _clock() - start
         if code != lay.OK:
             return None
         c = self._work.take(self._index)
         i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
         V_p, V_o, alpha, h, manip, smin, cond = c[i_diag].tolist()
-        info = _new(CompiledSolveInfo)
-        info.__dict__.update({"alpha": alpha, "h": h, "_copy": c, "_maker": self})
-        out = _new(ControlOutput)
-        out.__dict__.update({
-            "qdot": c[i_q], "pose": c[i_pose].reshape(4, 4), "position": c[i_x],
-            "direction": c[i_n], "e_p": c[i_ep], "e_o": c[i_eo], "V_p": V_p, "V_o": V_o,
-            "alpha": alpha, "h": h, "manipulability": manip, "sigma_min": smin,
-            "condition": cond, "compute_time": elapsed, "info": info, "residuals": {},
-            "nullspace_dim": -1,
-        })  # fmt: skip
-        return out
+        info = _record(CompiledSolveInfo, alpha=alpha, h=h, _copy=c, _maker=self)
+        return _record(  # type: ignore[no-any-return]
+            ControlOutput, qdot=c[i_q], pose=c[i_pose].reshape(4, 4), position=c[i_x],
+            direction=c[i_n], e_p=c[i_ep], e_o=c[i_eo], V_p=V_p, V_o=V_o, alpha=alpha, h=h,
+            manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
+            info=info, residuals={}, nullspace_dim=-1,
+        )  # fmt: skip
 
     def task(self, c: FloatArray) -> Task:
-        """The :class:`Task` of the step copied into ``c`` (views of it)."""
-        at, dof, n_o, comb = self._at, self.dof, self.n_o, self.comb
-        e, v = at["e"], at["v"]
-        e_p, e_o = c[e : e + 3], c[e + 3 : e + 3 + n_o]
-        v_p, v_o = c[v : v + 3], c[v + 3 : v + 3 + n_o]
-        rows = c[at["Jx"] : at["Jind"]].reshape(3 + n_o, dof)
-        J_x, J_o = rows[:3], rows[3:]
-        ind = at["Jind"]
-        J_ind = c[ind : ind + self.ni * dof].reshape(self.ni, dof)
-        if comb == lay.POSITION:
-            J, vel, J_ind = J_x, v_p, J_x
-        elif comb == lay.ORIENTATION:
-            J, vel = J_o, v_o
-        else:
-            J, vel = rows, c[v : v + 3 + n_o]
+        """The :class:`Task` of the step copied into ``c`` (views of it; v_p and v_o are the
+        law's ``feed-forward − K e`` of both tasks, whichever the combination solves)."""
+        at, dof, n_o, total, ni = self._at, self.dof, self.n_o, self.total, self.ni
+        e_p, e_o = c[at["ep"] : at["ep"] + 3], c[at["eo"] : at["eo"] + n_o]
+        k1, k2 = self.gains
+        v_p = c[at["fp"] : at["fp"] + 3] - k1 * e_p
+        v_o = c[at["fo"] : at["fo"] + n_o] - k2 * e_o
+        J = c[at["J"] : at["J"] + total * dof].reshape(total, dof)
+        J_x = c[at["Jx"] : at["Jx"] + 3 * dof].reshape(3, dof)
+        J_o = c[at["Jo"] : at["Jo"] + n_o * dof].reshape(n_o, dof)
+        J_ind = c[at["Jind"] : at["Jind"] + ni * dof].reshape(ni, dof)
         d = at["diag"]
-        return Task(J, vel, J_x, v_p, J_o, v_o, e_p, e_o, float(c[d + lay.D_VP]),
-                    float(c[d + lay.D_VO]), J_ind)  # fmt: skip
+        return Task(J, c[at["v"] : at["v"] + total], J_x, v_p, J_o, v_o, e_p, e_o,
+                    float(c[d + lay.D_VP]), float(c[d + lay.D_VO]), J_ind)  # fmt: skip
 
 
 class TaskOutputStep:
@@ -289,11 +285,11 @@ class TaskOutputStep:
 def fast_step(controller: Any) -> LawOutputStep | TaskOutputStep | None:
     """The compiled public step of ``controller``, or None when it has no compiled form (a
     plugin task, a subclass, another law or kinematics provider: its step stays in Python)."""
-    if controller_form(controller) is not None:
-        return LawOutputStep(controller)
-    if not isinstance(stack_form(controller), str):
+    if isinstance(controller_form(controller), str):
+        return None
+    if type(controller) is TaskController:
         return TaskOutputStep(controller)
-    return None
+    return LawOutputStep(controller)
 
 
 COMPILED_STEP.append(fast_step)  # the hook of cgactl.control.controller

@@ -9,7 +9,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 import cgactl.control.compiled.feed as feed
-import cgactl.control.compiled.loop as loop
 import cgactl.control.compiled.task_feed as task_feed
 import cgactl.control.compiled.task_loop as task_loop
 from cgactl.chain.serial_chain import SerialChain
@@ -17,7 +16,6 @@ from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.reference import reference_params
-from cgactl.control.compiled.task_form import stack_form
 from cgactl.control.controller import TrackingController
 from cgactl.control.tasks.controller import TaskController
 
@@ -60,12 +58,13 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
     chain = type(controller.kinematics) is SerialChain
     params = reference_params(reference)
     no_reference = f"the reference {type(reference).__name__} has no compiled form"
+    if chain:
+        tasks = controller_form(controller)
+        if isinstance(tasks, str):
+            return f"{name} has no compiled form" + ("" if kind is TrackingController
+                                                    else f": {tasks}")  # fmt: skip
+        return no_reference if params is None else task_loop.loop_form(tasks, params, n)
     if kind is TrackingController:
-        if chain:
-            pose = controller_form(controller)
-            if pose is None:
-                return f"{name} has no compiled form"
-            return no_reference if params is None else loop.loop_form(pose, params, n)
         fed = feed.feed_form(controller)
         if fed is None:
             return f"{name} has no compiled form"
@@ -73,11 +72,6 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
             return no_reference
         made = feed.loop_form(fed, params, n, dt)
         return made or f"{type(fed.provider).__name__} declined to feed the compiled step"
-    if chain:
-        tasks = stack_form(controller)
-        if isinstance(tasks, str):
-            return f"{name} has no compiled form: {tasks}"
-        return no_reference if params is None else task_loop.loop_form(tasks, params, n)
     listed = task_feed.task_feed_form(controller)
     if listed is None:
         kin = type(controller.kinematics).__name__

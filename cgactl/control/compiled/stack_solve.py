@@ -6,8 +6,9 @@ damping α of :class:`~cgactl.control.DampedPinv` (eq. 43; 0 for
 :class:`~cgactl.control.PlainPinv`), :func:`cgactl.control.hierarchy.solve_levels` (the exact
 Moore–Penrose projectors when damped and ``exact_null``; the Jacobi SVDs of the first level and
 of the measured rows start from their previous rotations), then e_p, e_o and the diagnostics
-of ``control_output``: V_p, V_o, α, h, the manipulability of J_x, σ_min and the condition of
-the independent rows and dof − their rank.
+of ``control_output``: V_p, V_o (over the whole residual of the task that gives e_o: a line's
+six), α, h, the manipulability of J_x, σ_min and the condition of the independent rows and
+dof − their rank.
 """
 
 from __future__ import annotations
@@ -190,7 +191,9 @@ def solve_stack(
     if not want_diag:
         return lay.OK
     V_p = E[0] * E[0] + E[1] * E[1] + E[2] * E[2]
-    V_o = E[3] * E[3] + E[4] * E[4] + E[5] * E[5]
+    V_o = 0.0  # over the whole residual of task S_EO (a line's six), else n' − n_ref
+    for k in range(int(rows[io, tl.T_DIM]) if io >= 0 else 3):
+        V_o += RES[io, k] * RES[io, k] if io >= 0 else E[3 + k] * E[3 + k]
     diag[lay.D_VP] = 0.5 * V_p
     diag[lay.D_VO] = 0.5 * V_o
     diag[lay.D_ALPHA] = alpha

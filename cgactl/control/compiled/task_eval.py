@@ -150,7 +150,11 @@ def evaluate_task(
     v3 = np.empty(3)
     if code == tl.POSITION or code == tl.POSE:
         _point_target(row, t, ref, x_ref, v3)
-        _position_error(pl[:3].copy(), x_ref, res)
+        if row[tl.T_PLAIN] == 1.0:  # task_errors.position_error
+            for k in range(3):
+                res[k] = pl[k] - x_ref[k]
+        else:
+            _position_error(pl[:3].copy(), x_ref, res)
         for k in range(3):
             ff[k] = v3[k]
             for j in range(dof):

@@ -66,7 +66,9 @@ class StackForm:
     """What the compiled task-list step needs (arguments of :func:`.stack_step.stack_step`):
     the packed chain, the stack's numbers, one row per task then monitor, the levels (``order``
     split at ``starts``), the measured tasks, the tool point and line in the tip frame
-    (``homes`` (2, 32)), each task's residual columns ``offsets`` and its ``names``."""
+    (``homes`` (2, 32)), each task's residual columns ``offsets`` and its ``names``;
+    ``reports_tasks`` False for a ``TaskLaw``'s list (:mod:`.form`: its outputs are the law's,
+    e_o the residual of task ``S_EO``, no residuals or null-space dimension)."""
 
     chain: FloatArray
     stack: FloatArray
@@ -81,6 +83,7 @@ class StackForm:
     max_dim: int
     solve_rows: int
     independent: int
+    reports_tasks: bool = True
 
     def workspace(
         self,

@@ -35,6 +35,7 @@ T_SCALE = 5  # 1: the task's rows are scaled by T_ROOT = √weight in the solve
 T_ROOT = 6
 T_RADIUS = 7  # [m] sphere or circle radius
 T_RADIUS_SQ = 8  # s² of the sphere entity (ρ² for weight 1)
+T_PLAIN = 9  # 1: a position residual is x' − x_ref (a TaskLaw's error_path 'numpy'), else eq. 29
 T_VEL = 10  # (3,) [m/s]
 T_POINT = 13  # (3,) target point [m] or unit direction
 T_ACROSS = 16  # (2, 3) row-major: a fixed basis across a target line

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, stamped
-from cgactl.control.compiled.loop import result_arrays
+from cgactl.control.compiled.records import result_arrays
 from cgactl.control.compiled.reference import sample
 from cgactl.control.compiled.stack_step import stack_step
 from cgactl.control.compiled.task_form import StackForm
@@ -87,12 +87,17 @@ def task_arrays(
     form: StackForm, recs: tuple[FloatArray, ...], compute_time: FloatArray
 ) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
     """The records (Q, QD, POSE, PL, REF, E, DIAG, RES) of a task list as ``SimulationResult``
-    fields, with the per-step ``compute_time``, and the residuals by task name."""
+    fields, with the per-step ``compute_time``, and the residuals by task name (a ``TaskLaw``'s
+    list: the law's fields, no residuals)."""
     Q, QD, POSE, PL, REF, E, DIAG, RES = recs
-    arrays = result_arrays((Q, QD, POSE, PL, REF, E, DIAG), compute_time)
-    arrays["nullspace_dim"] = np.ascontiguousarray(DIAG[:, tl.D_NULL])
     residuals = {
         name: np.ascontiguousarray(RES[:, form.offsets[i] : form.offsets[i + 1]])
         for i, name in enumerate(form.names)
     }
+    if not form.reports_tasks:  # a TaskLaw's list: e_o is task S_EO's residual (a line's six)
+        E = np.hstack([E[:, :3], residuals[form.names[int(form.stack[tl.S_EO])]]])
+        return result_arrays((Q, QD, POSE, PL, REF, E, DIAG[:, : lay.DIAG_SIZE]),
+                             compute_time), {}  # fmt: skip
+    arrays = result_arrays((Q, QD, POSE, PL, REF, E, DIAG), compute_time)
+    arrays["nullspace_dim"] = np.ascontiguousarray(DIAG[:, tl.D_NULL])
     return arrays, residuals

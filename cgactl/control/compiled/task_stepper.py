@@ -1,4 +1,6 @@
-"""One compiled task-list step callable from Python, with its buffers allocated once."""
+"""One compiled step of the task-list engine callable from Python, with its buffers allocated
+once: a task-list controller's, or a tracking controller's over its law's task list
+(:mod:`.form`)."""
 
 from __future__ import annotations
 
@@ -9,9 +11,9 @@ from numpy.typing import NDArray
 
 import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.task_layout as tl
+from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.reference import load_sample
 from cgactl.control.compiled.stack_step import stack_step
-from cgactl.control.compiled.task_form import stack_form
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import InvalidInputError
 
@@ -19,7 +21,8 @@ FloatArray = NDArray[np.float64]
 
 
 class CompiledTaskStep:
-    """``TaskController.step`` as one numba call writing into preallocated arrays.
+    """``TaskController.step`` (or ``TrackingController.step`` with a ``TaskLaw``) as one numba
+    call writing into preallocated arrays.
 
     After :meth:`__call__`, ``qdot`` ``(dof,)`` [rad/s] holds the command, ``diag`` the
     diagnostics (``layout.DIAG_NAMES``, then the null-space dimension), ``errors`` (e_p, e_o)
@@ -32,7 +35,7 @@ class CompiledTaskStep:
     """
 
     def __init__(self, controller: Any) -> None:
-        form = stack_form(controller)
+        form = controller_form(controller)
         if isinstance(form, str):
             raise InvalidInputError(f"{type(controller).__name__} has no compiled step: {form}")
         self.form = form
