@@ -31,7 +31,7 @@ against a limit, or a crawl) and ends; the solver then restarts from the next of
 restart configurations. Every decision depends only on the numbers, never on the clock, so a
 solve is reproducible bit for bit. :func:`damping`, :func:`damping_floor`,
 :func:`predicted_drop` and :func:`schedule` are the rule, shared by every IK loop of the
-project (the pose and task kernels, and the Python loops of :mod:`cgactl.baselines.ik_loop`).
+project (the pose and task kernels, and the IK baseline's Python loops, ``baselines/ik_loop.py``).
 """
 
 from __future__ import annotations
