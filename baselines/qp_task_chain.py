@@ -10,6 +10,7 @@ what :class:`baselines.qp_task_fast.TaskQPFastPath` calls.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -20,7 +21,7 @@ from cgactl.chain.kernels import kinematics_one
 from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.stack_step import _carry
+from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.compiled.task_form import StackForm
 
@@ -28,72 +29,85 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-@njit(cache=True)
-def _evaluate(
-    chain: FloatArray, stack: FloatArray, rows: FloatArray, which: IntArray, homes: FloatArray,
-    q: FloatArray, t: float, ref: FloatArray, mats: tuple[FloatArray, ...],
-    cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Kinematics, the carried entities and the tasks ``which`` at (q, t, ref)."""
-    pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
-    pl = vecs[tl.V_PL]
-    kinematics_one(chain, q, pose, pl, JL, Jxw)
-    if not kern.kinematics_ok(mats, vecs):
-        return lay.FAIL_KIN
-    if stack[tl.S_POINT] == 1.0:
-        _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
-    if stack[tl.S_LINE] == 1.0:
-        _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
-    RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
-                              cubes[tl.C_BAS])  # fmt: skip
-    for i in which:
-        code = evaluate_task(
-            rows[i], q, t, ref, pl, JL, Jxw, pose, mats[tl.M_XS], mats[tl.M_LS], vecs[tl.V_E1],
-            vecs[tl.V_R1], vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i],
-            IND[i], BAS[i],
-        )  # fmt: skip
+def _entry_point(stamp: str) -> tuple[Any, Any]:
+    """:func:`begin` and :func:`predict` as closures over ``stamp``, the SHA-256 of the
+    modules they call (numba's on-disk cache keys a function by its own file only; see
+    :func:`cgactl.control.compiled.stack_step._entry_point`)."""
+
+    @njit(cache=True)
+    def _evaluate(
+        chain: FloatArray, stack: FloatArray, rows: FloatArray, which: IntArray, homes: FloatArray,
+        q: FloatArray, t: float, ref: FloatArray, mats: tuple[FloatArray, ...],
+        cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
+    ) -> int:  # fmt: skip  # pragma: no cover - compiled
+        """Kinematics, the carried entities and the tasks ``which`` at (q, t, ref)."""
+        _ = stamp  # part of numba's cache key (see _entry_point)
+        pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
+        pl = vecs[tl.V_PL]
+        kinematics_one(chain, q, pose, pl, JL, Jxw)
+        if not kern.kinematics_ok(mats, vecs):
+            return lay.FAIL_KIN
+        if stack[tl.S_POINT] == 1.0:
+            _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
+        if stack[tl.S_LINE] == 1.0:
+            _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
+        RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
+                                  cubes[tl.C_BAS])  # fmt: skip
+        for i in which:
+            code = evaluate_task(
+                rows[i], q, t, ref, pl, JL, Jxw, pose, mats[tl.M_XS], mats[tl.M_LS], vecs[tl.V_E1],
+                vecs[tl.V_R1], vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i],
+                IND[i], BAS[i],
+            )  # fmt: skip
+            if code != lay.OK:
+                return code
+        return lay.OK
+
+    @njit(cache=True)
+    def begin(
+        chain: FloatArray, stack: FloatArray, rows: FloatArray, every: IntArray, order: IntArray,
+        homes: FloatArray, ineq: IntArray, rates: FloatArray, box: FloatArray, q: FloatArray,
+        t: float, ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+        vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
+        gi: FloatArray, floor: FloatArray,
+    ) -> int:  # fmt: skip  # pragma: no cover - compiled
+        """Every task (``every``) evaluated at (q, t, ref), then
+        :func:`~baselines.qp_task_rows.evaluated_rows`. Returns OK or a FAIL_* code."""
+        _ = stamp
+        for j in range(q.shape[0]):
+            if not math.isfinite(q[j]):
+                return lay.FAIL_Q
+        code = _evaluate(chain, stack, rows, every, homes, q, t, ref, mats, cubes, vecs)
         if code != lay.OK:
             return code
-    return lay.OK
+        return kern.evaluated_rows(rows, order, ineq, rates, box, q, mats, cubes, vecs, lb, ub, Gi,
+                                   gi, floor)  # fmt: skip
+
+    @njit(cache=True)
+    def predict(
+        chain: FloatArray, stack: FloatArray, rows: FloatArray, ineq: IntArray, homes: FloatArray,
+        q: FloatArray, qdot: FloatArray, dt: float, t_next: float, ref: FloatArray,
+        floor: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+        vecs: tuple[FloatArray, ...], Gi: FloatArray, gi: FloatArray, c: FloatArray,
+    ) -> int:  # fmt: skip  # pragma: no cover - compiled
+        """The inequalities evaluated at ``q + dt q̇`` and ``t_next`` (in the separate work arrays),
+        then :func:`~baselines.qp_task_rows.ahead_rows`."""
+        _ = stamp
+        n = q.shape[0]
+        q_next = np.empty(n)
+        for j in range(n):
+            q_next[j] = q[j] + dt * qdot[j]
+        code = _evaluate(chain, stack, rows, ineq, homes, q_next, t_next, ref, mats, cubes, vecs)
+        if code != lay.OK:
+            return code
+        return kern.ahead_rows(ineq, qdot, dt, floor, mats, cubes, vecs, Gi, gi, c)
+
+    return begin, predict
 
 
-@njit(cache=True)
-def begin(
-    chain: FloatArray, stack: FloatArray, rows: FloatArray, every: IntArray, order: IntArray,
-    homes: FloatArray, ineq: IntArray, rates: FloatArray, box: FloatArray, q: FloatArray,
-    t: float, ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
-    vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
-    gi: FloatArray, floor: FloatArray,
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """Every task (``every``) evaluated at (q, t, ref), then
-    :func:`~baselines.qp_task_rows.evaluated_rows`. Returns OK or a FAIL_* code."""
-    for j in range(q.shape[0]):
-        if not math.isfinite(q[j]):
-            return lay.FAIL_Q
-    code = _evaluate(chain, stack, rows, every, homes, q, t, ref, mats, cubes, vecs)
-    if code != lay.OK:
-        return code
-    return kern.evaluated_rows(rows, order, ineq, rates, box, q, mats, cubes, vecs, lb, ub, Gi,
-                               gi, floor)  # fmt: skip
-
-
-@njit(cache=True)
-def predict(
-    chain: FloatArray, stack: FloatArray, rows: FloatArray, ineq: IntArray, homes: FloatArray,
-    q: FloatArray, qdot: FloatArray, dt: float, t_next: float, ref: FloatArray,
-    floor: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
-    vecs: tuple[FloatArray, ...], Gi: FloatArray, gi: FloatArray, c: FloatArray,
-) -> int:  # fmt: skip  # pragma: no cover - compiled
-    """The inequalities evaluated at ``q + dt q̇`` and ``t_next`` (in the separate work arrays),
-    then :func:`~baselines.qp_task_rows.ahead_rows`."""
-    n = q.shape[0]
-    q_next = np.empty(n)
-    for j in range(n):
-        q_next[j] = q[j] + dt * qdot[j]
-    code = _evaluate(chain, stack, rows, ineq, homes, q_next, t_next, ref, mats, cubes, vecs)
-    if code != lay.OK:
-        return code
-    return kern.ahead_rows(ineq, qdot, dt, floor, mats, cubes, vecs, Gi, gi, c)
+#: SHA-256 of the modules the kernels call into (the task evaluation's, then the QP rows').
+STAMP = SOURCE_STAMP + source_stamp(kern)
+begin, predict = _entry_point(STAMP)
 
 
 class ChainTasks:
