@@ -16,7 +16,7 @@ coordinates q (one per joint between base and tip, see ``cgactl.chain.from_pinoc
   Pinocchio's mimic model (``mimic=True``), whose leader column already holds the sum.
 
 ``kinematics_feed(buffer)`` is the hook of cgactl's compiled step
-(:mod:`cgactl.control.compiled.feed`): the same Pinocchio calls, their results read from
+(:mod:`cgactl.control.compiled.task_feed`): the same Pinocchio calls, their results read from
 Pinocchio's own arrays and written into a preallocated buffer in one compiled call, bit for bit
 what ``kinematics(q)`` returns.
 """
@@ -195,7 +195,7 @@ class PinocchioKinematics:
         return ChainKinematics(pose=pose, position=x, line=line, J_x=J_x, J_L=J_L, J_w=w)
 
     def kinematics_feed(self, buffer: FloatArray) -> Callable[[FloatArray], None] | None:
-        """The compiled step's hook (:mod:`cgactl.control.compiled.feed`): ``fill(q)`` writes
+        """The compiled step's hook (:mod:`cgactl.control.compiled.task_feed`): ``fill(q)`` writes
         :meth:`kinematics` at chain coordinates q ``(dof,)`` into ``buffer``
         ``(25 + 12·dof,)`` (pose 16 | position 3 | line 6 | [J_x; J_w] 6·dof | J_L 6·dof):
         the same Pinocchio calls and arithmetic, no Python objects per step beyond

@@ -24,12 +24,12 @@ from numpy.typing import NDArray
 
 from cgactl.baselines import qp_rows as rows
 from cgactl.baselines.errors import QPSolveError
+from cgactl.baselines.law_rows import law_params
 from cgactl.baselines.qp_solver import QPDifferentialIK
 from cgactl.chain.result import ChainKinematics, PackedKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.control import ControlOutput, SolveInfo
 from cgactl.control.compiled import layout as lay
-from cgactl.control.compiled.feed import law_params
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
 from cgactl.control.compiled.records import result_arrays, split_records
 from cgactl.control.compiled.reference import load_sample, reference_params, sample

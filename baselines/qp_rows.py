@@ -4,7 +4,7 @@
 over a :class:`~cgactl.SerialChain`) what ``kinematics(q)``, ``law.task``, the velocity box,
 the QP assembly and the diagnostics of ``ControlOutput`` do in Python: the chain's kinematics
 kernel, the errors and task velocities ``feed-forward − K e`` (the formulas of
-:func:`cgactl.control.compiled.step.law_step`), the rows ``[J_x; J_o]``, the independent rows,
+:func:`baselines.law_rows.task_rows`), the rows ``[J_x; J_o]``, the independent rows,
 the box of :func:`baselines.qp_solver.box_into`, ``P``, ``p`` and P's upper triangle
 (:func:`least_squares`, the compiled paths' one assembly) and h, manipulability, σ_min,
 condition and V_p, V_o. Everything lands in one flat array ``out`` (offsets :func:`offsets`);
@@ -21,11 +21,11 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from cgactl.baselines.law_rows import task_rows
 from cgactl.baselines.qp_solver import box_into
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.linalg import manipulability, sigma_range, singular_values
-from cgactl.control.compiled.step import task_rows
 
 FloatArray = NDArray[np.float64]
 #: return code: q is outside the joint limits by more than the tolerance (JointLimitError)
@@ -131,7 +131,7 @@ def qp_rows(
     dt, tol, eps = box[3 * n + B_DT], box[3 * n + B_TOL], box[3 * n + B_EPS]
     if box_into(q, box[:n], box[n : 2 * n], box[2 * n : 3 * n], dt, tol, lb, ub) >= 0:
         return FAIL_LIMIT
-    # ---- errors, task velocities and rows (law.TaskLaw.task, compiled.step.task_rows)
+    # ---- errors, task velocities and rows (law.TaskLaw.task, law_rows.task_rows)
     V_p, V_o, m, ni, row0 = task_rows(law, ref, pl, JL, Jxw, e, rate, v, B, J, Jind, True)
     P = out[o_P:o_p].reshape((n, n))
     least_squares(J, v, row0, row0 + m, eps, P, out[o_p:o_Px], out[o_Px:total])

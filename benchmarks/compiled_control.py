@@ -6,7 +6,7 @@
     buffers only) vs the Pinocchio baseline's step
     vs pink's ``solve_ik`` with daqp, interleaved in one closed loop each; then the Pinocchio
     baseline on the ``"compiled-step"`` path of ``simulate`` (Pinocchio's calls and one
-    compiled call per step, ``cgactl.control.compiled.feed``) against those; the flop count
+    compiled call per step, ``cgactl.control.compiled.task_feed``) against those; the flop count
     of the compiled step (an operation count of its kernels, with the Jacobi sweeps it used)
     and the rate it achieves.
 [5] ``simulate`` of the paper arm, eq. 46 circle, 10 s at 1 ms (10,001 steps), compiled loop

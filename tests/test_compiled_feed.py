@@ -1,4 +1,4 @@
-"""The compiled step over Pinocchio (cgactl.control.compiled.feed): the provider's
+"""The compiled step over Pinocchio (cgactl.control.compiled.task_feed): the provider's
 ``kinematics_feed`` fill against its own ``kinematics(q)`` on every shipped chain, whole runs
 (ZOH and RK4, every combination and orientation mode) on both paths against the Python
 objects, the path switch, and the same errors on both paths (NaN q, wrong shape, a diverging

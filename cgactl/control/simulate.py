@@ -37,7 +37,7 @@ class SimulationResult:
     loop ran: ``"compiled"`` (:mod:`cgactl.control.compiled`; ``compute_time`` is then the
     loop's wall time shared equally by the steps), ``"compiled-step"`` (a Python loop around
     one compiled call per step and what numba cannot call: a provider's ``kinematics_feed``
-    fill, e.g. Pinocchio (:mod:`cgactl.control.compiled.feed`; ``compute_time`` is each step's
+    fill, e.g. Pinocchio (:mod:`cgactl.control.compiled.task_feed`; ``compute_time`` is each step's
     wall time), or a QP solver (a controller's own ``compiled_run`` loop; ``compute_time``
     shared equally)) or ``"python"`` (the Python objects), and ``path_reason`` why
     the Python loop ran (empty when a compiled path did).

@@ -8,7 +8,7 @@ controller (:func:`form.controller_form`: a task list, or a ``TaskLaw``'s task l
 reference (:func:`reference.reference_params`) have compiled forms and the path in force
 (:func:`use_path`, ``$CGACTL_PATH``) allows it; over a kinematics provider numba cannot call
 (one with a ``kinematics_feed`` or ``task_feed`` hook, e.g. Pinocchio) the step is the
-provider's fill and one compiled call (:mod:`.feed`, :mod:`.task_feed`). The controllers'
+provider's fill and one compiled call (:mod:`.task_feed`). The controllers'
 public ``step`` runs the compiled step too (:mod:`.outputs`: the same ``ControlOutput``). The
 Python objects remain the readable reference path, held equal by the tests.
 """

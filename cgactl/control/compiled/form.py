@@ -11,7 +11,8 @@ control evaluated as a monitor, so that e_p, e_o, V_p and V_o are always the law
 line's six for e_o). The law's independent rows (h of ``h_measure="task"``, σ_min, condition)
 take a line's two direction rows when the position is also controlled (``[J_x; J_dir]``, as
 :meth:`TaskLaw.task`), its four rows when it is alone. With ``error_path="numpy"`` the position
-residual is x' − x_ref (the task row's ``T_PLAIN``), else eq. 29 in the algebra.
+residual is x' − x_ref (the task row's ``T_PLAIN``), else eq. 29 in the algebra. With a line
+in the first level, its SVD starts cold (``S_COLD``: the rows are dependent).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import numpy as np
 
 import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.serial_chain import SerialChain
-from cgactl.control.compiled.task_form import StackForm, stack_form, task_list_form
+from cgactl.control.compiled.task_form import StackForm, list_form, stack_form, task_list_form
 from cgactl.control.controller import TrackingController
 from cgactl.control.law import TaskLaw
 from cgactl.control.tasks import DirectionTask, LineTask, PositionTask, TaskController, TaskStack
@@ -55,10 +56,18 @@ def law_form(controller: Any) -> StackForm | str:
         return f"its law {type(law).__name__} is not a TaskLaw"
     if type(controller.kinematics) is not SerialChain:
         return f"its kinematics {type(controller.kinematics).__name__} is not a SerialChain"
+    return law_list_form(law, controller.kinematics)
+
+
+def law_list_form(law: TaskLaw, chain: Any = None, dof: int = 0) -> StackForm | str:
+    """The compiled form of the law's task list over a SerialChain ``chain``, or without one
+    (``dof`` joints: a kinematics feed), or why it has none."""
     stack = law_stack(law)
     names = [task.name for task in (*stack.tasks, *stack.monitors)]
-    form = task_list_form(controller.kinematics, stack, (names.index(POSITION),
-                          names.index(ORIENTATION)))  # fmt: skip
+    offsets = (names.index(POSITION), names.index(ORIENTATION))
+    form = (
+        list_form(stack, offsets, dof) if chain is None else task_list_form(chain, stack, offsets)
+    )
     if isinstance(form, str):
         return form
     return law_rows(form, law)
@@ -74,7 +83,12 @@ def law_rows(form: StackForm, law: TaskLaw) -> StackForm:
     if law.orientation_mode == "line" and law.combination in ("stacked", "priority"):
         rows[orientation, tl.T_NIND] = 2.0  # [J_x; J_dir]
     independent = sum(int(rows[i, tl.T_NIND]) for i in form.measured)
-    return replace(form, rows=np.ascontiguousarray(rows), independent=independent,
+    numbers = form.stack.copy()
+    if law.orientation_mode == "line" and law.combination in ("stacked", "orientation"):
+        # the Plücker rows are dependent (rank 4 of 6): the first level's Jacobi starts cold,
+        # as a warm start's rotations amplify the round-off of their zero singular values
+        numbers[tl.S_COLD] = 1.0
+    return replace(form, stack=numbers, rows=np.ascontiguousarray(rows), independent=independent,
                    reports_tasks=False)  # fmt: skip
 
 

@@ -1,5 +1,6 @@
-"""Array layouts shared by the compiled step and loop: the law's numbers, the reference sample,
-the diagnostics, the work arrays and the return codes (one place for every index)."""
+"""Array layouts shared by the compiled steps and loops: the return codes, the reference
+sample, the diagnostics and a ``TaskLaw``'s numbers (the QP controller's fast path,
+``baselines.law_rows``; the task-list engine's own layout is :mod:`.task_layout`)."""
 
 from __future__ import annotations
 
@@ -50,38 +51,3 @@ REF_SIZE = 12
 D_VP, D_VO, D_ALPHA, D_H, D_MANIP, D_SMIN, D_COND = range(7)
 DIAG_SIZE = 7
 DIAG_NAMES = ("V_p", "V_o", "alpha", "h", "manipulability", "sigma_min", "condition")
-
-# ---- work arrays: indices into the matrix tuple and the vector tuple of :func:`workspace`
-M_JL, M_JXW, M_J, M_JIND, M_N, M_JSEC, M_P, M_P2, M_W, M_V, M_G, M_POSE, M_WARM = range(13)
-V_PL, V_V, V_S, V_E, V_RATE, V_TMP, V_B, V_SIG = range(8)
-
-
-def workspace(dof: int) -> tuple[tuple[FloatArray, ...], tuple[FloatArray, ...]]:
-    """The work arrays of one compiled step for a chain of ``dof`` joints (zeroed)."""
-    big = max(dof, 9)
-    mats = (
-        np.zeros((6, dof)),  # J_L
-        np.zeros((6, dof)),  # [J_x; J_w]
-        np.zeros((9, dof)),  # the task rows [J_x; J_o]
-        np.zeros((6, dof)),  # the independent task rows
-        np.zeros((dof, dof)),  # the null-space projector
-        np.zeros((6, dof)),  # rows handed to the pseudo-inverse
-        np.zeros((dof, 9)),  # pseudo-inverse
-        np.zeros((dof, 9)),  # second-level pseudo-inverse
-        np.zeros((big, big)),  # Jacobi columns
-        np.zeros((big, big)),  # Jacobi rotations
-        np.zeros((6, 6)),  # M Mᵀ
-        np.zeros((4, 4)),  # pose
-        np.eye(big),  # the last rotations of the main inverse (its next Jacobi starts there)
-    )
-    vecs = (
-        np.zeros(9),  # point and line (x', n, m)
-        np.zeros(9),  # task velocity
-        np.zeros(big),  # singular values
-        np.zeros(9),  # e_p, e_o
-        np.zeros(6),  # orientation reference rate
-        np.zeros(big),  # scratch
-        np.zeros(6),  # tangent basis b1, b2
-        np.zeros(big),  # singular values of the independent task rows
-    )
-    return mats, vecs

@@ -285,3 +285,26 @@ def sigma_range(sig: FloatArray, r: int, rtol: float) -> tuple[float, float, int
         if sig[i] > rtol * hi:
             rank += 1
     return lo, (hi / lo if lo > 0.0 else math.inf), rank
+
+
+@njit(cache=True)
+def tangent_rows(n1: float, n2: float, n3: float, B: FloatArray) -> None:  # pragma: no cover
+    """``B[:3]``, ``B[3:]``: the orthonormal basis b1, b2 of the plane ⟂ the unit vector n
+    (``law.tangent_basis``)."""
+    a1, a2, a3 = (1.0, 0.0, 0.0) if abs(n1) < 0.9 else (0.0, 1.0, 0.0)
+    d = a1 * n1 + a2 * n2 + a3 * n3
+    b1, b2, b3 = a1 - d * n1, a2 - d * n2, a3 - d * n3
+    norm = math.sqrt(b1 * b1 + b2 * b2 + b3 * b3)
+    b1, b2, b3 = b1 / norm, b2 / norm, b3 / norm
+    B[0], B[1], B[2] = b1, b2, b3
+    B[3], B[4], B[5] = n2 * b3 - n3 * b2, n3 * b1 - n1 * b3, n1 * b2 - n2 * b1
+
+
+@njit(cache=True)
+def finite_rows(A: FloatArray, rows: int) -> bool:  # pragma: no cover - compiled
+    """Whether the first ``rows`` rows of A are finite."""
+    for i in range(rows):
+        for j in range(A.shape[1]):
+            if not math.isfinite(A[i, j]):
+                return False
+    return True

@@ -8,7 +8,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-import cgactl.control.compiled.feed as feed
 import cgactl.control.compiled.task_feed as task_feed
 import cgactl.control.compiled.task_loop as task_loop
 from cgactl.chain.serial_chain import SerialChain
@@ -50,7 +49,7 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
     dt [s], or why it has none. The whole loop compiles over a ``SerialChain`` (``LoopRun.path``
     ``"compiled"``); over a provider with a ``kinematics_feed`` hook (a task list: a
     ``task_feed`` hook) the step is the provider's fill and one compiled call
-    (:mod:`.feed`, :mod:`.task_feed`, path ``"compiled-step"``)."""
+    (:mod:`.task_feed`, path ``"compiled-step"``)."""
     name = type(controller).__name__
     kind = type(controller)
     if kind is not TrackingController and kind is not TaskController:
@@ -64,15 +63,9 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
             return f"{name} has no compiled form" + ("" if kind is TrackingController
                                                     else f": {tasks}")  # fmt: skip
         return no_reference if params is None else task_loop.loop_form(tasks, params, n)
-    if kind is TrackingController:
-        fed = feed.feed_form(controller)
-        if fed is None:
-            return f"{name} has no compiled form"
-        if params is None:
-            return no_reference
-        made = feed.loop_form(fed, params, n, dt)
-        return made or f"{type(fed.provider).__name__} declined to feed the compiled step"
     listed = task_feed.task_feed_form(controller)
+    if listed is None and kind is TrackingController:
+        return f"{name} has no compiled form"
     if listed is None:
         kin = type(controller.kinematics).__name__
         return f"{name} has no compiled form: its kinematics {kin} is not a SerialChain"
@@ -82,6 +75,8 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
         return no_reference
     made_list = task_feed.loop_form(listed, params, n, dt)
     if isinstance(made_list, str):
+        if listed.evaluate:
+            return made_list
         provider = type(listed.provider).__name__
         return f"{provider} declined to feed the compiled task step: {made_list}"
     return made_list

@@ -120,7 +120,10 @@ def solve_stack(
         first += int(
             rows[i, tl.T_NIND] if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT else rows[i, tl.T_DIM]
         )
-    known = pinv_warm(JA, first, dof, alpha, rtol, P, W, V, s, sig, mats[tl.M_WARM])
+    if stack[tl.S_COLD] == 1.0:  # structurally dependent rows: a warm start's rotations
+        known = pinv(JA, first, dof, alpha, rtol, P, W, V, s, sig)  # amplify their round-off
+    else:
+        known = pinv_warm(JA, first, dof, alpha, rtol, P, W, V, s, sig, mats[tl.M_WARM])
     if known < 0:
         return lay.FAIL_LINALG
     reuse = stack[tl.S_REUSE] == 1.0

@@ -22,7 +22,6 @@ from numpy.typing import NDArray
 import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.linalg as linalg
 import cgactl.control.compiled.stack_solve as stack_solve
-import cgactl.control.compiled.step as step
 import cgactl.control.compiled.task_eval as task_eval
 import cgactl.control.compiled.task_layout as tl
 from cgactl import basis, conformal, kernels
@@ -30,9 +29,9 @@ from cgactl.chain import entity_jacobian, motor_algebra
 from cgactl.chain import kernels as ck
 from cgactl.chain.entity_jacobian import entity_jacobian_one
 from cgactl.chain.kernels import kinematics_one
+from cgactl.control.compiled.linalg import finite_rows
 from cgactl.control.compiled.stack_solve import solve_stack
-from cgactl.control.compiled.step import _finite
-from cgactl.control.compiled.task_eval import evaluate_task
+from cgactl.control.compiled.task_eval import evaluate_rows
 from cgactl.control.tasks import products
 
 FloatArray = NDArray[np.float64]
@@ -76,27 +75,21 @@ def _entry_point(stamp: str) -> Any:
             if not math.isfinite(q[j]):
                 return lay.FAIL_Q
         pose, JL, Jxw = mats[tl.M_POSE], mats[tl.M_JL], mats[tl.M_JXW]
-        XS, LS, RES, FF = mats[tl.M_XS], mats[tl.M_LS], mats[tl.M_RES], mats[tl.M_FF]
-        JAC, IND, BAS = cubes[tl.C_JAC], cubes[tl.C_IND], cubes[tl.C_BAS]
-        pl, B = vecs[tl.V_PL], vecs[tl.V_B]
+        pl = vecs[tl.V_PL]
         kinematics_one(chain, q, pose, pl, JL, Jxw)
         for k in range(9):
             if not math.isfinite(pl[k]):
                 return lay.FAIL_KIN
-        if not (_finite(Jxw, 3) and _finite(JL, 6)):
+        if not (finite_rows(Jxw, 3) and finite_rows(JL, 6)):
             return lay.FAIL_KIN
         if stack[tl.S_POINT] == 1.0:
-            _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], XS)
+            _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
         if stack[tl.S_LINE] == 1.0:
-            _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], LS)
+            _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
         # ---- every task and monitor (TaskController.velocity)
-        for i in range(rows.shape[0]):
-            code = evaluate_task(
-                rows[i], q, t, ref, pl, JL, Jxw, pose, XS, LS, vecs[tl.V_E1], vecs[tl.V_R1],
-                vecs[tl.V_E2], vecs[tl.V_R2], B, RES[i], JAC[i], FF[i], IND[i], BAS[i],
-            )  # fmt: skip
-            if code != lay.OK:
-                return code
+        code = evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
+        if code != lay.OK:
+            return code
         # ---- the levels' solve and the diagnostics (stack_solve.solve_stack)
         return solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs, qdot,
                            diag, want_diag)  # fmt: skip
@@ -112,6 +105,6 @@ def source_stamp(*modules: ModuleType) -> str:
 
 
 #: SHA-256 of the modules the step calls into.
-SOURCE_STAMP = source_stamp(task_eval, stack_solve, linalg, step, products, kernels, ck,
+SOURCE_STAMP = source_stamp(task_eval, stack_solve, linalg, products, kernels, ck,
                             motor_algebra, entity_jacobian, basis, conformal, lay, tl)  # fmt: skip
 stack_step = _entry_point(SOURCE_STAMP)

@@ -26,7 +26,7 @@ from cgactl import kernels
 from cgactl.basis import NAME_TO_INDEX
 from cgactl.chain.motor_algebra import motor_from_pose
 from cgactl.conformal import einf, up_coefficients
-from cgactl.control.compiled.step import _tangent_rows
+from cgactl.control.compiled.linalg import tangent_rows
 from cgactl.control.tasks.axis_in_plane import ON_AXIS_TOL
 from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL
 from cgactl.control.tasks.products import _columns
@@ -109,7 +109,7 @@ def _line_rows(
     line: FloatArray, JL: FloatArray, B: FloatArray, ind: FloatArray
 ) -> None:  # pragma: no cover - compiled
     """tasks.line.line_independent_rows: ind[:4] of a unit line (n, m) with Plücker rows JL."""
-    _tangent_rows(line[0], line[1], line[2], B)
+    tangent_rows(line[0], line[1], line[2], B)
     for j in range(JL.shape[1]):
         a1, a2, a3 = JL[0, j], JL[1, j], JL[2, j]
         b1, b2, b3 = JL[3, j], JL[4, j], JL[5, j]
@@ -216,7 +216,7 @@ def evaluate_task(
         if code == tl.LINE:
             _line_rows(pl[3:9].copy(), JL, B, ind)
         else:
-            _tangent_rows(pl[3], pl[4], pl[5], B)
+            tangent_rows(pl[3], pl[4], pl[5], B)
             for j in range(dof):
                 ind[0, j] = B[0] * JL[0, j] + B[1] * JL[1, j] + B[2] * JL[2, j]
                 ind[1, j] = B[3] * JL[0, j] + B[4] * JL[1, j] + B[5] * JL[2, j]
@@ -305,7 +305,7 @@ def evaluate_task(
                 jac[k, j] = values[1 + k, 1 + j]
         n6 = np.empty(6)
         _plucker(LS, 0, n6, 0)
-        _tangent_rows(n6[0], n6[1], n6[2], B)
+        tangent_rows(n6[0], n6[1], n6[2], B)
         for a in range(2):
             for k in range(3):
                 bas[a, k] = B[3 * a + k]
@@ -371,4 +371,25 @@ def evaluate_task(
             ff[0] = -(w1 * pr[1] + w2 * pr[2] + w3 * pr[3]) / d
     else:
         return lay.FAIL_TASK
+    return lay.OK
+
+
+@njit(cache=True)
+def evaluate_rows(
+    rows: FloatArray, q: FloatArray, t: float, ref: FloatArray, mats: tuple[FloatArray, ...],
+    cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...],
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Every task and monitor of ``rows`` (:func:`evaluate_task`) on the kinematics and carried
+    tool entities of the workspace (:func:`.task_layout.workspace`) into its residuals,
+    feed-forwards, Jacobians, independent rows and bases; OK or the first FAIL_TASK."""
+    pl, JL, Jxw, pose = vecs[tl.V_PL], mats[tl.M_JL], mats[tl.M_JXW], mats[tl.M_POSE]
+    XS, LS, RES, FF = mats[tl.M_XS], mats[tl.M_LS], mats[tl.M_RES], mats[tl.M_FF]
+    JAC, IND, BAS = cubes[tl.C_JAC], cubes[tl.C_IND], cubes[tl.C_BAS]
+    for i in range(rows.shape[0]):
+        code = evaluate_task(
+            rows[i], q, t, ref, pl, JL, Jxw, pose, XS, LS, vecs[tl.V_E1], vecs[tl.V_R1],
+            vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i], IND[i], BAS[i],
+        )  # fmt: skip
+        if code != lay.OK:
+            return code
     return lay.OK

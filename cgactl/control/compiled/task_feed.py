@@ -1,18 +1,24 @@
-"""The compiled step of a :class:`~cgactl.control.tasks.TaskController` over a kinematics
-provider numba cannot call (Pinocchio), as :mod:`.feed` is for the tracking controller: the
+"""The compiled step of a task list over a kinematics provider numba cannot call (Pinocchio):
+a :class:`~cgactl.control.tasks.TaskController`'s list, or a
+:class:`~cgactl.control.TrackingController`'s ``TaskLaw`` as its task list (:mod:`.form`). The
 loop stays in Python and each evaluation is the compiled reference sample, the provider's own
-calls (its kinematics and the values of its tasks) and one compiled call for the rest (the
-level solve and diagnostics of :func:`.stack_solve.solve_stack` and the record of the sample),
-in the loop of :mod:`.integrate`. ``SimulationResult.path`` is then ``"compiled-step"``.
+calls and one compiled call for the rest (for a law, first its tasks evaluated on the fed
+kinematics by :func:`.task_eval.evaluate_rows`; then the level solve and diagnostics of
+:func:`.stack_solve.solve_stack` and the record of the sample), in the loop of
+:mod:`.integrate`. ``SimulationResult.path`` is then ``"compiled-step"``.
 
-The hook, on the provider: ``task_feed(tasks, max_dim, kinematics, values, ref)`` returns a
-callable ``fill(q, t)`` that writes the provider's ``kinematics(q)`` at chain coordinates q
-``(dof,)`` into the packed buffer ``kinematics`` (:class:`~cgactl.chain.result.PackedKinematics`
-layout) and what its ``evaluate_task(task, state)`` hook gives for every task (tasks then
-monitors) at time t [s] and the reference sample in ``ref`` (layout R_*) into ``values`` =
-[residuals (n, m) | feed-forwards (n, m) | Jacobians (n, m, dof) | independent rows (n, m, dof)
-| bases (n, 2, m)], m = ``max_dim``, row-major; or returns a string saying why it cannot (then
-the Python loop runs, and says so in ``SimulationResult.path_reason``).
+The hooks, on the provider. A law's list: ``kinematics_feed(buffer)`` returns a callable
+``fill(q)`` that writes the provider's ``kinematics(q)`` at chain coordinates q ``(dof,)``
+[rad or m] into the float64 ``buffer`` of ``cgactl.chain.kernels.packed_size(dof)`` entries,
+in the layout of :class:`~cgactl.chain.result.PackedKinematics` (pose 16 | position 3 | line 6
+| [J_x; J_w] 6·dof | J_L 6·dof, row-major), or returns None when it cannot. A task list:
+``task_feed(tasks, max_dim, kinematics, values, ref)`` returns a callable ``fill(q, t)`` that
+writes ``kinematics(q)`` into the packed buffer ``kinematics`` (the same layout) and what its
+``evaluate_task(task, state)`` hook gives for every task (tasks then monitors) at time t [s]
+and the reference sample in ``ref`` (layout R_*) into ``values`` = [residuals (n, m) |
+feed-forwards (n, m) | Jacobians (n, m, dof) | independent rows (n, m, dof) | bases (n, 2, m)],
+m = ``max_dim``, row-major; or returns a string saying why it cannot. When a hook declines the
+Python loop runs, and says so in ``SimulationResult.path_reason``.
 """
 
 from __future__ import annotations
@@ -20,7 +26,8 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -31,17 +38,21 @@ import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.linalg as linalg
 import cgactl.control.compiled.reference as reference
 import cgactl.control.compiled.stack_solve as stack_solve
-import cgactl.control.compiled.step as step
+import cgactl.control.compiled.stack_step as stack_step
 import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.kernels import packed_size
 from cgactl.chain.serial_chain import SerialChain
+from cgactl.control.compiled.form import law_list_form
 from cgactl.control.compiled.integrate import LoopForm, LoopRun
+from cgactl.control.compiled.linalg import finite_rows
 from cgactl.control.compiled.reference import PARAMS_SIZE, sample
 from cgactl.control.compiled.stack_solve import solve_stack
 from cgactl.control.compiled.stack_step import source_stamp
-from cgactl.control.compiled.step import _finite
+from cgactl.control.compiled.task_eval import evaluate_rows
 from cgactl.control.compiled.task_form import StackForm, list_form
 from cgactl.control.compiled.task_loop import task_arrays
+from cgactl.control.controller import TrackingController
+from cgactl.control.law import TaskLaw
 from cgactl.control.tasks import TaskController
 from cgactl.errors import CgaError, SimulationError
 
@@ -58,19 +69,32 @@ I_ORDER, I_STARTS, I_MEASURED, I_OFFSETS = range(4)
 @dataclass(frozen=True)
 class TaskFeedForm:
     """A task list whose solve compiles (``form``: no chain of its own), its tasks then
-    monitors and its provider."""
+    monitors and its provider; ``evaluate``: the compiled step evaluates the tasks on the
+    kinematics the provider's ``kinematics_feed`` writes (a ``TaskLaw``'s list), else the
+    provider's ``task_feed`` writes their values."""
 
     form: StackForm
     tasks: tuple[Any, ...]
     provider: Any
+    evaluate: bool = False
 
 
 def task_feed_form(controller: Any) -> TaskFeedForm | str | None:
-    """The feed form of a task-list ``controller``, why it has none, or None when this path
-    does not apply (not a TaskController, a SerialChain, or no ``task_feed`` hook)."""
+    """The feed form of a task-list ``controller`` (or of a ``TrackingController`` with a
+    ``TaskLaw``: its task list on a ``kinematics_feed``), why it has none, or None when this
+    path does not apply (another controller or law, a SerialChain, or no hook)."""
+    kin = controller.kinematics
+    if type(controller) is TrackingController and type(controller.law) is TaskLaw:
+        if type(kin) is SerialChain or not callable(getattr(kin, "kinematics_feed", None)):
+            return None
+        law = law_list_form(controller.law, dof=int(kin.dof))
+        if isinstance(law, str):
+            return law
+        numbers = law.stack.copy()
+        numbers[tl.S_EVALUATE] = 1.0
+        return TaskFeedForm(replace(law, stack=numbers), (), kin, evaluate=True)
     if type(controller) is not TaskController:
         return None
-    kin = controller.kinematics
     if type(kin) is SerialChain or not callable(getattr(kin, "task_feed", None)):
         return None
     if controller._hook is None:
@@ -174,10 +198,11 @@ def _entry_point(stamp: str) -> Any:
     @njit(cache=True)
     def task_feed_step(
         work: FloatArray, table: IntArray, ints: IntArray, rec: FloatArray, k: int,
-        q: FloatArray, qdot: FloatArray, record: bool,
+        q: FloatArray, qdot: FloatArray, record: bool, t: float,
     ) -> int:  # fmt: skip  # pragma: no cover - compiled
         """q̇ at q into ``qdot``: the task list on the kinematics and task values the provider
-        wrote into ``work`` for q (the reference sampled by :func:`prepare`); with ``record``
+        wrote into ``work`` for q (or, ``S_EVALUATE``, the tasks evaluated here on its
+        kinematics at t [s]; the reference sampled by :func:`prepare`); with ``record``
         also sample k into ``rec[k]`` after its q (q̇, pose, point and line, reference, e_p and
         e_o, the diagnostics and null-space dimension, every task's residual). Returns
         layout.OK or a FAIL_* code."""
@@ -195,8 +220,12 @@ def _entry_point(stamp: str) -> Any:
         for i in range(9):
             if not math.isfinite(pl[i]):
                 return lay.FAIL_KIN
-        if not (_finite(mats[tl.M_JXW], 6) and _finite(mats[tl.M_JL], 6)):
+        if not (finite_rows(mats[tl.M_JXW], 6) and finite_rows(mats[tl.M_JL], 6)):
             return lay.FAIL_KIN
+        if stack[tl.S_EVALUATE] == 1.0:  # the tasks on the fed kinematics, at t [s]
+            code = evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
+            if code != lay.OK:
+                return int(code)
         if not record:
             return int(solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
                                    qdot, _v(work, table, F_DIAG), False))  # fmt: skip
@@ -231,8 +260,28 @@ def _entry_point(stamp: str) -> Any:
 
 
 #: SHA-256 of the modules the step calls into.
-SOURCE_STAMP = source_stamp(stack_solve, reference, linalg, step, lay, tl)
+SOURCE_STAMP = stack_step.SOURCE_STAMP + source_stamp(stack_solve, reference, linalg, lay, tl)
 prepare, task_feed_step = _entry_point(SOURCE_STAMP)
+
+
+def _fill(
+    fed: TaskFeedForm, kinematics: FloatArray, values: FloatArray, ref: FloatArray
+) -> Callable[[FloatArray, float], None] | str:
+    """The provider's ``fill(q, t)``: its ``task_feed``, or (``fed.evaluate``) its
+    ``kinematics_feed`` (the compiled step evaluates the tasks); or why it declined."""
+    if not fed.evaluate:
+        made: Callable[[FloatArray, float], None] | str = fed.provider.task_feed(
+            fed.tasks, fed.form.max_dim, kinematics, values, ref
+        )
+        return made
+    inner = fed.provider.kinematics_feed(kinematics)
+    if inner is None:
+        return f"{type(fed.provider).__name__} declined to feed the compiled step"
+
+    def fill(q: FloatArray, t: float) -> None:
+        inner(q)
+
+    return fill
 
 
 def loop_form(fed: TaskFeedForm, params: FloatArray, n: int, dt: float) -> LoopForm | str:
@@ -246,13 +295,8 @@ def loop_form(fed: TaskFeedForm, params: FloatArray, n: int, dt: float) -> LoopF
     form = fed.form
     dof = form.dof
     work, table, ints, kin_at, values_at, size = _layout(form)
-    fill = fed.provider.task_feed(
-        fed.tasks,
-        form.max_dim,
-        work[kin_at : kin_at + packed_size(dof)],
-        work[values_at : values_at + size],
-        work[table[F_REF, 0] : table[F_REF, 0] + lay.REF_SIZE],
-    )
+    fill = _fill(fed, work[kin_at : kin_at + packed_size(dof)], work[values_at : values_at + size],
+                 work[table[F_REF, 0] : table[F_REF, 0] + lay.REF_SIZE])  # fmt: skip
     if isinstance(fill, str):
         return fill
     work[table[F_PARAMS, 0] : table[F_PARAMS, 0] + PARAMS_SIZE] = params
@@ -269,7 +313,7 @@ def loop_form(fed: TaskFeedForm, params: FloatArray, n: int, dt: float) -> LoopF
             code = int(prepare(work, table, t))
             if code == lay.OK:
                 fill(q, t)
-                code = int(task_feed_step(work, table, ints, rec, k, q, qdot, record))
+                code = int(task_feed_step(work, table, ints, rec, k, q, qdot, record, t))
         except CgaError as exc:
             raise SimulationError(k, k * dt, str(exc)) from exc
         times[k] += clock() - tic

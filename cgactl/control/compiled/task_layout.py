@@ -63,7 +63,9 @@ S_EO = 8  # index of the task whose residual is e_o (-1: n' − n_ref)
 S_POINT = 9  # 1: some task reads the carried tool point
 S_LINE = 10  # 1: some task reads the carried tool line
 S_REUSE = 11  # 1: the first level's rows are the measured independent rows (one SVD for both)
-STACK_SIZE = 12
+S_EVALUATE = 12  # 1: the step evaluates the tasks on fed kinematics (a TaskLaw's list)
+S_COLD = 13  # 1: the first level's Jacobi starts from I (dependent rows: a TaskLaw's line)
+STACK_SIZE = 14
 
 # ---- diagnostics: layout.D_* then the null-space dimension
 D_NULL = 7
