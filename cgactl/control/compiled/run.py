@@ -8,8 +8,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-import cgactl.control.compiled.feed as feed
-import cgactl.control.compiled.loop as loop
 import cgactl.control.compiled.task_feed as task_feed
 import cgactl.control.compiled.task_loop as task_loop
 from cgactl.chain.serial_chain import SerialChain
@@ -17,7 +15,6 @@ from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.reference import reference_params
-from cgactl.control.compiled.task_form import stack_form
 from cgactl.control.controller import TrackingController
 from cgactl.control.tasks.controller import TaskController
 
@@ -52,7 +49,7 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
     dt [s], or why it has none. The whole loop compiles over a ``SerialChain`` (``LoopRun.path``
     ``"compiled"``); over a provider with a ``kinematics_feed`` hook (a task list: a
     ``task_feed`` hook) the step is the provider's fill and one compiled call
-    (:mod:`.feed`, :mod:`.task_feed`, path ``"compiled-step"``)."""
+    (:mod:`.task_feed`, path ``"compiled-step"``)."""
     name = type(controller).__name__
     kind = type(controller)
     if kind is not TrackingController and kind is not TaskController:
@@ -60,25 +57,15 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
     chain = type(controller.kinematics) is SerialChain
     params = reference_params(reference)
     no_reference = f"the reference {type(reference).__name__} has no compiled form"
-    if kind is TrackingController:
-        if chain:
-            pose = controller_form(controller)
-            if pose is None:
-                return f"{name} has no compiled form"
-            return no_reference if params is None else loop.loop_form(pose, params, n)
-        fed = feed.feed_form(controller)
-        if fed is None:
-            return f"{name} has no compiled form"
-        if params is None:
-            return no_reference
-        made = feed.loop_form(fed, params, n, dt)
-        return made or f"{type(fed.provider).__name__} declined to feed the compiled step"
     if chain:
-        tasks = stack_form(controller)
+        tasks = controller_form(controller)
         if isinstance(tasks, str):
-            return f"{name} has no compiled form: {tasks}"
+            return f"{name} has no compiled form" + ("" if kind is TrackingController
+                                                    else f": {tasks}")  # fmt: skip
         return no_reference if params is None else task_loop.loop_form(tasks, params, n)
     listed = task_feed.task_feed_form(controller)
+    if listed is None and kind is TrackingController:
+        return f"{name} has no compiled form"
     if listed is None:
         kin = type(controller.kinematics).__name__
         return f"{name} has no compiled form: its kinematics {kin} is not a SerialChain"
@@ -88,6 +75,8 @@ def compiled_form(controller: Any, reference: Any, n: int, dt: float) -> LoopFor
         return no_reference
     made_list = task_feed.loop_form(listed, params, n, dt)
     if isinstance(made_list, str):
+        if listed.evaluate:
+            return made_list
         provider = type(listed.provider).__name__
         return f"{provider} declined to feed the compiled task step: {made_list}"
     return made_list

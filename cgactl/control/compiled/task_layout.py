@@ -35,6 +35,7 @@ T_SCALE = 5  # 1: the task's rows are scaled by T_ROOT = √weight in the solve
 T_ROOT = 6
 T_RADIUS = 7  # [m] sphere or circle radius
 T_RADIUS_SQ = 8  # s² of the sphere entity (ρ² for weight 1)
+T_PLAIN = 9  # 1: a position residual is x' − x_ref (a TaskLaw's error_path 'numpy'), else eq. 29
 T_VEL = 10  # (3,) [m/s]
 T_POINT = 13  # (3,) target point [m] or unit direction
 T_ACROSS = 16  # (2, 3) row-major: a fixed basis across a target line
@@ -62,7 +63,9 @@ S_EO = 8  # index of the task whose residual is e_o (-1: n' − n_ref)
 S_POINT = 9  # 1: some task reads the carried tool point
 S_LINE = 10  # 1: some task reads the carried tool line
 S_REUSE = 11  # 1: the first level's rows are the measured independent rows (one SVD for both)
-STACK_SIZE = 12
+S_EVALUATE = 12  # 1: the step evaluates the tasks on fed kinematics (a TaskLaw's list)
+S_COLD = 13  # 1: the first level's Jacobi starts from I (dependent rows: a TaskLaw's line)
+STACK_SIZE = 14
 
 # ---- diagnostics: layout.D_* then the null-space dimension
 D_NULL = 7
