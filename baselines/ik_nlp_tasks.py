@@ -23,7 +23,13 @@ from numpy.typing import NDArray
 from cgactl.baselines.ik_nlp import c_compiler
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up
-from cgactl.entities.line import _M4, _M5, _N_INDEX, _N_SIGN, plucker_multivector
+from cgactl.entities.line import (
+    DIRECTION_INDEX,
+    DIRECTION_SIGN,
+    MOMENT_E4,
+    MOMENT_E5,
+    plucker_multivector,
+)
 from cgactl.errors import InvalidInputError
 from cgactl.ik import TASK_TOLERANCE, IKResult, wrap_angles
 
@@ -105,8 +111,8 @@ class NlpTaskIK:
         L = self.chain.carry(plucker_multivector(np.asarray(self.chain.ee_line)), q)
         cx, cl = X.coefficients, L.coefficients
         x = casadi.vertcat(*[cx[1 + k] for k in range(3)])
-        n = casadi.vertcat(*[_N_SIGN[k] * cl[_N_INDEX[k]] for k in range(3)])
-        m = casadi.vertcat(*[0.5 * (cl[_M4[k]] + cl[_M5[k]]) for k in range(3)])
+        n = casadi.vertcat(*[DIRECTION_SIGN[k] * cl[DIRECTION_INDEX[k]] for k in range(3)])
+        m = casadi.vertcat(*[0.5 * (cl[MOMENT_E4[k]] + cl[MOMENT_E5[k]]) for k in range(3)])
         c = casadi.cross(n, m)
         rows, at = [], 0
         for kind in kinds:

@@ -21,7 +21,7 @@ from cgactl.chain.kernels import kinematics_one
 from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
+from cgactl.control.compiled.stack_step import SOURCE_STAMP, carry_entity, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.compiled.task_form import StackForm
 
@@ -48,9 +48,9 @@ def _entry_point(stamp: str) -> tuple[Any, Any]:
         if not kern.kinematics_ok(mats, vecs):
             return lay.FAIL_KIN
         if stack[tl.S_POINT] == 1.0:
-            _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
+            carry_entity(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
         if stack[tl.S_LINE] == 1.0:
-            _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
+            carry_entity(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
         RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
                                   cubes[tl.C_BAS])  # fmt: skip
         for i in which:

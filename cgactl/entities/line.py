@@ -30,12 +30,12 @@ from cgactl.multivector import Multivector
 from cgactl.validation import unit_vector, vector3
 
 _N_SLOTS = ((NAME_TO_INDEX["e23"], 1.0), (NAME_TO_INDEX["e13"], -1.0), (NAME_TO_INDEX["e12"], 1.0))
-_M4 = tuple(NAME_TO_INDEX[f"e{i}4"] for i in (1, 2, 3))
-_M5 = tuple(NAME_TO_INDEX[f"e{i}5"] for i in (1, 2, 3))
+MOMENT_E4 = tuple(NAME_TO_INDEX[f"e{i}4"] for i in (1, 2, 3))
+MOMENT_E5 = tuple(NAME_TO_INDEX[f"e{i}5"] for i in (1, 2, 3))
 
 
-_N_INDEX = tuple(idx for idx, _ in _N_SLOTS)
-_N_SIGN = tuple(sign for _, sign in _N_SLOTS)
+DIRECTION_INDEX = tuple(idx for idx, _ in _N_SLOTS)
+DIRECTION_SIGN = tuple(sign for _, sign in _N_SLOTS)
 
 
 def plucker_to_blades(plucker: Any) -> NDArray[Any]:
@@ -46,9 +46,9 @@ def plucker_to_blades(plucker: Any) -> NDArray[Any]:
     symbolic = any(type(x).__module__.startswith("casadi") for x in plucker)
     arr: NDArray[Any] = np.zeros(32, dtype=object if symbolic else np.float64)
     for k in range(3):
-        arr[_N_INDEX[k]] = _N_SIGN[k] * plucker[k]
-        arr[_M4[k]] = plucker[3 + k]  # m_i e_i∧e∞ = m_i (e_i4 + e_i5)
-        arr[_M5[k]] = plucker[3 + k]
+        arr[DIRECTION_INDEX[k]] = DIRECTION_SIGN[k] * plucker[k]
+        arr[MOMENT_E4[k]] = plucker[3 + k]  # m_i e_i∧e∞ = m_i (e_i4 + e_i5)
+        arr[MOMENT_E5[k]] = plucker[3 + k]
     return arr
 
 
@@ -59,8 +59,8 @@ def blades_to_plucker(c: Any) -> NDArray[Any]:
     ``(32, n)`` array of n bivectors (e.g. Jacobian columns) gives ``(6, n)`` Plücker rows."""
     out: NDArray[Any] = np.empty((6, *c.shape[1:]), dtype=c.dtype)
     for k in range(3):
-        out[k] = _N_SIGN[k] * c[_N_INDEX[k]]
-        out[3 + k] = 0.5 * (c[_M4[k]] + c[_M5[k]])
+        out[k] = DIRECTION_SIGN[k] * c[DIRECTION_INDEX[k]]
+        out[3 + k] = 0.5 * (c[MOMENT_E4[k]] + c[MOMENT_E5[k]])
     return out
 
 

@@ -27,7 +27,7 @@ from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import stack_step
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.stack_step import SOURCE_STAMP, _carry, source_stamp
+from cgactl.control.compiled.stack_step import SOURCE_STAMP, carry_entity, source_stamp
 from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.ik import kernels as ik
 from cgactl.ik.kernels import (
@@ -66,9 +66,9 @@ def _stacked(
         for c in tl.USES_LINE:
             line = line or code == c
     if point:
-        _carry(data, q, homes[0], x, dx, XS)
+        carry_entity(data, q, homes[0], x, dx, XS)
     if line:
-        _carry(data, q, homes[1], x, dx, LS)
+        carry_entity(data, q, homes[1], x, dx, LS)
     ref = np.zeros(lay.REF_SIZE)
     now, rate, now2, rate2 = np.empty(32), np.empty(32), np.empty(32), np.empty(32)
     B = np.empty(6)

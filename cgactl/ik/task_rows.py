@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up_coefficients
 from cgactl.control.compiled import task_layout as tl
-from cgactl.control.compiled.task_form import _task_row
+from cgactl.control.compiled.task_form import task_row
 from cgactl.control.tasks import EQUALITY
 from cgactl.entities.line import plucker_to_blades
 from cgactl.errors import InvalidInputError
@@ -35,7 +35,7 @@ def pack_tasks(chain: SerialChain, tasks: Sequence[Any]) -> tuple[FloatArray, Fl
         name = getattr(task, "name", type(task).__name__)
         if getattr(task, "kind", None) != EQUALITY:
             raise InvalidInputError(f"task {name!r}: IK solves equality tasks only")
-        row = _task_row(task, tl.row_size(max_dim), dof, False)
+        row = task_row(task, tl.row_size(max_dim), dof, False)
         if isinstance(row, str):
             raise InvalidInputError(row)
         if row[tl.T_FOLLOW] == 1.0 or row[tl.T_CODE] == tl.LINE:

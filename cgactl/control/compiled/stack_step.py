@@ -39,7 +39,7 @@ IntArray = NDArray[np.int64]
 
 
 @njit(cache=True)
-def _carry(
+def carry_entity(
     chain: FloatArray, q: FloatArray, home: FloatArray, x: FloatArray, dx: FloatArray,
     out: FloatArray,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
@@ -83,9 +83,9 @@ def _entry_point(stamp: str) -> Any:
         if not (finite_rows(Jxw, 3) and finite_rows(JL, 6)):
             return lay.FAIL_KIN
         if stack[tl.S_POINT] == 1.0:
-            _carry(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
+            carry_entity(chain, q, homes[0], vecs[tl.V_X], mats[tl.M_DX], mats[tl.M_XS])
         if stack[tl.S_LINE] == 1.0:
-            _carry(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
+            carry_entity(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
         # ---- every task and monitor (TaskController.velocity)
         code = evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
         if code != lay.OK:

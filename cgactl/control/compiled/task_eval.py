@@ -29,8 +29,8 @@ from cgactl.conformal import einf, up_coefficients
 from cgactl.control.compiled.linalg import tangent_rows
 from cgactl.control.tasks.axis_in_plane import ON_AXIS_TOL
 from cgactl.control.tasks.axis_tangent_to_sphere import THROUGH_CENTRE_TOL
-from cgactl.control.tasks.products import _columns
-from cgactl.entities.line import _M4, _M5, _N_INDEX, _N_SIGN
+from cgactl.control.tasks.products import product_columns
+from cgactl.entities.line import DIRECTION_INDEX, DIRECTION_SIGN, MOMENT_E4, MOMENT_E5
 
 FloatArray = NDArray[np.float64]
 
@@ -39,10 +39,10 @@ _IN = kernels.SPARSE["inner"]
 _OUT = kernels.SPARSE["outer"]
 IN_PTR, IN_COLS, IN_RES, IN_SIGN = _IN.ptr, _IN.cols, _IN.result, _IN.sign
 OUT_PTR, OUT_COLS, OUT_RES, OUT_SIGN = _OUT.ptr, _OUT.cols, _OUT.result, _OUT.sign
-N_INDEX = np.array(_N_INDEX, dtype=np.int64)
-N_SIGN = np.array(_N_SIGN, dtype=np.float64)
-M4 = np.array(_M4, dtype=np.int64)
-M5 = np.array(_M5, dtype=np.int64)
+N_INDEX = np.array(DIRECTION_INDEX, dtype=np.int64)
+N_SIGN = np.array(DIRECTION_SIGN, dtype=np.float64)
+M4 = np.array(MOMENT_E4, dtype=np.int64)
+M5 = np.array(MOMENT_E5, dtype=np.int64)
 E23, E13, E12 = NAME_TO_INDEX["e23"], NAME_TO_INDEX["e13"], NAME_TO_INDEX["e12"]
 E123 = NAME_TO_INDEX["e123"]
 up_nb = njit(cache=True)(up_coefficients)
@@ -51,7 +51,7 @@ motor_from_pose_nb = njit(cache=True)(motor_from_pose)
 
 @njit(cache=True)
 def _inner_cols(A: FloatArray, b: FloatArray, tool_left: bool) -> FloatArray:  # pragma: no cover
-    return _columns(A, b, tool_left, IN_PTR, IN_COLS, IN_RES, IN_SIGN)
+    return product_columns(A, b, tool_left, IN_PTR, IN_COLS, IN_RES, IN_SIGN)
 
 
 @njit(cache=True)
@@ -341,7 +341,7 @@ def evaluate_task(
         if math.sqrt(off[1] * off[1] + off[2] * off[2] + off[3] * off[3]) > ON_AXIS_TOL:
             return lay.FAIL_TASK
         _at(row, tl.T_ENT, t, now, rate)
-        angle = _columns(LS, now, True, OUT_PTR, OUT_COLS, OUT_RES, OUT_SIGN)
+        angle = product_columns(LS, now, True, OUT_PTR, OUT_COLS, OUT_RES, OUT_SIGN)
         height = _inner_cols(XS, now, True)
         moving = row[tl.T_MOVING] == 1.0
         res[0] = angle[E123, 0]

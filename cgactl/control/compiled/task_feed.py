@@ -97,9 +97,9 @@ def task_feed_form(controller: Any) -> TaskFeedForm | str | None:
         return None
     if type(kin) is SerialChain or not callable(getattr(kin, "task_feed", None)):
         return None
-    if controller._hook is None:
+    if controller.evaluation_hook is None:
         return f"{type(kin).__name__} has a task_feed hook but no evaluate_task hook"
-    form = list_form(controller.law, controller._offsets, int(kin.dof))
+    form = list_form(controller.law, controller.offsets, int(kin.dof))
     if isinstance(form, str):
         return form
     stack = controller.law

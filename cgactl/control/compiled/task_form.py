@@ -103,12 +103,12 @@ class StackForm:
 def _entity(row: FloatArray, slot: int, moving: Any) -> None:
     """A MovingEntity's coefficients, generator and velocity into the row."""
     row[slot : slot + 32] = moving.entity
-    row[tl.T_GEN : tl.T_GEN + 32] = moving._generator
+    row[tl.T_GEN : tl.T_GEN + 32] = moving.generator
     row[tl.T_VEL : tl.T_VEL + 3] = moving.velocity
     row[tl.T_MOVING] = 1.0 if moving.moving else 0.0
 
 
-def _task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
+def task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
     """The row of one task, or why it has none."""
     code = CODES.get(type(task))
     if code is None:
@@ -127,7 +127,7 @@ def _task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
             row[tl.T_POINT : tl.T_POINT + 3] = task.point
         row[tl.T_VEL : tl.T_VEL + 3] = task.velocity
         if code == tl.POSE:
-            row[tl.T_ENT2 : tl.T_ENT2 + 32] = task._reverse
+            row[tl.T_ENT2 : tl.T_ENT2 + 32] = task.target_reverse
     elif code == tl.DIRECTION:
         row[tl.T_FOLLOW] = 1.0 if task.direction is None else 0.0
         if task.direction is not None:
@@ -149,7 +149,7 @@ def _task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
                     tl.AXIS_TANGENT_TO_SPHERE):  # fmt: skip
             row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = target.radius, target.radius_sq
         if code == tl.POINT_ON_LINE:
-            row[tl.T_ACROSS : tl.T_ACROSS + 6] = np.asarray(task._across).ravel()
+            row[tl.T_ACROSS : tl.T_ACROSS + 6] = np.asarray(task.across).ravel()
     return row
 
 
@@ -162,7 +162,7 @@ def stack_form(controller: Any) -> StackForm | str:
     """The compiled form of a task-list ``controller`` over a SerialChain, or why it has none."""
     if type(controller) is not TaskController:
         return f"{type(controller).__name__} is not a TaskController"
-    return task_list_form(controller.kinematics, controller.law, controller._offsets)
+    return task_list_form(controller.kinematics, controller.law, controller.offsets)
 
 
 def task_list_form(
@@ -178,7 +178,7 @@ def task_list_form(
         np.asarray(plucker_to_blades(chain.ee_line), dtype=np.float64),
     ])  # fmt: skip
     return list_form(
-        stack, offsets, int(chain.dof), np.ascontiguousarray(chain._data), homes,
+        stack, offsets, int(chain.dof), np.ascontiguousarray(chain.packed), homes,
         pinv_solved=pinv_solved,
     )  # fmt: skip
 
@@ -201,7 +201,7 @@ def list_form(
     max_dim = max(max(int(t.dim) for t in every), dof)
     rows = []
     for task in every:
-        row = _task_row(task, tl.row_size(max_dim), dof, stack._weighted)
+        row = task_row(task, tl.row_size(max_dim), dof, stack.weighted)
         if isinstance(row, str):
             return row
         rows.append(row)
@@ -220,10 +220,10 @@ def list_form(
         numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
     first = list(stack.levels[0])
     same = [i for i in first if table[i, tl.T_CODE] in SAME_ROWS and table[i, tl.T_SCALE] == 0.0]
-    numbers[tl.S_REUSE] = 1.0 if first == list(stack._measured) == same else 0.0
+    numbers[tl.S_REUSE] = 1.0 if first == list(stack.measured) == same else 0.0
     order = np.array([i for level in stack.levels for i in level], dtype=np.int64)
     starts = np.cumsum([0, *(len(level) for level in stack.levels)]).astype(np.int64)
-    measured = np.array(stack._measured, dtype=np.int64)
+    measured = np.array(stack.measured, dtype=np.int64)
     columns = np.cumsum([0, *(int(t.dim) for t in every)]).astype(np.int64)
     return StackForm(
         chain=np.zeros(0) if chain is None else chain, stack=numbers, rows=table, order=order,

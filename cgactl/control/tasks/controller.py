@@ -115,7 +115,10 @@ def reference_offsets(tasks: Sequence[ControlTask]) -> tuple[int, int]:
 
 class TaskController(TrackingController):
     """``TaskController(kinematics, stack, name)``: a :class:`TrackingController` whose law is
-    a :class:`TaskStack` of equality tasks (inequalities need ``baselines.qp_tasks``)."""
+    a :class:`TaskStack` of equality tasks (inequalities need ``baselines.qp_tasks``).
+
+    Attributes: ``evaluation_hook`` (the provider's ``evaluate_task``, or None: the tasks' CGA
+    path), ``offsets`` (indices of the tasks whose residuals are e_p and e_o, or -1)."""
 
     law: TaskStack  # type: ignore[assignment]
 
@@ -129,11 +132,11 @@ class TaskController(TrackingController):
                 "controller cannot keep them (list them as monitors to record them)"
             )
         super().__init__(kinematics, law, name)  # type: ignore[arg-type]
-        self._hook, self._source = evaluate_with(kinematics)
+        self.evaluation_hook, self._source = evaluate_with(kinematics)
         self._all = (*law.tasks, *law.monitors)
         self._count = len(law.tasks)
         self._names = tuple(task.name for task in self._all)
-        self._offsets = reference_offsets(self._all)
+        self.offsets = reference_offsets(self._all)
 
     def __repr__(self) -> str:
         return f"TaskController(name={self.name!r}, dof={self.dof}, law={self.law!r})"
@@ -146,14 +149,14 @@ class TaskController(TrackingController):
         kin = self.kinematics.kinematics(q)
         check_kinematics(kin)
         state = TaskInput(q, kin, ref, ref.t, self._source)
-        hook = self._hook
+        hook = self.evaluation_hook
         if hook is None:
             values = [task.evaluate(state) for task in self._all]
         else:
             values = [hook(task, state) for task in self._all]
         # the law reads its tasks' values by index: the monitors after them are not solved
         qdot, alpha, h, J, v, J_ind = self.law.solve(values, kin)
-        p, o = self._offsets
+        p, o = self.offsets
         e_p = None if p < 0 else values[p].residual
         e_o = None if o < 0 else values[o].residual
         task = diagnostic_task(kin, ref, J, v, J_ind, e_p, e_o)

@@ -34,7 +34,7 @@ class LineTarget:
 
 class PointOnLine(TaskBase):
     """Tool point on a line (see the module docstring). Give ``line`` (IPNS or OPNS) or
-    ``point`` + ``direction``."""
+    ``point`` + ``direction``; ``across``: the ``(2, 3)`` orthonormal rows across its direction."""
 
     type: ClassVar[str] = "point_on_line"
     dim = 3
@@ -54,7 +54,7 @@ class PointOnLine(TaskBase):
     ) -> None:
         super().__init__(name=name, gain=gain, weight=weight, priority=priority)
         self.target = LineTarget(line, point, direction, velocity, f"task {self.name!r}")
-        self._across = tangent_basis(self.target.direction).T
+        self.across = tangent_basis(self.target.direction).T
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         X, dX = state.tool_point()
@@ -62,4 +62,4 @@ class PointOnLine(TaskBase):
         values = columns("inner", stacked(X, dX), L)[1:4]
         J = values[:, 1:]
         rate = -kernels.inner(X, L_rate)[1:4] if self.target.entity.moving else _ZERO3
-        return TaskValue(values[:, 0], J, rate, self._across @ J)
+        return TaskValue(values[:, 0], J, rate, self.across @ J)

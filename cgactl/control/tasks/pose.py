@@ -69,7 +69,8 @@ def pose_orientation(
 
 class PoseTask(PositionTask):
     """Tool pose → target pose (see the module docstring). ``rotation``: a 3×3 rotation matrix
-    (base frame) or a rotor/motor Multivector."""
+    (base frame) or a rotor/motor Multivector; ``target_reverse`` holds its rotor's reverse R̃
+    (32 coefficients)."""
 
     type: ClassVar[str] = "pose"
     dim = 6
@@ -91,7 +92,7 @@ class PoseTask(PositionTask):
         rotor = rotation_rotor(rotation)
         #: the target rotor R_ref (32 coefficients) and its 3×3 rotation matrix
         self.rotor = rotor
-        self._reverse = rotor * np.where(np.arange(32) == 0, 1.0, -1.0)  # R̃: bivector part −
+        self.target_reverse = rotor * np.where(np.arange(32) == 0, 1.0, -1.0)  # R̃: bivector part −
         w, x, y, z = rotor[0], -rotor[_E23], rotor[_E13], -rotor[_E12]  # quaternion (w, −b)
         self.rotation = np.array([
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -102,7 +103,7 @@ class PoseTask(PositionTask):
     def evaluate(self, state: TaskInput) -> TaskValue:
         x_ref, rate = self.target(state)
         kin = state.kin
-        e_o, J_o = pose_orientation(kin.pose, kin.J_w, self._reverse)
+        e_o, J_o = pose_orientation(kin.pose, kin.J_w, self.target_reverse)
         e = np.concatenate([position_error_cga_fast(kin.position, x_ref), e_o])
         J = np.vstack([kin.J_x, J_o])
         return TaskValue(e, J, np.concatenate([rate, _ZERO3]), J)

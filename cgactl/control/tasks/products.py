@@ -29,7 +29,7 @@ _SIGN = tuple(SPARSE[k].sign for k in _KINDS)
 
 
 @njit(cache=True, nogil=True)
-def _columns(
+def product_columns(
     A: FloatArray, b: FloatArray, columns_left: bool, ptr: IntArray, cols: IntArray,
     res: IntArray, sign: FloatArray,
 ) -> FloatArray:  # fmt: skip  # pragma: no cover - compiled
@@ -64,7 +64,7 @@ def columns(kind: str, A: FloatArray, b: FloatArray, *, tool_left: bool = True) 
     if kind not in _KINDS:
         raise UnknownNameError("product", kind, list(_KINDS))
     i = _KINDS.index(kind)
-    out: FloatArray = _columns(A, b, tool_left, _PTR[i], _COLS[i], _RES[i], _SIGN[i])
+    out: FloatArray = product_columns(A, b, tool_left, _PTR[i], _COLS[i], _RES[i], _SIGN[i])
     return out
 
 

@@ -55,7 +55,8 @@ class TaskStack:
 
     Attributes: ``tasks``, ``monitors``, ``equalities``, ``inequalities`` (tuples of tasks),
     ``levels`` (tuple of tuples of indices into ``tasks``, highest priority first), ``pinv``,
-    ``h_measure``.
+    ``h_measure``, ``measured`` (indices of the tasks whose independent rows give h, σ_min and
+    the condition number), ``weighted`` (whether any equality's weight differs from 1).
     """
 
     def __init__(
@@ -92,10 +93,10 @@ class TaskStack:
         self.pinv: Pinv = make_pinv(pinv)
         self.h_measure = h_measure
         self.exact_null = exact_null
-        self._measured = tuple(
+        self.measured = tuple(
             i for i, t in enumerate(self.tasks) if t.kind == EQUALITY and t.type != "posture"
         )
-        self._weighted = any(t.weight != 1.0 for t in self.equalities)
+        self.weighted = any(t.weight != 1.0 for t in self.equalities)
 
     @property
     def pinv_solver(self) -> DampedPinv | PlainPinv:
@@ -118,7 +119,7 @@ class TaskStack:
         J = value.jacobian
         if value.basis is not None:  # solved on its independent rows (see TaskValue)
             J, v = value.independent, value.basis @ v
-        if self._weighted and task.weight != 1.0:
+        if self.weighted and task.weight != 1.0:
             root = np.sqrt(task.weight)
             return root * J, root * v
         return J, v
@@ -126,7 +127,7 @@ class TaskStack:
     def independent_rows(self, values: Sequence[TaskValue]) -> FloatArray:
         """The independent rows of every controlled equality task but posture, stacked (the
         matrix of h for ``h_measure="task"``, of σ_min and of the null-space dimension)."""
-        rows = [values[i].independent for i in self._measured]
+        rows = [values[i].independent for i in self.measured]
         if not rows:
             return np.zeros((0, values[0].jacobian.shape[1]))
         return rows[0] if len(rows) == 1 else np.vstack(rows)

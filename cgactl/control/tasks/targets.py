@@ -33,15 +33,16 @@ _ZERO32 = np.zeros(32)
 
 
 class MovingEntity:
-    """An entity (32 coefficients) translating at ``velocity`` [m/s] from its pose at t = 0."""
+    """An entity (32 coefficients) translating at ``velocity`` [m/s] from its pose at t = 0;
+    ``generator`` is v∧e∞ (32 coefficients), the translation's generator."""
 
-    __slots__ = ("_generator", "entity", "moving", "velocity")
+    __slots__ = ("entity", "generator", "moving", "velocity")
 
     def __init__(self, entity: Multivector, velocity: FloatArray) -> None:
         self.entity = np.array(entity.coefficients, dtype=np.float64)
         self.velocity = velocity
         self.moving = bool(np.any(velocity != 0.0))
-        self._generator = (Multivector.vector(velocity) * einf).coefficients  # v e∞ = v∧e∞
+        self.generator = (Multivector.vector(velocity) * einf).coefficients  # v e∞ = v∧e∞
 
     def at(self, t: float) -> tuple[FloatArray, FloatArray]:
         """``(E(t), Ė(t))`` as 32 coefficients each."""
@@ -53,7 +54,7 @@ class MovingEntity:
         T_rev = 0.5 * shift
         T_rev[0] += 1.0
         now = kernels.sandwich(T, self.entity, T_rev)
-        rate = 0.5 * (kernels.gp(now, self._generator) - kernels.gp(self._generator, now))
+        rate = 0.5 * (kernels.gp(now, self.generator) - kernels.gp(self.generator, now))
         return now, rate
 
 
