@@ -7,11 +7,11 @@ it on exit; ``scheduler="tcp://host:8786"`` connects to an existing cluster inst
 workers need cgactl installed) and leaves it running. An address that does not answer raises
 :class:`studies.errors.SchedulerUnreachableError` within ``timeout`` seconds.
 
-``log_file``: Dask's own log (the loggers of :data:`DASK_LOGGERS`: ``distributed.client``,
-``distributed.core``, … and the event loop's) goes to that file instead of the terminal while
-the client is open (:func:`dask_log`), and so does the log of a local cluster's worker
-processes (:class:`~studies.dask_worker_log.WorkerLogFile`), so that a failed run shows the
-command's one line only.
+``log_file``: Dask's own log (the loggers of :data:`studies.dask_logs.DASK_LOGGERS`:
+``distributed.client``, ``distributed.core``, … and the event loop's) goes to that file
+instead of the terminal while the client is open (:func:`dask_log`), and so does the log of a
+local cluster's worker processes (:class:`~studies.dask_worker_log.WorkerLogFile`), so that a
+failed run shows the command's one line only.
 """
 
 from __future__ import annotations
@@ -23,15 +23,12 @@ from pathlib import Path
 from typing import Any
 
 from cgactl.errors import InvalidInputError
+from cgactl.studies.dask_logs import restore_dask_logs, route_dask_logs
 from cgactl.studies.errors import SchedulerLostError, SchedulerUnreachableError
 
 #: Environment of every local worker: one BLAS/OpenMP thread, so results and timings do not
 #: depend on how many workers share the machine.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-
-
-#: The loggers Dask writes to (and their children: ``distributed.client``, ...).
-DASK_LOGGERS = ("distributed", "tornado", "bokeh", "asyncio")
 
 
 def scheduler_lost(exc: BaseException) -> bool:
@@ -42,7 +39,7 @@ def scheduler_lost(exc: BaseException) -> bool:
 
 @contextmanager
 def dask_log(path: str | Path | None) -> Iterator[None]:
-    """While open, the records of :data:`DASK_LOGGERS` and their children are appended to
+    """While open, the records of Dask's loggers and their children are appended to
     ``path`` (its folder created) and reach no other handler; None: leave logging alone.
     After a lost scheduler they stay so (Dask logs that client's teardown later, from its own
     thread)."""
@@ -54,15 +51,7 @@ def dask_log(path: str | Path | None) -> Iterator[None]:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     handler = logging.FileHandler(path, encoding="utf-8", delay=True)
     handler.setFormatter(logging.Formatter("%(asctime)s - %(name)s - %(levelname)s - %(message)s"))
-    saved = []
-    for name in sorted(dask_logger_names()):
-        logger = logging.getLogger(name)
-        saved.append((logger, list(logger.handlers), logger.propagate))
-        for old in list(logger.handlers):
-            logger.removeHandler(old)
-        if name in DASK_LOGGERS:
-            logger.addHandler(handler)
-        logger.propagate = name not in DASK_LOGGERS  # children: up to their root's file
+    saved = route_dask_logs(handler)
     try:
         yield
     except SchedulerLostError:
@@ -70,29 +59,9 @@ def dask_log(path: str | Path | None) -> Iterator[None]:
         # is torn down (up to the process's exit): its log stays in the file
         raise
     except BaseException:
-        _restore(saved, handler)
+        restore_dask_logs(saved, handler)
         raise
-    _restore(saved, handler)
-
-
-def _restore(saved: list[tuple[logging.Logger, list[logging.Handler], bool]],
-             handler: logging.Handler) -> None:  # fmt: skip
-    """Put back each logger's handlers and propagation; close the file's handler."""
-    for logger, handlers, propagate in saved:
-        for current in list(logger.handlers):
-            logger.removeHandler(current)
-        for old in handlers:
-            logger.addHandler(old)
-        logger.propagate = propagate
-    handler.close()
-
-
-def dask_logger_names() -> set[str]:
-    """:data:`DASK_LOGGERS` and every child logger created so far."""
-    return set(DASK_LOGGERS) | {
-        name for name in logging.root.manager.loggerDict
-        if any(name.startswith(f"{root}.") for root in DASK_LOGGERS)
-    }  # fmt: skip
+    restore_dask_logs(saved, handler)
 
 
 @contextmanager

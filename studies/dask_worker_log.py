@@ -9,16 +9,17 @@ from typing import Any
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from cgactl.studies.dask_cluster import DASK_LOGGERS, dask_logger_names
+from cgactl.studies.dask_logs import route_dask_logs
 
 #: A worker's records, with its process id (the client's carry none).
 FORMAT = "%(asctime)s - worker %(process)d - %(name)s - %(levelname)s - %(message)s"
 
 
 class WorkerLogFile(WorkerPlugin):  # type: ignore[misc]
-    """A Dask worker plugin: in each worker process, the records of :data:`DASK_LOGGERS` are
-    appended to ``path`` (the run's log, shared with the client) instead of the terminal the
-    process inherited. For local clusters only: a remote worker has no such path."""
+    """A Dask worker plugin: in each worker process, the records of Dask's loggers
+    (:data:`studies.dask_logs.DASK_LOGGERS`) are appended to ``path`` (the run's log, shared
+    with the client) instead of the terminal the process inherited. For local clusters only: a
+    remote worker has no such path."""
 
     name = "cgactl-log-file"
 
@@ -29,13 +30,7 @@ class WorkerLogFile(WorkerPlugin):  # type: ignore[misc]
         """Move every Dask logger of this process to the file."""
         handler = logging.FileHandler(self.path, encoding="utf-8")
         handler.setFormatter(logging.Formatter(FORMAT))
-        for name in dask_logger_names():
-            logger = logging.getLogger(name)
-            for old in list(logger.handlers):
-                logger.removeHandler(old)
-            if name in DASK_LOGGERS:
-                logger.addHandler(handler)
-            logger.propagate = name not in DASK_LOGGERS
+        route_dask_logs(handler)
 
     def teardown(self, worker: Any) -> None:
         """Nothing to undo: the process ends with its worker."""
