@@ -305,7 +305,8 @@ def _not_applicable(method: str) -> Callable[[str], str | None]:
     def test(chain: str) -> str | None:
         from cgactl.studies.ik_benchmark.peers import not_applicable
 
-        return not_applicable(method, chain)
+        entry = METHODS.get(method)
+        return not_applicable(method, chain, entry.build, entry.resolved())
 
     return test
 

@@ -9,8 +9,7 @@ box the judge accepts."""
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -119,20 +118,28 @@ def build_eaik(chain: IKChain, options: Mapping[str, Any]) -> Any:
     return solver
 
 
-@functools.cache
-def not_applicable(method: str, chain_name: str) -> str | None:
-    """Why the peer cannot solve the chain (None: it can): EAIK has no decomposition, or the
-    peer's forward kinematics differs from Pinocchio's (the chain is refused)."""
-    from cgactl.studies.ik_benchmark.methods import METHODS
+#: The answers of :func:`not_applicable` so far: (method, chain name) → reason or None.
+_NOT_APPLICABLE: dict[tuple[str, str], str | None] = {}
 
-    entry = METHODS.get(method)
-    try:
-        entry.build(load_chain(chain_name), entry.resolved())
-    except ChainNotSupportedError as exc:
-        return exc.reason
-    except PeerKinematicsError as exc:
-        return str(exc)
-    return None
+
+def not_applicable(
+    method: str, chain_name: str, build: Callable[[IKChain, Mapping[str, Any]], Any],
+    options: Mapping[str, Any],
+) -> str | None:  # fmt: skip
+    """Why the peer ``method`` cannot solve the chain (None: it can), from building it with its
+    registry entry's ``build`` and resolved ``options``: EAIK has no decomposition, or the
+    peer's forward kinematics differs from Pinocchio's (the chain is refused). Answered once
+    per method and chain in a process."""
+    key = (method, chain_name)
+    if key not in _NOT_APPLICABLE:
+        try:
+            build(load_chain(chain_name), options)
+            _NOT_APPLICABLE[key] = None
+        except ChainNotSupportedError as exc:
+            _NOT_APPLICABLE[key] = exc.reason
+        except PeerKinematicsError as exc:
+            _NOT_APPLICABLE[key] = str(exc)
+    return _NOT_APPLICABLE[key]
 
 
 class FullPoseTasks:
