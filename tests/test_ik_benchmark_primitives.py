@@ -15,7 +15,7 @@ from test_ik_tasks import closed_form
 from cgactl.errors import InvalidInputError
 from cgactl.ik import TASK_TOLERANCE, CgaIK
 from cgactl.studies.ik_benchmark.chains import load_chain
-from cgactl.studies.ik_benchmark.chunks import Chunk, plan_chunks
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk, plan_chunks
 from cgactl.studies.ik_benchmark.primitives import (
     FAMILIES,
     judge,

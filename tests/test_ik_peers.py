@@ -19,7 +19,8 @@ from test_ik_tasks import closed_form
 from cgactl.baselines.errors import MissingDependencyError, PeerKinematicsError
 from cgactl.ik import TASK_TOLERANCE
 from cgactl.studies.ik_benchmark.chains import load_chain
-from cgactl.studies.ik_benchmark.chunks import Chunk, run_chunk
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk
+from cgactl.studies.ik_benchmark.chunks import run_chunk
 from cgactl.studies.ik_benchmark.cli import main
 from cgactl.studies.ik_benchmark.methods import METHODS
 from cgactl.studies.ik_benchmark.peers import FK_TOLERANCE, PEERS, build_tracik

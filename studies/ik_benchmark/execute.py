@@ -17,7 +17,8 @@ from typing import Any
 from numpy.typing import NDArray
 
 from cgactl.studies.errors import ChunkFailedError, SchedulerLostError
-from cgactl.studies.ik_benchmark.chunks import Chunk, run_chunk
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk
+from cgactl.studies.ik_benchmark.chunks import run_chunk
 
 Columns = dict[str, NDArray[Any]]
 #: ``on_done(chunk, columns, elapsed_s)``.

@@ -20,7 +20,8 @@ from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError
 from cgactl.studies.ik_benchmark.chains import IKChain, load_chain
-from cgactl.studies.ik_benchmark.chunks import Chunk, columns, empty_rows, record
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk
+from cgactl.studies.ik_benchmark.chunk_rows import columns, empty_rows, record
 from cgactl.studies.ik_benchmark.methods import METHODS, TaskSolver
 from cgactl.studies.ik_benchmark.primitives import judge, primitive_pose, sample_targets
 from cgactl.studies.ik_benchmark.protocol import SEED_KINDS

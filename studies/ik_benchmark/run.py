@@ -17,7 +17,7 @@ from typing import Any
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
 from cgactl.studies.ik_benchmark.chains import arm_names, arm_spec
-from cgactl.studies.ik_benchmark.chunks import Chunk, plan_chunks
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk, plan_chunks
 from cgactl.studies.ik_benchmark.execute import Columns, run_dask, run_serial
 from cgactl.studies.ik_benchmark.methods import METHODS
 from cgactl.studies.ik_benchmark.primitives import TARGET_KINDS

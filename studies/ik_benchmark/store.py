@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.studies.ik_benchmark.chunks import Chunk
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk
 from cgactl.studies.ik_benchmark.protocol import COLUMNS
 from cgactl.studies.results import TMP_SUFFIX, atomic_write  # the one atomic file writer
 

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.studies.ik_benchmark.chains import load_chain
-from cgactl.studies.ik_benchmark.chunks import Chunk
+from cgactl.studies.ik_benchmark.chunk_plan import Chunk
 from cgactl.studies.ik_benchmark.methods import METHODS
 from cgactl.studies.ik_benchmark.peers import PEERS
 from cgactl.studies.ik_benchmark.protocol import SEED_KINDS
