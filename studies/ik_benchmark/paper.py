@@ -27,7 +27,7 @@ from cgactl.studies.ik_benchmark.run import (
     run_benchmark,
     short_config,
 )
-from cgactl.studies.paper_addons import AddonContext, AddonResult, AddonWork
+from cgactl.studies.paper_addon import AddonContext, AddonResult, AddonWork
 
 SHORT_DIR = "ik_short"
 FULL_DIR = "ik"
