@@ -26,7 +26,6 @@ from numpy.typing import NDArray
 
 from cgactl.errors import InvalidInputError
 from cgactl.registry import Registry
-from cgactl.studies import task_methods
 from cgactl.studies.toml_reader import TableReader
 
 FloatArray = NDArray[np.float64]
@@ -125,8 +124,8 @@ class MethodKind:
     ``uses_pinv``: whether the kind's solution depends on the law's pseudo-inverse (the qp
     does not); reports compare a case with the ``cga`` case of the same law by it.
     ``build_tasks(method, context, stack)``: the controller of a task list (a
-    ``cgactl.control.tasks.TaskStack``; None: the kind runs no task lists, see
-    :mod:`studies.task_methods`); ``inequalities``: whether it keeps inequality tasks.
+    ``cgactl.control.tasks.TaskStack``; None: the kind runs no task lists);
+    ``inequalities``: whether it keeps inequality tasks.
     """
 
     name: str
@@ -200,15 +199,46 @@ def _build_qp(method: MethodSpec, ctx: MethodContext) -> Any:
     )  # fmt: skip
 
 
+# The controllers of task lists (each kind's ``build_tasks``): cga, the TaskController on the
+# CGA chain (residuals in the algebra); pinocchio, the same controller on PinocchioKinematics
+# (its evaluate_task hook runs the Euclidean twins); qp, the TaskQPController (equalities as
+# costs, a cascade of QPs for priority levels, inequalities as velocity-damper constraints
+# exact for the zero-order hold) on the kinematics its ``kinematics`` option names.
+
+
+def _build_cga_tasks(method: MethodSpec, ctx: MethodContext, stack: Any) -> Any:
+    from cgactl.control.tasks import TaskController
+
+    return TaskController(ctx.entry.cga_chain(ctx.chain), stack, name=method.name)
+
+
+def _build_pinocchio_tasks(method: MethodSpec, ctx: MethodContext, stack: Any) -> Any:
+    from cgactl.control.tasks import TaskController
+
+    return TaskController(ctx.entry.pinocchio_kinematics(ctx.chain), stack, name=method.name)
+
+
+def _build_qp_tasks(method: MethodSpec, ctx: MethodContext, stack: Any) -> Any:
+    from cgactl.baselines.qp_tasks import TaskQPController
+
+    kin = qp_kinematics(method, ctx)
+    spec = ctx.entry.chain(ctx.chain)
+    return TaskQPController(
+        kin, stack, ctx.lower, ctx.upper, spec.velocity_limit, ctx.dt,
+        solver=method.option("solver"), regularization=method.option("regularization"),
+        name=method.name,
+    )  # fmt: skip
+
+
 METHODS.register(
     "cga",
     MethodKind("cga", "the law on CGA chain kinematics, errors in the algebra (eqs. 29, 38)",
-               _build_cga, build_tasks=task_methods.build_cga),
+               _build_cga, build_tasks=_build_cga_tasks),
 )  # fmt: skip
 METHODS.register(
     "pinocchio",
     MethodKind("pinocchio", "the same law on Pinocchio's frame Jacobians", _build_pinocchio,
-               build_tasks=task_methods.build_pinocchio),
+               build_tasks=_build_pinocchio_tasks),
 )  # fmt: skip
 METHODS.register(
     "qp",
@@ -224,7 +254,7 @@ METHODS.register(
                    ("cga", "pinocchio")),
         ),
         uses_pinv=False,
-        build_tasks=task_methods.build_qp,
+        build_tasks=_build_qp_tasks,
         inequalities=True,
     ),
 )  # fmt: skip
