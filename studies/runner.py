@@ -51,7 +51,7 @@ from cgactl.studies.results import (
 )
 from cgactl.studies.run_lock import output_lock
 from cgactl.studies.side_tasks import SideTask as SideTask  # the runner's public name for it
-from cgactl.studies.side_tasks import StudiesReady, run_side_serially, side_failed, submit_side
+from cgactl.studies.side_tasks import run_side_serially, side_failed, submit_side
 from cgactl.studies.spec import CaseSpec, StudySpec, expand_cases
 
 ProgressFn = Callable[[float], None]
@@ -265,6 +265,35 @@ def collect_records(outcome: StudyOutcome) -> None:
                 outcome.unwritten[case.name] = problem
         else:
             outcome.records[case.name] = record
+
+
+class StudiesReady:
+    """Counts each study's unfinished cases; when none is left, reads its records and returns
+    the hook's side tasks (no hook: nothing)."""
+
+    def __init__(
+        self, outcomes: list[StudyOutcome], todo: list[PendingCase], hook: StudyHook | None
+    ) -> None:
+        self.hook = hook
+        self.left = {id(o): 0 for o in outcomes}
+        for _, _, outcome in todo:
+            self.left[id(outcome)] += 1
+        self.first = [o for o in outcomes if self.left[id(o)] == 0]
+
+    def _ready(self, outcome: StudyOutcome) -> list[SideTask]:
+        if self.hook is None:
+            return []
+        collect_records(outcome)
+        return list(self.hook(outcome))
+
+    def initial(self) -> list[SideTask]:
+        """The tasks of the studies with no case to run."""
+        return [t for o in self.first for t in self._ready(o)]
+
+    def finished(self, outcome: StudyOutcome) -> list[SideTask]:
+        """One case of ``outcome`` finished: the study's tasks if it was the last one."""
+        self.left[id(outcome)] -= 1
+        return self._ready(outcome) if self.left[id(outcome)] == 0 else []
 
 
 def run_local(

@@ -1,7 +1,5 @@
 """Other work of a study run on the cases' pool: :class:`SideTask` (the paper add-ons' tasks,
-the report's figures and replays), run in this process without a pool, and
-:class:`StudiesReady`, which hands out each study's ``study_done`` tasks once its cases are done.
-"""
+the report's figures and replays), put on the pool or run in this process without one."""
 
 from __future__ import annotations
 
@@ -9,12 +7,9 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Future
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from cgactl.studies.local_pool import LocalPool
-
-if TYPE_CHECKING:
-    from cgactl.studies.runner import PendingCase, StudyHook, StudyOutcome
 
 
 @dataclass(frozen=True)
@@ -27,37 +22,6 @@ class SideTask:
     args: tuple[Any, ...]
     done: Callable[[Any], None]
     failed: Callable[[BaseException], None] | None = None
-
-
-class StudiesReady:
-    """Counts each study's unfinished cases; when none is left, reads its records and returns
-    the hook's side tasks (no hook: nothing)."""
-
-    def __init__(
-        self, outcomes: list[StudyOutcome], todo: list[PendingCase], hook: StudyHook | None
-    ) -> None:
-        self.hook = hook
-        self.left = {id(o): 0 for o in outcomes}
-        for _, _, outcome in todo:
-            self.left[id(outcome)] += 1
-        self.first = [o for o in outcomes if self.left[id(o)] == 0]
-
-    def _ready(self, outcome: StudyOutcome) -> list[SideTask]:
-        if self.hook is None:
-            return []
-        from cgactl.studies.runner import collect_records
-
-        collect_records(outcome)
-        return list(self.hook(outcome))
-
-    def initial(self) -> list[SideTask]:
-        """The tasks of the studies with no case to run."""
-        return [t for o in self.first for t in self._ready(o)]
-
-    def finished(self, outcome: StudyOutcome) -> list[SideTask]:
-        """One case of ``outcome`` finished: the study's tasks if it was the last one."""
-        self.left[id(outcome)] -= 1
-        return self._ready(outcome) if self.left[id(outcome)] == 0 else []
 
 
 def run_side_serially(tasks: Sequence[SideTask], errors: list[BaseException]) -> None:
