@@ -18,7 +18,7 @@ import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 from urllib.parse import quote
 
 from cgactl.reports.figures import write_figures
@@ -43,9 +43,6 @@ __all__ = [
     "add_replay", "build_reports", "build_study_report", "comparison_cases", "comparison_task",
     "figures_task", "replay_cases", "replay_task", "warm_imports", "write_report",
 ]  # fmt: skip
-
-if TYPE_CHECKING:
-    from cgactl.reports.report_plan import ReportPlan
 
 CSS = """
 body { font-family: sans-serif; max-width: 1200px; margin: 1em auto; padding: 0 1em; }
@@ -85,6 +82,16 @@ class StudyReport:
     seconds: float = 0.0
     table_html: str = ""  # the summary table's HTML fragment (the page's copy of summary.html)
     comparison: str = ""  # the comparison replay (every method in one scene), if any
+
+
+class PlannedReports(Protocol):
+    """Study reports whose files were written elsewhere (:class:`reports.report_plan.ReportPlan`:
+    on the cases' pool): ``reports(outcomes)`` in the outcomes' order, and ``task_seconds``, the
+    tasks' time summed over the processes [s]."""
+
+    task_seconds: float
+
+    def reports(self, outcomes: list[StudyOutcome]) -> list[StudyReport]: ...
 
 
 def add_comparison(report: StudyReport, result: tuple[str | None, str, float]) -> None:
@@ -243,7 +250,7 @@ def write_report(
     jobs: int = 2,
     cases_time: float | None = None,
     addons: list[AddonResult] | None = None,
-    plan: ReportPlan | None = None,
+    plan: PlannedReports | None = None,
 ) -> Path:
     """Build every study's report files and ``index.html`` (with a section per paper add-on
     result in ``addons``); return the index path. With a ``plan`` whose tasks ran on the
