@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from cgactl.basis import N_BLADES, blade_index
 from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
-from cgactl.multivector import Multivector
+from cgactl.multivector import PSEUDOSCALAR, Multivector
 
 FloatArray = NDArray[np.float64]
 
@@ -35,7 +35,7 @@ einf = e4 + e5
 e0 = (e5 - e4) * 0.5
 Ie = _blade("e123")
 E = _blade("e45")
-I = _blade("e12345")
+I = PSEUDOSCALAR  # e12345
 I_INV = -I  # I² = -1
 
 

@@ -289,15 +289,11 @@ class Multivector:
 
     def dual(self) -> Multivector:
         """Conformal dual ``A* = A I⁻¹ = -A I`` (I = e12345, I² = -1)."""
-        from cgactl.conformal import I_INV
-
-        return self * I_INV
+        return self * _PSEUDOSCALAR_INVERSE
 
     def undual(self) -> Multivector:
         """Inverse of :meth:`dual`: ``A I``."""
-        from cgactl.conformal import I
-
-        return self * I
+        return self * PSEUDOSCALAR
 
     def norm2(self) -> float:
         """Signed squared norm ``<A ~A>_0`` (negative for real spheres, zero for points)."""
@@ -414,3 +410,9 @@ def _left_matrix(c: FloatArray) -> FloatArray:
         for p in range(int(tab.ptr[i]), int(tab.ptr[i + 1])):
             mat[tab.result[p], tab.cols[p]] += tab.sign[p] * c[i]
     return mat
+
+
+#: The unit pseudoscalar I = e12345 of G(4,1) (I² = -1): ``cgactl.conformal.I``, and the
+#: divisor of :meth:`Multivector.dual`.
+PSEUDOSCALAR = Multivector.from_blades({"e12345": 1.0})
+_PSEUDOSCALAR_INVERSE = -PSEUDOSCALAR  # I⁻¹ = -I
