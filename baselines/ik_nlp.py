@@ -22,9 +22,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cgactl.chain.kernels import motor_from_pose
-from cgactl.chain.multivector_path import motor_coefficients, motor_multivector
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.ik import DEFAULT_TOLERANCE, IKResult, pose_error, wrap_angles
+from cgactl.motors import motor_coefficients, motor_multivector
 
 FloatArray = NDArray[np.float64]
 

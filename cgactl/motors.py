@@ -17,15 +17,15 @@ Conventions (ERRATA, docs/conventions.md):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from functools import reduce
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.basis import N_BLADES, NAME_TO_INDEX
+from cgactl.basis import N_BLADES, NAME_TO_INDEX, blade_index
 from cgactl.chain import kernels as ck
-from cgactl.chain.multivector_path import motor_coefficients, motor_multivector
 from cgactl.conformal import down, einf, euclidean_array, up
 from cgactl.entities._common import STRUCTURE_RTOL, multivector, scale_of
 from cgactl.entities.line import line_from_plucker, line_plucker
@@ -43,6 +43,28 @@ _INF5 = tuple(NAME_TO_INDEX[f"e{i}5"] for i in (1, 2, 3))
 _N4, _N5 = NAME_TO_INDEX["e1234"], NAME_TO_INDEX["e1235"]
 _N = Multivector.from_blades({"e1234": 1.0, "e1235": 1.0})  # Ie e∞, N² = 0
 _SMALL_ANGLE = 1e-3
+
+
+# Blades (e1..e5 basis) of the motor subalgebra: e_i∞ = e_i4 + e_i5, e123∞ = e1234 + e1235.
+_MOTOR_BLADES = (("1",), ("e23",), ("e31",), ("e12",), ("e14", "e15"), ("e24", "e25"),
+                 ("e34", "e35"), ("e1234", "e1235"))  # fmt: skip
+_MOTOR_INDEX = [[blade_index(n) for n in names] for names in _MOTOR_BLADES]
+
+
+def motor_coefficients(c: Any) -> list[Any]:
+    """The eight motor coefficients of a 32-blade array (e∞ parts read from the e_i4 blade)."""
+    return [sign * c[idx] for (idx, sign), *_ in _MOTOR_INDEX]
+
+
+def motor_multivector(coefficients: Sequence[Any] | NDArray[Any]) -> Multivector:
+    """Multivector of an element of the motor subalgebra given by its eight coefficients on
+    (1, e23, e31, e12, e1∞, e2∞, e3∞, e123∞) (numbers or casadi expressions)."""
+    symbolic = any(type(x).__module__.startswith("casadi") for x in coefficients)
+    arr: NDArray[Any] = np.zeros(N_BLADES, dtype=object if symbolic else np.float64)
+    for value, blades in zip(coefficients, _MOTOR_INDEX, strict=True):
+        for idx, sign in blades:
+            arr[idx] = sign * value
+    return Multivector.wrap(arr)
 
 
 def _cos_sin(angle: Any) -> tuple[Any, Any]:

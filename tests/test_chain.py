@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from cgactl.chain import kernels as ck
-from cgactl.chain.multivector_path import motor_multivector
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import down, einf, up
 from cgactl.entities.line import blades_to_plucker, plucker_multivector
 from cgactl.errors import DegenerateGeometryError, InvalidInputError, NonFiniteError, ShapeError
+from cgactl.motors import motor_multivector
 
 KINDS = ["revolute", "prismatic", "revolute", "revolute", "prismatic", "revolute", "revolute"]
 FIELDS = ("pose", "position", "line", "J_x", "J_L", "J_w")

@@ -10,6 +10,7 @@
 - :mod:`cgactl.chain.from_pinocchio`: a chain from a Pinocchio model (pinocchio imported lazily).
 """
 
+from cgactl.chain import from_pinocchio as _from_pinocchio  # noqa: F401  (sets SerialChain.from_pinocchio's builder)
 from cgactl.chain.result import ChainKinematics
 from cgactl.chain.serial_chain import SerialChain
 

@@ -25,7 +25,7 @@ Frames are found by name, or by name and type (``body``, ``joint``, ``fixed``, `
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +38,9 @@ from cgactl.chain.coordinates import (
     PinocchioMapped,
     Screw,
 )
+from cgactl.chain.coupled import CoupledChain
 from cgactl.chain.joint_types import MIMIC, JointCoding, joint_coding
+from cgactl.chain.serial_chain import FROM_PINOCCHIO, SerialChain
 from cgactl.errors import (
     FrameNotFoundError,
     FreeFlyerRootError,
@@ -46,10 +48,6 @@ from cgactl.errors import (
     MimicLeaderError,
     UnknownNameError,
 )
-
-if TYPE_CHECKING:  # pragma: no cover - typing only
-    from cgactl.chain.coupled import CoupledChain
-    from cgactl.chain.serial_chain import SerialChain
 
 __all__ = [
     "FRAME_TYPES",
@@ -307,9 +305,6 @@ def chain_from_pinocchio(
     :class:`~cgactl.chain.coupled.CoupledChain` when a mimic joint is on the path."""
     import pinocchio as pin
 
-    from cgactl.chain.coupled import CoupledChain
-    from cgactl.chain.serial_chain import SerialChain
-
     if isinstance(model, (str, os.PathLike)):
         raise InvalidInputError(
             f"model must be a pinocchio.Model, got the path {os.fspath(model)!r}: build the "
@@ -344,3 +339,6 @@ def chain_from_pinocchio(
     coupled = CoupledChain(screws, coupling, [c.name for c in coords], lower, upper)
     coupled.pinocchio_map = mapping
     return coupled
+
+
+FROM_PINOCCHIO.append(chain_from_pinocchio)  # the hook of SerialChain.from_pinocchio

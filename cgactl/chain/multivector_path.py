@@ -8,13 +8,12 @@ where e_i∞ = e_i4 + e_i5 and e123∞ = e1234 + e1235 in the e1..e5 blade basis
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.basis import N_BLADES, blade_index
+from cgactl.motors import motor_multivector, screw_motor
 from cgactl.multivector import Multivector
 
 FloatArray = NDArray[np.float64]
@@ -33,28 +32,6 @@ def stack_columns(columns: list[list[Any]]) -> Any:
     return np.array(columns, dtype=np.float64 if numeric else object).T
 
 
-# Blades (e1..e5 basis) of the motor subalgebra: e_i∞ = e_i4 + e_i5, e123∞ = e1234 + e1235.
-_MOTOR_BLADES = (("1",), ("e23",), ("e31",), ("e12",), ("e14", "e15"), ("e24", "e25"),
-                 ("e34", "e35"), ("e1234", "e1235"))  # fmt: skip
-_MOTOR_INDEX = [[blade_index(n) for n in names] for names in _MOTOR_BLADES]
-
-
-def motor_coefficients(c: Any) -> list[Any]:
-    """The eight motor coefficients of a 32-blade array (e∞ parts read from the e_i4 blade)."""
-    return [sign * c[idx] for (idx, sign), *_ in _MOTOR_INDEX]
-
-
-def motor_multivector(coefficients: Sequence[Any] | NDArray[Any]) -> Multivector:
-    """Multivector of an element of the motor subalgebra given by its eight coefficients on
-    (1, e23, e31, e12, e1∞, e2∞, e3∞, e123∞) (numbers or casadi expressions)."""
-    symbolic = any(type(x).__module__.startswith("casadi") for x in coefficients)
-    arr: NDArray[Any] = np.zeros(N_BLADES, dtype=object if symbolic else np.float64)
-    for value, blades in zip(coefficients, _MOTOR_INDEX, strict=True):
-        for idx, sign in blades:
-            arr[idx] = sign * value
-    return Multivector.wrap(arr)
-
-
 def joint_motor_multivector(
     generator: FloatArray, kind: str, q: Any, pitch: float = 0.0
 ) -> Multivector:
@@ -64,8 +41,6 @@ def joint_motor_multivector(
     if kind == "prismatic":
         return motor_multivector([1.0, *(-0.5 * q * g for g in generator), 0.0])
     if kind == "helical":
-        from cgactl.motors import screw_motor
-
         n, moment = generator[:3], generator[3:] - pitch * generator[:3]
         return screw_motor(np.concatenate([n, moment]), q, pitch)
     if type(q).__module__.startswith("casadi"):

@@ -18,8 +18,8 @@ Two evaluations of the same algebra: the compiled fast path on motor coefficient
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,7 +31,6 @@ from cgactl.chain.entity_jacobian import entity_coefficients
 from cgactl.chain.entry_points import compiled_kernels
 from cgactl.chain.multivector_path import (
     joint_motor_multivector,
-    motor_multivector,
     null_vector_rows,
     stack_columns,
 )
@@ -40,14 +39,17 @@ from cgactl.chain.validation import end_effector_line, end_effector_point, unit_
 from cgactl.conformal import up
 from cgactl.entities.line import blades_to_plucker, plucker_multivector
 from cgactl.errors import InvalidInputError, NonFiniteError, ShapeError
-from cgactl.motors import motor_to_matrix
+from cgactl.motors import motor_multivector, motor_to_matrix
 from cgactl.multivector import Multivector
 from cgactl.validation import bounds, ordered_bounds, real_array, rigid_transform
 
-if TYPE_CHECKING:  # pragma: no cover - typing only
-    from cgactl.chain.coupled import CoupledChain
-
 FloatArray = NDArray[np.float64]
+
+#: Hook: the builder behind :meth:`SerialChain.from_pinocchio`
+#: (:func:`cgactl.chain.from_pinocchio.chain_from_pinocchio`), set when :mod:`cgactl.chain`
+#: imports that module (it builds SerialChains and the CoupledChains that wrap them, so it
+#: builds on this module, not the other way round).
+FROM_PINOCCHIO: list[Callable[..., PinocchioMapped]] = []
 _F64 = np.dtype(np.float64)
 _TYPES = {"revolute": ck.REVOLUTE, "prismatic": ck.PRISMATIC, "helical": ck.HELICAL}
 
@@ -146,16 +148,14 @@ class SerialChain(PinocchioMapped):
     @classmethod
     def from_pinocchio(
         cls, model: Any, tip_frame: str, base_frame: str | None = None, **options: Any
-    ) -> SerialChain | CoupledChain:
+    ) -> PinocchioMapped:
         """Chain from a Pinocchio model, base frame (default the root) → tip frame: a
         SerialChain, or a :class:`~cgactl.chain.coupled.CoupledChain` when a mimic joint is on
         the path. Options: ``tip_type``/``base_type`` (frame types for names that several
         frames share), ``ee_point``, ``ee_line``.
 
         See :func:`cgactl.chain.from_pinocchio.chain_from_pinocchio` (imports pinocchio)."""
-        from cgactl.chain.from_pinocchio import chain_from_pinocchio
-
-        return chain_from_pinocchio(model, tip_frame, base_frame, **options)
+        return FROM_PINOCCHIO[-1](model, tip_frame, base_frame, **options)
 
     # ----------------------------------------------------------------- fast path
     @property
