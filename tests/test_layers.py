@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-STUDY_SIDE = ("robots", "baselines", "studies", "reports")
+from tests.source_modules import ROOT, STUDY_SIDE, source_modules
+
 LAYER = {"cgactl": 0, "robots": 1, "baselines": 1, "studies": 2, "reports": 3}
 #: an import of a folder's old top-level name: on a line of its own, or inside a string of code
 #: (after a newline escape, a quote or a semicolon), also as one name of several
@@ -31,20 +31,6 @@ def _layer(module: str) -> int | None:
     if parts[0] != "cgactl":
         return None
     return LAYER[parts[1]] if len(parts) > 1 and parts[1] in STUDY_SIDE else LAYER["cgactl"]
-
-
-def _sources() -> list[tuple[str, Path]]:
-    """(module, file) for every source file, each once (not again through cgactl's links)."""
-    found = []
-    for top in ("cgactl", *STUDY_SIDE):
-        for file in sorted((ROOT / top).rglob("*.py")):
-            rel = file.relative_to(ROOT)
-            if top == "cgactl" and rel.parts[1] in STUDY_SIDE:
-                continue
-            parts = list(rel.with_suffix("").parts)
-            parts = parts[:-1] if parts[-1] == "__init__" else parts
-            found.append((".".join(parts if top == "cgactl" else ["cgactl", *parts]), file))
-    return found
 
 
 def _imported(file: Path) -> set[str]:
@@ -65,7 +51,7 @@ def test_the_study_side_folders_are_linked_under_cgactl() -> None:
 
 
 def test_every_source_file_is_found_once() -> None:
-    modules = [m for m, _ in _sources()]
+    modules = list(source_modules())
     assert len(modules) == len(set(modules))
     assert {"cgactl.control", "cgactl.baselines.qp", "cgactl.studies.runner"} <= set(modules)
     assert "cgactl.reports.index" in modules and "cgactl.robots.build" in modules
@@ -73,7 +59,7 @@ def test_every_source_file_is_found_once() -> None:
 
 def test_a_module_imports_only_its_layer_and_below() -> None:
     offenders = []
-    for module, file in _sources():
+    for module, file in source_modules().items():
         own = _layer(module)
         above = sorted(n for n in _imported(file) if (_layer(n) or 0) > (own or 0))
         offenders += [f"{module} (layer {own}) imports {name}" for name in above]
@@ -83,13 +69,13 @@ def test_a_module_imports_only_its_layer_and_below() -> None:
 def test_the_library_does_not_name_the_study_side() -> None:
     """Not even as a string in a dispatcher: the study side registers through entry points."""
     named = re.compile(r"cgactl\.(robots|baselines|studies|reports)\b")
-    for module, file in _sources():
+    for module, file in source_modules().items():
         if _layer(module) == 0:
             assert not named.search(file.read_text()), f"{file} names the study side"
 
 
 def test_nothing_imports_the_old_top_level_names() -> None:
-    files = [f for _, f in _sources()]
+    files = list(source_modules().values())
     files += sorted((ROOT / "tests").rglob("*.py")) + sorted((ROOT / "benchmarks").rglob("*.py"))
     files += [*sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]
     offenders = [str(f.relative_to(ROOT)) for f in files if OLD_IMPORT.search(f.read_text())]

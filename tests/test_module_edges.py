@@ -16,22 +16,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-STUDY_SIDE = ("robots", "baselines", "studies", "reports")
-
-
-def _sources() -> dict[str, Path]:
-    """module → file for every source file, each once (not again through cgactl's links)."""
-    found = {}
-    for top in ("cgactl", *STUDY_SIDE):
-        for file in sorted((ROOT / top).rglob("*.py")):
-            rel = file.relative_to(ROOT)
-            if top == "cgactl" and rel.parts[1] in STUDY_SIDE:
-                continue
-            parts = list(rel.with_suffix("").parts)
-            parts = parts[:-1] if parts[-1] == "__init__" else parts
-            found[".".join(parts if top == "cgactl" else ["cgactl", *parts])] = file
-    return found
+from tests.source_modules import source_modules
 
 
 def _package(module: str, file: Path) -> str:
@@ -127,7 +112,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 @pytest.fixture(scope="module")
 def edges() -> tuple[dict[str, set[str]], dict[str, list[str]]]:
-    modules = _sources()
+    modules = source_modules()
     graph, private = {}, {}
     for module, file in modules.items():
         graph[module], private[module] = _edges(module, file, modules)
