@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.linalg import tangent_rows
+from cgactl.control.compiled.task_eval import line_rows
 from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.law import TaskLaw
 
@@ -104,17 +105,12 @@ def task_rows(
             for k in range(3):
                 Jind[k, j] = Jxw[k, j]
         elif combination == lay.ORIENTATION:
-            Jind[0, j], Jind[1, j] = d1, d2
-            if line_mode:  # closest point c = n × m moves ⟂ n: J_c = a × m + n × b
-                a1, a2, a3 = JL[0, j], JL[1, j], JL[2, j]
-                b1, b2, b3 = JL[3, j], JL[4, j], JL[5, j]
-                c1 = (a2 * pl[8] - a3 * pl[7]) + (pl[4] * b3 - pl[5] * b2)
-                c2 = (a3 * pl[6] - a1 * pl[8]) + (pl[5] * b1 - pl[3] * b3)
-                c3 = (a1 * pl[7] - a2 * pl[6]) + (pl[3] * b2 - pl[4] * b1)
-                Jind[2, j] = B[0] * c1 + B[1] * c2 + B[2] * c3
-                Jind[3, j] = B[3] * c1 + B[4] * c2 + B[5] * c3
+            if not line_mode:  # line mode: the line task's four rows, below
+                Jind[0, j], Jind[1, j] = d1, d2
         else:
             for k in range(3):
                 Jind[k, j] = Jxw[k, j]
             Jind[3, j], Jind[4, j] = d1, d2
+    if combination == lay.ORIENTATION and line_mode:  # the line task's rows (task_eval)
+        line_rows(pl[3:9].copy(), JL, B, Jind)
     return V_p, V_o, m, ni, row0

@@ -105,7 +105,7 @@ def _position_error(x: FloatArray, x_ref: FloatArray, out: FloatArray) -> None: 
 
 
 @njit(cache=True)
-def _line_rows(
+def line_rows(
     line: FloatArray, JL: FloatArray, B: FloatArray, ind: FloatArray
 ) -> None:  # pragma: no cover - compiled
     """tasks.line.line_independent_rows: ind[:4] of a unit line (n, m) with Plücker rows JL."""
@@ -214,7 +214,7 @@ def evaluate_task(
             for j in range(dof):
                 jac[k, j] = JL[k, j]
         if code == tl.LINE:
-            _line_rows(pl[3:9].copy(), JL, B, ind)
+            line_rows(pl[3:9].copy(), JL, B, ind)
         else:
             tangent_rows(pl[3], pl[4], pl[5], B)
             for j in range(dof):
@@ -333,7 +333,7 @@ def evaluate_task(
                 ff[k] = 0.0
         line = np.empty(6)
         _plucker(LS, 0, line, 0)
-        _line_rows(line, jac[:6], B, ind)
+        line_rows(line, jac[:6], B, ind)
     elif code == tl.AXIS_IN_PLANE:
         X = XS[:, 0].copy()
         L = LS[:, 0].copy()
