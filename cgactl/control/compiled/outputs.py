@@ -109,7 +109,36 @@ class CompiledTaskSolveInfo(TaskSolveInfo):
         return TaskSolveInfo, (self.task, self.alpha, self.h, self.values)
 
 
-class LawOutputStep:
+class CopiedStep:
+    """A compiled step whose buffers are gathered into one fresh copy after each call (the
+    part both public steps share; each subclass sets ``compiled``, ``check_q``, ``dof``,
+    ``_work`` and ``_index``)."""
+
+    compiled: CompiledTaskStep
+    check_q: Callable[[Any], FloatArray]
+    dof: int
+    _work: FloatArray
+    _index: NDArray[np.intp]
+
+    def copied_step(self, q: Any, ref: Any) -> tuple[FloatArray, float] | None:
+        """One compiled step at q for the sample ``ref``: the copy of its buffers and the
+        step's wall time [s], or None (the Python path takes the step: module docstring)."""
+        if _python():
+            return None
+        q = _plain_q(q, self.dof, self.check_q)
+        if type(ref) is not ReferenceSample:
+            return None
+        s = self.compiled
+        start = _clock()
+        s.load_reference(ref)
+        code = s(ref.t, q, s.ref)
+        elapsed = _clock() - start
+        if code != lay.OK:
+            return None
+        return self._work.take(self._index), elapsed
+
+
+class LawOutputStep(CopiedStep):
     """``TrackingController.step`` (a TaskLaw over a SerialChain) on :class:`CompiledTaskStep`
     over the law's task list (:mod:`.form`).
 
@@ -145,19 +174,10 @@ class LawOutputStep:
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
-        if _python():
+        taken = self.copied_step(q, ref)
+        if taken is None:
             return None
-        q = _plain_q(q, self.dof, self.check_q)
-        if type(ref) is not ReferenceSample:
-            return None
-        s = self.compiled
-        start = _clock()
-        s.load_reference(ref)
-        code = s(ref.t, q, s.ref)
-        elapsed = _clock() - start
-        if code != lay.OK:
-            return None
-        c = self._work.take(self._index)
+        c, elapsed = taken
         i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
         V_p, V_o, alpha, h, manip, smin, cond = c[i_diag].tolist()
         info = _record(CompiledSolveInfo, alpha=alpha, h=h, _copy=c, _maker=self)
@@ -185,7 +205,7 @@ class LawOutputStep:
                     float(c[d + lay.D_VP]), float(c[d + lay.D_VO]), J_ind)  # fmt: skip
 
 
-class TaskOutputStep:
+class TaskOutputStep(CopiedStep):
     """``TaskController.step`` (shipped tasks over a SerialChain) on :class:`CompiledTaskStep`.
 
     Each output's arrays are views of one gathered copy of the step's buffers (q̇, pose, tool
@@ -231,19 +251,10 @@ class TaskOutputStep:
 
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
-        if _python():
+        taken = self.copied_step(q, ref)
+        if taken is None:
             return None
-        q = _plain_q(q, self.dof, self.check_q)
-        if type(ref) is not ReferenceSample:
-            return None
-        s = self.compiled
-        start = _clock()
-        s.load_reference(ref)
-        code = s(ref.t, q, s.ref)
-        elapsed = _clock() - start
-        if code != lay.OK:
-            return None
-        c = self._work.take(self._index)
+        c, elapsed = taken
         i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
         V_p, V_o, alpha, h, manip, smin, cond, null = c[i_diag].tolist()
         info = _record(CompiledTaskSolveInfo, alpha=alpha, h=h, _copy=c, _ref=ref, _maker=self)
