@@ -76,36 +76,15 @@ class NlpIK:
         tolerance: float = DEFAULT_TOLERANCE,
         jit: bool = False,
     ) -> None:
-        import casadi
-
         self.chain = chain
         self.dof = chain.dof
         self.lower = np.asarray(lower, dtype=np.float64)
         self.upper = np.asarray(upper, dtype=np.float64)
         self.continuous = np.isinf(self.lower) & np.isinf(self.upper)
         self.tolerance = tolerance
-        q, p, r = motor_residual(chain)
-        options: dict[str, Any] = {
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "print_time": False,
-            "ipopt.max_iter": int(iterations),
-            "ipopt.tol": 1e-12,
-            "ipopt.acceptable_tol": 1e-12,
-            "ipopt.mu_strategy": "adaptive",
-            "error_on_fail": False,
-        }
         compiler = c_compiler() if jit else None
         self.compiled = compiler is not None
-        if compiler is not None:
-            options.update(
-                jit=True,
-                compiler="shell",
-                jit_options={"compiler": compiler, "flags": ["-O1"], "verbose": False},
-            )
-        self.nlp = casadi.nlpsol(
-            "ik", "ipopt", {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}, options
-        )
+        self.nlp = built_nlp(chain, int(iterations), compiler)
         self._lbx = np.where(np.isinf(self.lower), -1e20, self.lower)
         self._ubx = np.where(np.isinf(self.upper), 1e20, self.upper)
 
@@ -129,3 +108,39 @@ class NlpIK:
             if ok:
                 break
         return IKResult(wrap_angles(q, self.continuous), ok, total, attempt)
+
+
+#: The NLPs built in this process, by chain (its packed kinematics), iteration limit and C
+#: compiler: casadi's jit takes ~3 s per build and a benchmark run builds a solver for every
+#: chunk of targets. A built NLP is a function of its inputs (x0, p, bounds): ipopt keeps no
+#: state between calls, so every solver of the same chain may share it.
+_BUILT: dict[tuple[bytes, tuple[int, ...], int, str | None], Any] = {}
+
+
+def built_nlp(chain: SerialChain, iterations: int, compiler: str | None) -> Any:
+    """casadi's ipopt ``nlpsol`` of ``chain``'s motor residual (built once per process for each
+    chain, ``iterations`` and ``compiler``; None: casadi's interpreter)."""
+    key = (chain.packed.tobytes(), chain.packed.shape, iterations, compiler)
+    if key not in _BUILT:
+        import casadi
+
+        q, p, r = motor_residual(chain)
+        options: dict[str, Any] = {
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "print_time": False,
+            "ipopt.max_iter": iterations,
+            "ipopt.tol": 1e-12,
+            "ipopt.acceptable_tol": 1e-12,
+            "ipopt.mu_strategy": "adaptive",
+            "error_on_fail": False,
+        }
+        if compiler is not None:
+            options.update(
+                jit=True,
+                compiler="shell",
+                jit_options={"compiler": compiler, "flags": ["-O1"], "verbose": False},
+            )
+        objective = {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}
+        _BUILT[key] = casadi.nlpsol("ik", "ipopt", objective, options)
+    return _BUILT[key]

@@ -81,3 +81,31 @@ def test_the_jit_option_is_zero_or_one():
     entry = METHODS.get("nlp")
     with pytest.raises(InvalidInputError, match="'jit' must be 0 or 1"):
         entry.build(load_chain("ur5"), entry.resolved({"jit": 2}))
+
+
+def test_a_chains_nlp_is_built_once_and_reused_without_carrying_state(monkeypatch):
+    """Solvers of one chain and settings share one built NLP (casadi's jit costs seconds per
+    build); another iteration limit or chain builds its own. A solver on the shared NLP, used
+    between the calls of another, gives the same bits as one on an NLP built afresh."""
+    from cgactl.baselines import ik_nlp
+
+    chain = load_chain("ur5")
+    first = NlpIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    again = NlpIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    assert again.nlp is first.nlp
+    assert NlpIK(chain.chain, chain.lower, chain.upper, iterations=31).nlp is not first.nlp
+    other = load_chain("panda")
+    assert NlpIK(other.chain, other.lower, other.upper, iterations=30).nlp is not first.nlp
+    monkeypatch.setattr(ik_nlp, "_BUILT", {})
+    fresh = NlpIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    assert fresh.nlp is not first.nlp
+    rng = np.random.default_rng(15)
+    for q_target in uniform(chain, rng, 4):
+        target = pinocchio_pose(chain, q_target)
+        starts = uniform(chain, rng, 2)
+        a = first.solve(target, chain.mid, starts)
+        between = again.solve(pinocchio_pose(chain, uniform(chain, rng, 1)[0]), chain.mid, starts)
+        b = fresh.solve(target, chain.mid, starts)
+        assert between.iterations > 0
+        assert (a.converged, a.iterations, a.restarts) == (b.converged, b.iterations, b.restarts)
+        np.testing.assert_array_equal(a.q, b.q)
