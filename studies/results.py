@@ -41,7 +41,8 @@ CASE_FILE_MODE = 0o600
 #: Errors that come from the machine, not the method: such a failed case is retried.
 ENVIRONMENT_ERRORS: tuple[type[BaseException], ...] = (OSError, MemoryError)
 RECORD_KEYS = ("name", "status", "fingerprint")
-_HOST = re.sub(r"[^A-Za-z0-9_]", "_", socket.gethostname()) or "host"
+#: This machine in a temporary's name (the host name, other characters as ``_``).
+HOST = re.sub(r"[^A-Za-z0-9_]", "_", socket.gethostname()) or "host"
 _TMP = re.compile(r"^\.(?P<file>.+)\.(?P<host>[A-Za-z0-9_]+)-(?P<pid>[0-9]+)\.[0-9a-f]+\.tmp$")
 
 
@@ -106,7 +107,7 @@ def case_paths(cases_dir: Path, case_name: str) -> tuple[Path, Path]:
 def temporary_path(path: Path) -> Path:
     """A temporary name beside ``path`` unique to this process (host, pid, random token)."""
     token = secrets.token_hex(6)
-    return path.with_name(f".{path.name}.{_HOST}-{os.getpid()}.{token}{TMP_SUFFIX}")
+    return path.with_name(f".{path.name}.{HOST}-{os.getpid()}.{token}{TMP_SUFFIX}")
 
 
 def atomic_write(path: Path, write: Any) -> None:
@@ -257,14 +258,21 @@ def read_case(cases_dir: Path, case_name: str) -> CaseRecord | None:
     return inspect_case(cases_dir, case_name)[0]
 
 
-def _pid_alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` on this host is running. A zombie (killed or exited, not yet
+    reaped: an orphaned pool worker of a killed run waits so where PID 1 reaps late, as in
+    many containers) is dead: it writes nothing more."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:  # alive, another user's
         return True
-    return True
+    try:  # Linux: the state after the command's closing parenthesis
+        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except (OSError, IndexError):
+        return True  # no /proc (or it went meanwhile): trust the signal test
+    return state not in ("Z", "X")
 
 
 def remove_stale_temporaries(cases_dir: Path) -> int:
@@ -274,9 +282,9 @@ def remove_stale_temporaries(cases_dir: Path) -> int:
     if cases_dir.is_dir():
         for tmp in cases_dir.glob(f".*{TMP_SUFFIX}"):
             match = _TMP.match(tmp.name)
-            if match and match["host"] == _HOST and _pid_alive(int(match["pid"])):
+            if match and match["host"] == HOST and process_alive(int(match["pid"])):
                 continue
-            if match and match["host"] != _HOST:
+            if match and match["host"] != HOST:
                 continue  # another machine's process: we cannot tell whether it is alive
             tmp.unlink(missing_ok=True)
             count += 1

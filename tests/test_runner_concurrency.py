@@ -13,7 +13,13 @@ import numpy as np
 import pytest
 
 from cgactl.studies.errors import OutputDirError
-from cgactl.studies.results import read_case, remove_stale_temporaries, temporary_path
+from cgactl.studies.results import (
+    HOST,
+    process_alive,
+    read_case,
+    remove_stale_temporaries,
+    temporary_path,
+)
 from cgactl.studies.run_lock import output_lock
 from cgactl.studies.spec import expand_cases, load_study
 from tests.runner_fixtures import (
@@ -77,6 +83,24 @@ def test_temporaries_are_per_process_and_only_dead_runs_ones_are_removed(tmp_pat
     dead.write_text("a killed run's leftover")
     assert remove_stale_temporaries(tmp_path) == 1
     assert live.exists() and not dead.exists()
+
+
+def test_a_killed_runs_unreaped_process_counts_as_dead(tmp_path: Path) -> None:
+    """A writer killed but not yet reaped (a zombie: an orphaned pool worker waits so where PID 1
+    reaps late) writes nothing more, so its temporary goes; a live writer's stays."""
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        assert process_alive(sleeper.pid)
+        live = tmp_path / f".qp.json.{HOST}-{sleeper.pid}.00aa11bb22cc.tmp"
+        live.write_text("a live run's half-written record")
+        assert remove_stale_temporaries(tmp_path) == 0 and live.exists()
+        sleeper.kill()  # not waited for yet: a zombie until the wait below
+        assert wait_for(lambda: not process_alive(sleeper.pid), 10)
+        assert Path(f"/proc/{sleeper.pid}/stat").read_text().rpartition(")")[2].split()[0] == "Z"
+        assert remove_stale_temporaries(tmp_path) == 1 and not live.exists()
+    finally:
+        sleeper.kill()
+        sleeper.wait()
 
 
 def _started_workers(study: Path, out: Path) -> tuple[subprocess.Popen[str], list[int]]:
