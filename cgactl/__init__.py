@@ -8,6 +8,7 @@ Conventions (docs/conventions.md): e1..e4 square to +1 and e5 to -1, ``einf = e4
 ``SerialChain.from_pinocchio`` when called.
 """
 
+from cgactl.chain.model_chain import ModelChain
 from cgactl.chain.result import ChainKinematics
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import E, I, Ie, down, e0, e1, e2, e3, e4, e5, einf, up
@@ -59,6 +60,7 @@ __all__ = [
     "E",
     "I",
     "Ie",
+    "ModelChain",
     "Multivector",
     "SerialChain",
     "apply",

@@ -7,7 +7,8 @@
 - :mod:`cgactl.chain.result`: :class:`ChainKinematics`, what every kinematics provider returns;
 - :mod:`cgactl.chain.validation`: checks of the data a chain is built from;
 - :mod:`cgactl.chain.coordinates`: chain coordinates, their screws and the map to Pinocchio's q;
-- :mod:`cgactl.chain.from_pinocchio`: a chain from a Pinocchio model (pinocchio imported lazily).
+- :mod:`cgactl.chain.from_pinocchio`: a chain from a Pinocchio model (pinocchio imported lazily);
+- :mod:`cgactl.chain.model_chain`: :class:`ModelChain`, what every chain built from a model offers.
 """
 
 from cgactl.chain import from_pinocchio as _from_pinocchio  # noqa: F401  (sets SerialChain.from_pinocchio's builder)

@@ -29,6 +29,7 @@ from cgactl.chain.coordinates import PinocchioMapped
 from cgactl.chain.entity_jacobian import compiled as entity_jacobian_kernel
 from cgactl.chain.entity_jacobian import entity_coefficients
 from cgactl.chain.entry_points import compiled_kernels
+from cgactl.chain.model_chain import ModelChain
 from cgactl.chain.multivector_path import (
     joint_motor_multivector,
     null_vector_rows,
@@ -49,7 +50,7 @@ FloatArray = NDArray[np.float64]
 #: (:func:`cgactl.chain.from_pinocchio.chain_from_pinocchio`), set when :mod:`cgactl.chain`
 #: imports that module (it builds SerialChains and the CoupledChains that wrap them, so it
 #: builds on this module, not the other way round).
-FROM_PINOCCHIO: list[Callable[..., PinocchioMapped]] = []
+FROM_PINOCCHIO: list[Callable[..., ModelChain]] = []
 _F64 = np.dtype(np.float64)
 _TYPES = {"revolute": ck.REVOLUTE, "prismatic": ck.PRISMATIC, "helical": ck.HELICAL}
 
@@ -148,7 +149,7 @@ class SerialChain(PinocchioMapped):
     @classmethod
     def from_pinocchio(
         cls, model: Any, tip_frame: str, base_frame: str | None = None, **options: Any
-    ) -> PinocchioMapped:
+    ) -> ModelChain:
         """Chain from a Pinocchio model, base frame (default the root) → tip frame: a
         SerialChain, or a :class:`~cgactl.chain.coupled.CoupledChain` when a mimic joint is on
         the path. Options: ``tip_type``/``base_type`` (frame types for names that several
