@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -110,18 +111,35 @@ class NlpIK:
         return IKResult(wrap_angles(q, self.continuous), ok, total, attempt)
 
 
-#: The NLPs built in this process, by chain (its packed kinematics), iteration limit and C
-#: compiler: casadi's jit takes ~3 s per build and a benchmark run builds a solver for every
-#: chunk of targets. A built NLP is a function of its inputs (x0, p, bounds): ipopt keeps no
-#: state between calls, so every solver of the same chain may share it.
-_BUILT: dict[tuple[bytes, tuple[int, ...], int, str | None], Any] = {}
+#: The NLPs built in this process, by what they are built from (the chain's packed kinematics,
+#: the problem, the iteration limit and the C compiler): casadi's jit takes ~3 s per build and
+#: a benchmark run builds a solver for every chunk of targets. A built NLP is a function of its
+#: inputs (x0, p, bounds): ipopt keeps no state between calls, so solvers may share it.
+_BUILT: dict[tuple[Any, ...], Any] = {}
+
+
+def built_once(key: tuple[Any, ...], build: Callable[[], Any]) -> Any:
+    """``build()`` the first time this process asks for ``key``, then the same object."""
+    if key not in _BUILT:
+        _BUILT[key] = build()
+    return _BUILT[key]
+
+
+def chain_key(chain: SerialChain) -> tuple[Any, ...]:
+    """What a chain's NLP is built from: its packed kinematics, tool point and tool line."""
+    return (
+        chain.packed.tobytes(), chain.packed.shape,
+        np.asarray(chain.ee_point, dtype=np.float64).tobytes(),
+        np.asarray(chain.ee_line, dtype=np.float64).tobytes(),
+    )  # fmt: skip
 
 
 def built_nlp(chain: SerialChain, iterations: int, compiler: str | None) -> Any:
     """casadi's ipopt ``nlpsol`` of ``chain``'s motor residual (built once per process for each
     chain, ``iterations`` and ``compiler``; None: casadi's interpreter)."""
-    key = (chain.packed.tobytes(), chain.packed.shape, iterations, compiler)
-    if key not in _BUILT:
+    key = ("pose", *chain_key(chain), iterations, compiler)
+
+    def build() -> Any:
         import casadi
 
         q, p, r = motor_residual(chain)
@@ -142,5 +160,6 @@ def built_nlp(chain: SerialChain, iterations: int, compiler: str | None) -> Any:
                 jit_options={"compiler": compiler, "flags": ["-O1"], "verbose": False},
             )
         objective = {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}
-        _BUILT[key] = casadi.nlpsol("ik", "ipopt", objective, options)
-    return _BUILT[key]
+        return casadi.nlpsol("ik", "ipopt", objective, options)
+
+    return built_once(key, build)

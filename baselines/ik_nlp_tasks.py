@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.baselines.ik_nlp import c_compiler
+from cgactl.baselines.ik_nlp import built_once, c_compiler, chain_key
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up
 from cgactl.entities.line import (
@@ -100,9 +100,15 @@ class NlpTaskIK:
         self._nlps: dict[tuple[str, ...], tuple[Any, Any]] = {}
 
     def _nlp(self, kinds: tuple[str, ...]) -> tuple[Any, Any]:
-        """(ipopt solver, residual function r(q, p)) for a list of task types, built once."""
-        if kinds in self._nlps:
-            return self._nlps[kinds]
+        """(ipopt solver, residual function r(q, p)) for a list of task types, built once per
+        process for the chain, the types and the settings (``ik_nlp.built_once``)."""
+        if kinds not in self._nlps:
+            compiler = c_compiler() if self.jit else None
+            key = ("tasks", *chain_key(self.chain), kinds, self.iterations, compiler)
+            self._nlps[kinds] = built_once(key, lambda: self._build(kinds, compiler))
+        return self._nlps[kinds]
+
+    def _build(self, kinds: tuple[str, ...], compiler: str | None) -> tuple[Any, Any]:
         import casadi
 
         q = casadi.SX.sym("q", self.dof)
@@ -125,15 +131,12 @@ class NlpTaskIK:
             "ipopt.acceptable_tol": 1e-14, "ipopt.mu_strategy": "adaptive",
             "error_on_fail": False,
         }  # fmt: skip
-        compiler = c_compiler() if self.jit else None
         if compiler is not None:
             jit = {"compiler": compiler, "flags": ["-O1"], "verbose": False}
             options.update(jit=True, compiler="shell", jit_options=jit)
         problem = {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}
         solver = casadi.nlpsol("tasks", "ipopt", problem, options)
-        residual = casadi.Function("r", [q, p], [r])
-        self._nlps[kinds] = (solver, residual)
-        return solver, residual
+        return solver, casadi.Function("r", [q, p], [r])
 
     def solve_tasks(self, tasks: Sequence[Any], seed: Any, restarts: Any) -> IKResult:
         """Solve from ``seed``, then each row of ``restarts`` while the last attempt failed."""

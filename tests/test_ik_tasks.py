@@ -114,3 +114,26 @@ def test_bad_task_lists_are_refused():
     with pytest.raises(InvalidInputError, match="tolerance"):
         solver.solve_tasks([PointOnPlane(normal=[0, 0, 1.0], offset=0.2)], chain.mid,
                            tolerance=0.0)  # fmt: skip
+
+
+def test_the_task_nlp_is_built_once_per_chain_and_types_and_keeps_no_state(monkeypatch):
+    """Two task solvers of one chain share the built NLP of a list of task types (casadi's jit
+    costs seconds per build); a solver on an NLP built afresh gives the same bits."""
+    from cgactl.baselines import ik_nlp
+
+    chain = load_chain("panda")
+    first = NlpTaskIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    again = NlpTaskIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    _, targets, rng = sample_targets(chain, 5, 0)
+    tasks = targets["pen"].tasks()
+    starts = _starts(chain, rng, 4)
+    a = first.solve_tasks(tasks, chain.mid, starts)
+    again.solve_tasks(targets["look_at"].tasks(), chain.mid, starts)
+    kinds = tuple(t.type for t in tasks)
+    assert again._nlp(kinds)[0] is first._nlp(kinds)[0]
+    monkeypatch.setattr(ik_nlp, "_BUILT", {})
+    fresh = NlpTaskIK(chain.chain, chain.lower, chain.upper, iterations=30)
+    b = fresh.solve_tasks(tasks, chain.mid, starts)
+    assert fresh._nlp(kinds)[0] is not first._nlp(kinds)[0]
+    assert (a.converged, a.iterations, a.restarts) == (b.converged, b.iterations, b.restarts)
+    np.testing.assert_array_equal(a.q, b.q)
