@@ -107,3 +107,18 @@ def test_the_judge_and_the_pose_hook():
         assert np.abs(residuals(chain, target, fake)).max() <= 1e-12
         assert np.allclose(n, target.direction)
     assert not judge(chain, targets["pen"], np.full(chain.dof, np.nan)).success
+
+
+def test_the_primitive_run_defaults_to_every_method_with_a_task_solver(capsys):
+    """``--targets primitives`` without ``--methods`` runs the methods that solve primitives
+    (the registry's task solvers), and a full-pose-only method is refused with their names."""
+    from cgactl.studies.ik_benchmark.cli import main, methods_for
+    from cgactl.studies.ik_benchmark.methods import METHODS
+
+    solving = tuple(n for n, e in METHODS.items() if e.build_tasks is not None)
+    assert methods_for("primitives") == solving and {"cga", "nlp", "pinocchio"} <= set(solving)
+    assert methods_for("pose") == tuple(METHODS.names())
+    assert main(["--targets", "primitives", "--methods", "eaik", "--samples", "1",
+                 "--robots", "ur5", "--executor", "serial", "--quiet"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "'eaik' solves full poses only" in err and f"({', '.join(solving)})" in err

@@ -82,9 +82,10 @@ def plan_chunks(
     for method in order:
         entry = METHODS.get(method)
         if targets != "pose" and entry.build_tasks is None:
+            solving = ", ".join(n for n, e in METHODS.items() if e.build_tasks is not None)
             raise InvalidInputError(
                 f"method {method!r} solves full poses only; the primitive targets need "
-                "a method with build_tasks (cga, pinocchio, nlp)"
+                f"a method with a task solver ({solving})"
             )
         resolved = tuple(sorted(entry.resolved((options or {}).get(method)).items()))
         n, size = samples[method], entry.chunk_samples

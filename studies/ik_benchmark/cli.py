@@ -71,8 +71,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--methods",
         type=_names,
-        default=tuple(METHODS.names()),
-        help="comma-separated method names (default: all)",
+        default=None,
+        help="comma-separated method names (default: all; with --targets primitives, every "
+        "method that solves them)",
     )
     parser.add_argument(
         "--samples", type=_positive_int, default=10_000, help="targets per chain (default 10000)"
@@ -110,7 +111,7 @@ def _parser() -> argparse.ArgumentParser:
         choices=TARGET_KINDS,
         default="pose",
         help="pose (default: the protocol's full poses) or primitives (a plane, a look-at point "
-        "and a line per sample; methods cga, pinocchio, nlp)",
+        "and a line per sample; by default every method with a task solver)",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress display")
     return parser
@@ -149,6 +150,12 @@ def _print_outcome(outcome: BenchmarkOutcome) -> None:
     print(f"report: {outcome.index.resolve()}")
 
 
+def methods_for(targets: str) -> tuple[str, ...]:
+    """The default methods of a run: every one for full poses; for the primitive targets,
+    those with a task solver (``IKMethod.build_tasks``)."""
+    return tuple(name for name, entry in METHODS.items() if targets == "pose" or entry.build_tasks)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (0 done, 2 bad input or unreachable scheduler)."""
     args_list = list(sys.argv[1:] if argv is None else argv)
@@ -160,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     config = BenchmarkConfig(
         robots=args.robots,
-        methods=args.methods,
+        methods=args.methods or methods_for(args.targets),
         samples=args.samples,
         seed=args.seed,
         timeout_s=args.timeout_ms * 1e-3,
