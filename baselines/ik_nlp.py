@@ -134,6 +134,26 @@ def chain_key(chain: SerialChain) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+def ipopt_options(iterations: int, tol: float, compiler: str | None) -> dict[str, Any]:
+    """casadi's ipopt options of the IK NLPs: silent, at most ``iterations``, ``tol`` as the
+    (acceptable) tolerance, the adaptive barrier update; ``compiler``: casadi's jit through it
+    (None: the interpreter)."""
+    options: dict[str, Any] = {
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "ipopt.max_iter": iterations,
+        "ipopt.tol": tol,
+        "ipopt.acceptable_tol": tol,
+        "ipopt.mu_strategy": "adaptive",
+        "error_on_fail": False,
+    }
+    if compiler is not None:
+        jit = {"compiler": compiler, "flags": ["-O1"], "verbose": False}
+        options.update(jit=True, compiler="shell", jit_options=jit)
+    return options
+
+
 def built_nlp(chain: SerialChain, iterations: int, compiler: str | None) -> Any:
     """casadi's ipopt ``nlpsol`` of ``chain``'s motor residual (built once per process for each
     chain, ``iterations`` and ``compiler``; None: casadi's interpreter)."""
@@ -143,23 +163,7 @@ def built_nlp(chain: SerialChain, iterations: int, compiler: str | None) -> Any:
         import casadi
 
         q, p, r = motor_residual(chain)
-        options: dict[str, Any] = {
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "print_time": False,
-            "ipopt.max_iter": iterations,
-            "ipopt.tol": 1e-12,
-            "ipopt.acceptable_tol": 1e-12,
-            "ipopt.mu_strategy": "adaptive",
-            "error_on_fail": False,
-        }
-        if compiler is not None:
-            options.update(
-                jit=True,
-                compiler="shell",
-                jit_options={"compiler": compiler, "flags": ["-O1"], "verbose": False},
-            )
         objective = {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}
-        return casadi.nlpsol("ik", "ipopt", objective, options)
+        return casadi.nlpsol("ik", "ipopt", objective, ipopt_options(iterations, 1e-12, compiler))
 
     return built_once(key, build)

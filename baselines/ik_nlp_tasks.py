@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.baselines.ik_nlp import built_once, c_compiler, chain_key
+from cgactl.baselines.ik_nlp import built_once, c_compiler, chain_key, ipopt_options
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up
 from cgactl.entities.line import (
@@ -125,16 +125,8 @@ class NlpTaskIK:
             rows.append(_residual(kind, p[at : at + SIZES[kind]], x, n, c))
             at += SIZES[kind]
         r = casadi.vertcat(*rows)
-        options: dict[str, Any] = {
-            "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
-            "ipopt.max_iter": self.iterations, "ipopt.tol": 1e-14,
-            "ipopt.acceptable_tol": 1e-14, "ipopt.mu_strategy": "adaptive",
-            "error_on_fail": False,
-        }  # fmt: skip
-        if compiler is not None:
-            jit = {"compiler": compiler, "flags": ["-O1"], "verbose": False}
-            options.update(jit=True, compiler="shell", jit_options=jit)
         problem = {"x": q, "p": p, "f": 0.5 * casadi.dot(r, r)}
+        options = ipopt_options(self.iterations, 1e-14, compiler)
         solver = casadi.nlpsol("tasks", "ipopt", problem, options)
         return solver, casadi.Function("r", [q, p], [r])
 

@@ -165,14 +165,9 @@ class PinocchioMap:
 
 class PinocchioMapped:
     """``to_pinocchio_q`` / ``from_pinocchio_q`` of a chain, through the :class:`PinocchioMap`
-    that :func:`chain_from_pinocchio` attaches as ``pinocchio_map``. Both chains built from a
-    model (SerialChain, CoupledChain) have the coordinates' ``dof``, ``joint_names`` and
-    limits ``lower``/``upper`` [rad or m]."""
+    that :func:`chain_from_pinocchio` attaches as ``pinocchio_map``."""
 
     dof: int
-    joint_names: tuple[str, ...]
-    lower: FloatArray
-    upper: FloatArray
     pinocchio_map: Any = None
 
     def to_pinocchio_q(self, q: Any, q_full: Any = None) -> FloatArray:
