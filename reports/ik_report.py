@@ -17,9 +17,8 @@ from typing import Any
 import numpy as np
 
 from cgactl.reports.figure_layout import save_figure
-from cgactl.studies.ik_benchmark.peers import PEERS
 from cgactl.studies.ik_benchmark.protocol import SEED_KINDS, TOLERANCE, protocol_text
-from cgactl.studies.ik_benchmark.summary import ERROR_BINS, TIME_BINS, Aggregates
+from cgactl.studies.ik_benchmark.summary import ERROR_BINS, RATIO_METHODS, TIME_BINS, Aggregates
 from cgactl.studies.paper_addons import AddonResult
 
 CSS = """
@@ -87,11 +86,11 @@ def _table(rows: list[dict[str, Any]], methods: list[str], kind: str) -> str:
 
 
 def _ratio_table(rows: list[dict[str, Any]], kind: str) -> str:
-    """Chains (and target families) as rows; per peer in the run: cga's mean time per solve
-    over the peer's."""
+    """Chains (and target families) as rows; per peer (and nlp) in the run: cga's mean time
+    per solve over theirs."""
     cga = [r for r in rows if r["method"] == "cga" and r["seed_kind"] == kind]
     present = {r["method"] for r in rows}
-    peers = [p for p in PEERS if p in present]
+    peers = [p for p in RATIO_METHODS if p in present]
     if not cga or not peers:
         return ""
     family = _families(rows)
@@ -234,8 +233,8 @@ def write_ik_report(
         ratio_table = _ratio_table(rows, kind)
         if ratio_table:
             body.append(
-                "<p>cga's mean time per solve over each peer's, per chain (this seed; "
-                "cga_over_&lt;peer&gt; in ik_summary.csv):</p>" + ratio_table
+                "<p>cga's mean time per solve over each peer's and nlp's, per chain (this "
+                "seed; cga_over_&lt;method&gt; in ik_summary.csv):</p>" + ratio_table
             )
     unsupported = facts.get("not_applicable", [])
     if unsupported:

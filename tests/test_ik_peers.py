@@ -137,7 +137,7 @@ def test_eaik_is_na_on_a_redundant_arm_and_the_ratios_are_cgas_over_the_peers(tm
         assert cga["cga_over_eaik"] == cga["mean_time_ms"] / eaik["mean_time_ms"]
         assert np.isnan(eaik["cga_over_eaik"])
     csv = (tmp_path / "ik_summary.csv").read_text().splitlines()
-    assert csv[0].endswith("note,targets,cga_over_tracik,cga_over_rtb,cga_over_eaik")
+    assert csv[0].endswith("note,targets,cga_over_tracik,cga_over_rtb,cga_over_eaik,cga_over_nlp")
     page = (tmp_path / "index.html").read_text()
     assert "n/a: eaik on panda" in page and "cga / eaik" in page
     assert (tmp_path / "ik_time_cdf_ur5.png").exists() and (

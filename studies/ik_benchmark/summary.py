@@ -5,9 +5,11 @@ and the binned solve times and errors behind the report's figures.
 Besides the per-method columns, every row carries ``note`` (the reason of an "n/a" row: a
 method that cannot handle the chain, no solves; on a primitive family's row, how the method
 solved it when its task solver differs from its pose solver) and, on ``cga``'s rows,
-``cga_over_<peer>``: cga's mean time per solve over the peer's on the same chain and seed
-kind (NaN when the peer did not run there). A method that does not report its iterations or
-restarts records -1; their means are over the solves that report them (NaN if none)."""
+``cga_over_<method>``: cga's mean time per solve over that method's on the same chain, seed
+kind and target family, for each peer and for ``nlp`` (the reference of the primitive
+targets' goal; NaN when the method did not run there). A method that does not report its
+iterations or restarts records -1; their means are over the solves that report them (NaN if
+none)."""
 
 from __future__ import annotations
 
@@ -29,6 +31,8 @@ from cgactl.studies.ik_benchmark.store import read_columns
 #: Log-spaced bin edges: solve time [s] and pose error [m or rad] (errors below the first edge
 #: are counted in the first bin).
 TIME_BINS = np.logspace(-6, 1, 141)
+#: The methods cga's mean time is divided by in the ``cga_over_<method>`` columns.
+RATIO_METHODS = (*PEERS, "nlp")
 ERROR_BINS = np.logspace(-17, 1, 91)
 SUMMARY_COLUMNS = (
     "chain",
@@ -48,7 +52,7 @@ SUMMARY_COLUMNS = (
     "mean_restarts",
     "note",
     "targets",
-    *(f"cga_over_{peer}" for peer in PEERS),
+    *(f"cga_over_{method}" for method in RATIO_METHODS),
 )
 _READ = [
     "dof",
@@ -103,20 +107,21 @@ def not_applicable_row(chain: str, dof: int, method: str, kind: str, reason: str
 
 
 def add_ratios(rows: list[dict[str, Any]]) -> None:
-    """Set ``cga_over_<peer>`` on every row: on cga's rows its mean time per solve over the
-    peer's (same chain, seed kind and target family), NaN elsewhere or when either is missing."""
+    """Set ``cga_over_<method>`` on every row: on cga's rows its mean time per solve over the
+    method's (same chain, seed kind and target family), NaN elsewhere or when either is
+    missing."""
     mean = {
         (r["chain"], r["method"], r["seed_kind"], r.get("targets", "pose")): r["mean_time_ms"]
         for r in rows
     }
     for row in rows:
-        for peer in PEERS:
+        for other in RATIO_METHODS:
             ratio = float("nan")
             if row["method"] == "cga":
-                key = (row["chain"], peer, row["seed_kind"], row.get("targets", "pose"))
+                key = (row["chain"], other, row["seed_kind"], row.get("targets", "pose"))
                 theirs = mean.get(key, float("nan"))
                 ratio = row["mean_time_ms"] / theirs if theirs > 0 else float("nan")
-            row[f"cga_over_{peer}"] = ratio
+            row[f"cga_over_{other}"] = ratio
 
 
 def aggregate(
