@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled.linalg import tangent_rows
-from cgactl.control.compiled.task_eval import line_rows
+from cgactl.control.compiled.task_parts import line_rows
 from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.law import TaskLaw
 

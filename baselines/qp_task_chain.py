@@ -16,13 +16,13 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.task_eval as task_eval
 from cgactl.baselines import qp_task_rows as kern
 from cgactl.chain.kernels import kinematics_one
 from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, carry_entity, source_stamp
-from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.control.compiled.task_form import StackForm
 
 FloatArray = NDArray[np.float64]
@@ -54,7 +54,7 @@ def _entry_point(stamp: str) -> tuple[Any, Any]:
         RES, FF, JAC, IND, BAS = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC], cubes[tl.C_IND],
                                   cubes[tl.C_BAS])  # fmt: skip
         for i in which:
-            code = evaluate_task(
+            code: int = task_eval.evaluate_task(
                 rows[i], q, t, ref, pl, JL, Jxw, pose, mats[tl.M_XS], mats[tl.M_LS], vecs[tl.V_E1],
                 vecs[tl.V_R1], vecs[tl.V_E2], vecs[tl.V_R2], vecs[tl.V_B], RES[i], JAC[i], FF[i],
                 IND[i], BAS[i],

@@ -38,7 +38,7 @@ from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
 from cgactl.control.compiled.reference import load_sample, reference_params, sample
-from cgactl.control.compiled.task_form import StackForm, list_form, task_list_form
+from cgactl.control.compiled.task_form import StackForm, list_form, solve_rows, task_list_form
 from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.controller import control_output
 from cgactl.control.references import ReferenceSample
@@ -98,9 +98,7 @@ class TaskQPFastPath:
         self.mats, self.cubes, self.vecs, self.ref = tasks.mats, tasks.cubes, tasks.vecs, b.ref
         self.ineq, self.qdot, self.lb, self.ub = b.ineq, b.qdot, b.lb, b.ub
         sizes = [
-            sum(int(form.rows[i, tl.T_NIND] if form.rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
-                    else form.rows[i, tl.T_DIM]) for i in level)
-            for level in controller.law.levels
+            sum(solve_rows(form.rows[i]) for i in level) for level in controller.law.levels
         ]  # fmt: skip
         self.sizes = sizes
         self.lev = np.cumsum([0, *sizes]).astype(np.int64)
@@ -186,7 +184,7 @@ class TaskQPFastPath:
         for i in range(len(f.names)):
             row = f.rows[i]
             dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
-            basis = bas[i, :, :dim].copy() if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT else None
+            basis = bas[i, :, :dim].copy() if row[tl.T_BASIS] == 1.0 else None
             values.append(TaskValue(res[i, :dim].copy(), jac[i, :dim].copy(), ff[i, :dim].copy(),
                                     ind[i, :nind].copy(), basis))  # fmt: skip
         total = int(self.lev[-1])

@@ -106,25 +106,19 @@ def _entity_distance(
     return float(np.linalg.norm(np.asarray(values["point"], dtype=float) + shift - o))
 
 
-#: Task types whose entity the tool must reach (an obstacle, a half-space or a point to look
-#: at need not be within reach).
-MUST_REACH = ("position", "pose", "point_on_plane", "point_on_sphere", "point_on_line",
-              "point_on_circle", "axis_on_line", "axis_in_plane", "inside_sphere")  # fmt: skip
-
-
 def task_reach_check(study: StudySpec, entry: Any, chain: str, spec: TaskSpec,
                      values: dict[str, Any]) -> None:  # fmt: skip
     """UnreachableReferenceError when the task's (world-frame) entity leaves the chain's reach
     bound at some time of the run."""
     kind = TASKS.get(spec.type)
-    if spec.type not in MUST_REACH or (kind.reference and values.get("point") is None):
+    if not kind.reach or (kind.reference and values.get("point") is None):
         return
     origin, reach = chain_reach(entry, chain)
     velocity = np.asarray(values["velocity"], dtype=float)
     times = np.linspace(0.0, study.duration, REACH_SAMPLES)
-    entity = "sphere" if spec.type == "inside_sphere" else kind.entity
+    entity = kind.entity
     dist = np.array([_entity_distance(entity, values, t * velocity, origin) for t in times])
-    if spec.type == "inside_sphere":  # the ball must come within reach, not its surface
+    if kind.reach == "ball":  # the ball must come within reach, not its surface
         centre = np.asarray(values["centre"], dtype=float)
         dist = np.array(
             [float(np.linalg.norm(centre + t * velocity - origin)) - float(values["radius"])

@@ -23,12 +23,12 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+import cgactl.control.compiled.task_eval as task_eval
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import stack_step
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, carry_entity, source_stamp
-from cgactl.control.compiled.task_eval import evaluate_task
 from cgactl.ik import kernels as ik
 from cgactl.ik.kernels import (
     clamp,
@@ -43,55 +43,6 @@ FloatArray = NDArray[np.float64]
 
 
 @njit(cache=True)
-def _stacked(
-    data: FloatArray, rows: FloatArray, homes: FloatArray, q: FloatArray, r: FloatArray,
-    J: FloatArray, work: FloatArray, jac: FloatArray, ind: FloatArray, bas: FloatArray,
-) -> float:  # fmt: skip  # pragma: no cover - compiled
-    """Every task's residual into ``r (m,)`` and Jacobian into ``J (m, dof)`` at q; returns
-    ``|r|²``, or inf when a task cannot be evaluated or the kinematics is not finite."""
-    dof = q.shape[0]
-    pose = np.empty((4, 4))
-    pl = np.empty(9)
-    JL = np.empty((6, dof))
-    Jxw = np.empty((6, dof))
-    kinematics_one(data, q, pose, pl, JL, Jxw)
-    XS = np.zeros((32, dof + 1))
-    LS = np.zeros((32, dof + 1))
-    x, dx = np.empty(32), np.empty((32, dof))
-    point = line = False
-    for i in range(rows.shape[0]):
-        code = rows[i, tl.T_CODE]
-        for c in tl.USES_POINT:
-            point = point or code == c
-        for c in tl.USES_LINE:
-            line = line or code == c
-    if point:
-        carry_entity(data, q, homes[0], x, dx, XS)
-    if line:
-        carry_entity(data, q, homes[1], x, dx, LS)
-    ref = np.zeros(lay.REF_SIZE)
-    now, rate, now2, rate2 = np.empty(32), np.empty(32), np.empty(32), np.empty(32)
-    B = np.empty(6)
-    ff = np.empty(jac.shape[0])
-    at = 0
-    for i in range(rows.shape[0]):
-        if evaluate_task(rows[i], q, 0.0, ref, pl, JL, Jxw, pose, XS, LS, now, rate, now2, rate2,
-                         B, work, jac, ff, ind, bas) != lay.OK:  # fmt: skip
-            return math.inf
-        for k in range(int(rows[i, tl.T_DIM])):
-            r[at] = work[k]
-            for j in range(dof):
-                J[at, j] = jac[k, j]
-            at += 1
-    total = 0.0
-    for k in range(r.shape[0]):
-        if not math.isfinite(r[k]):
-            return math.inf
-        total += r[k] * r[k]
-    return total
-
-
-@njit(cache=True)
 def _within(r: FloatArray, tolerance: float) -> bool:  # pragma: no cover - compiled
     for k in range(r.shape[0]):  # noqa: SIM110 - a loop, not a generator, in compiled code
         if not abs(r[k]) <= tolerance:
@@ -102,6 +53,55 @@ def _within(r: FloatArray, tolerance: float) -> bool:  # pragma: no cover - comp
 def _entry_point(stamp: str) -> Any:
     """The kernel as a closure over ``stamp``, the SHA-256 of the modules it calls into (numba's
     cache keys a function by its own file only; see :mod:`cgactl.control.compiled.stack_step`)."""
+
+    @njit(cache=True)
+    def _stacked(
+        data: FloatArray, rows: FloatArray, homes: FloatArray, q: FloatArray, r: FloatArray,
+        J: FloatArray, work: FloatArray, jac: FloatArray, ind: FloatArray, bas: FloatArray,
+    ) -> float:  # fmt: skip  # pragma: no cover - compiled
+        """Every task's residual into ``r (m,)`` and Jacobian into ``J (m, dof)`` at q; returns
+        ``|r|²``, or inf when a task cannot be evaluated or the kinematics is not finite."""
+        _ = stamp  # part of numba's cache key (the task dispatch it calls)
+        dof = q.shape[0]
+        pose = np.empty((4, 4))
+        pl = np.empty(9)
+        JL = np.empty((6, dof))
+        Jxw = np.empty((6, dof))
+        kinematics_one(data, q, pose, pl, JL, Jxw)
+        XS = np.zeros((32, dof + 1))
+        LS = np.zeros((32, dof + 1))
+        x, dx = np.empty(32), np.empty((32, dof))
+        point = line = False
+        for i in range(rows.shape[0]):
+            point = point or rows[i, tl.T_READS_POINT] == 1.0
+            line = line or rows[i, tl.T_READS_LINE] == 1.0
+        if point:
+            carry_entity(data, q, homes[0], x, dx, XS)
+        if line:
+            carry_entity(data, q, homes[1], x, dx, LS)
+        ref = np.zeros(lay.REF_SIZE)
+        now, rate, now2, rate2 = np.empty(32), np.empty(32), np.empty(32), np.empty(32)
+        B = np.empty(6)
+        ff = np.empty(jac.shape[0])
+        at = 0
+        for i in range(rows.shape[0]):
+            code = task_eval.evaluate_task(
+                rows[i], q, 0.0, ref, pl, JL, Jxw, pose, XS, LS, now, rate, now2, rate2, B, work,
+                jac, ff, ind, bas,
+            )  # fmt: skip
+            if code != lay.OK:
+                return math.inf
+            for k in range(int(rows[i, tl.T_DIM])):
+                r[at] = work[k]
+                for j in range(dof):
+                    J[at, j] = jac[k, j]
+                at += 1
+        total = 0.0
+        for k in range(r.shape[0]):
+            if not math.isfinite(r[k]):
+                return math.inf
+            total += r[k] * r[k]
+        return total
 
     @njit(cache=True, nogil=True)
     def solve_tasks(

@@ -38,7 +38,7 @@ def pack_tasks(chain: SerialChain, tasks: Sequence[Any]) -> tuple[FloatArray, Fl
         row = task_row(task, tl.row_size(max_dim), dof, False)
         if isinstance(row, str):
             raise InvalidInputError(row)
-        if row[tl.T_FOLLOW] == 1.0 or row[tl.T_CODE] == tl.LINE:
+        if row[tl.T_FOLLOW] == 1.0:
             raise InvalidInputError(
                 f"task {name!r} follows the study's reference; give it a fixed target for IK"
             )

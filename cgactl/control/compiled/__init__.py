@@ -13,11 +13,29 @@ public ``step`` runs the compiled step too (:mod:`.outputs`: the same ``ControlO
 Python objects remain the readable reference path, held equal by the tests.
 """
 
-from cgactl.control.compiled.form import controller_form
-from cgactl.control.compiled.path import PATHS, active_path, use_path
-from cgactl.control.compiled.reference import reference_params
-from cgactl.control.compiled.task_form import StackForm, stack_form
-from cgactl.control.compiled.task_stepper import CompiledTaskStep
+from importlib import import_module
+from typing import Any
+
+#: Public name → the module that defines it (imported on first use, so that a task's file can
+#: import the row layout and the kernel pieces of this package without importing the engine).
+_LAZY = {
+    "PATHS": "path",
+    "active_path": "path",
+    "use_path": "path",
+    "controller_form": "form",
+    "reference_params": "reference",
+    "StackForm": "task_form",
+    "stack_form": "task_form",
+    "CompiledTaskStep": "task_stepper",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(import_module(f"{__name__}.{module}"), name)
+
 
 __all__ = [
     "PATHS",

@@ -29,6 +29,8 @@ from numba import njit
 from numba.core.registry import CPUDispatcher
 from numpy.typing import NDArray
 
+from cgactl.control.compiled import task_eval
+
 FloatArray = NDArray[np.float64]
 Loop = Callable[[Any, FloatArray, float, int, int, bool], tuple[int, int]]
 _ROOT = Path(__file__).resolve().parents[2]
@@ -41,7 +43,7 @@ def _stamp() -> str:
     """SHA-256 of every source a compiled step may call: numba's cache keys a function by its
     own file and closure values, not by the functions it calls, so a change there compiles the
     loops afresh instead of loading stale ones."""
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(task_eval.STAMP.encode())  # the task dispatch, plugins' kernels too
     for part in _SOURCES:
         path = _ROOT / part
         for f in sorted(path.rglob("*.py")) if path.is_dir() else [path]:

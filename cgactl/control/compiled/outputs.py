@@ -218,7 +218,7 @@ class TaskOutputStep(CopiedStep):
         self.dof = dof = f.dof
         self.names = f.names
         total, ni = int(f.solve_rows), int(f.independent)
-        tasks = [(int(r[tl.T_DIM]), int(r[tl.T_NIND]), r[tl.T_CODE] == tl.AXIS_THROUGH_POINT)
+        tasks = [(int(r[tl.T_DIM]), int(r[tl.T_NIND]), r[tl.T_BASIS] == 1.0)
                  for r in f.rows]  # fmt: skip
         mats, cubes, vecs = s.mats, s.cubes, s.vecs
         parts: list[tuple[str, FloatArray, int]] = [

@@ -56,7 +56,7 @@ def level_rows(
         root = row[tl.T_ROOT] if scale else 1.0
         for k in range(dim):
             tmp[k] = FF[i, k] - row[tl.T_GAIN + k] * RES[i, k]
-        if row[tl.T_CODE] == tl.AXIS_THROUGH_POINT:  # solved on its independent rows
+        if row[tl.T_BASIS] == 1.0:  # solved on its independent rows
             for a in range(nind):
                 acc = 0.0
                 for k in range(dim):
@@ -117,9 +117,7 @@ def solve_stack(
     first = 0
     for p in range(starts[0], starts[1]):
         i = order[p]
-        first += int(
-            rows[i, tl.T_NIND] if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT else rows[i, tl.T_DIM]
-        )
+        first += int(rows[i, tl.T_NIND] if rows[i, tl.T_BASIS] == 1.0 else rows[i, tl.T_DIM])
     if stack[tl.S_COLD] == 1.0:  # structurally dependent rows: a warm start's rotations
         known = pinv(JA, first, dof, alpha, rtol, P, W, V, s, sig)  # amplify their round-off
     else:
@@ -152,11 +150,7 @@ def solve_stack(
             mk = 0
             for p in range(starts[lev], starts[lev + 1]):
                 i = order[p]
-                mk += int(
-                    rows[i, tl.T_NIND]
-                    if rows[i, tl.T_CODE] == tl.AXIS_THROUGH_POINT
-                    else rows[i, tl.T_DIM]
-                )
+                mk += int(rows[i, tl.T_NIND] if rows[i, tl.T_BASIS] == 1.0 else rows[i, tl.T_DIM])
             for k in range(mk):  # J_sec = J_k N and the residual v_k − J_k q̇
                 acc = 0.0
                 for b in range(dof):

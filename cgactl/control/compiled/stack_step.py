@@ -31,7 +31,6 @@ from cgactl.chain.entity_jacobian import entity_jacobian_one
 from cgactl.chain.kernels import kinematics_one
 from cgactl.control.compiled.linalg import finite_rows
 from cgactl.control.compiled.stack_solve import solve_stack
-from cgactl.control.compiled.task_eval import evaluate_rows
 from cgactl.control.tasks import products
 
 FloatArray = NDArray[np.float64]
@@ -87,7 +86,7 @@ def _entry_point(stamp: str) -> Any:
         if stack[tl.S_LINE] == 1.0:
             carry_entity(chain, q, homes[1], vecs[tl.V_L], mats[tl.M_DL], mats[tl.M_LS])
         # ---- every task and monitor (TaskController.velocity)
-        code = evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
+        code: int = task_eval.evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
         if code != lay.OK:
             return code
         # ---- the levels' solve and the diagnostics (stack_solve.solve_stack)
@@ -105,6 +104,6 @@ def source_stamp(*modules: ModuleType) -> str:
 
 
 #: SHA-256 of the modules the step calls into.
-SOURCE_STAMP = source_stamp(task_eval, stack_solve, linalg, products, kernels, ck,
+SOURCE_STAMP = task_eval.STAMP + source_stamp(stack_solve, linalg, products, kernels, ck,
                             motor_algebra, entity_jacobian, basis, conformal, lay, tl)  # fmt: skip
 stack_step = _entry_point(SOURCE_STAMP)

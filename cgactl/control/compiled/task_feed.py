@@ -39,6 +39,7 @@ import cgactl.control.compiled.linalg as linalg
 import cgactl.control.compiled.reference as reference
 import cgactl.control.compiled.stack_solve as stack_solve
 import cgactl.control.compiled.stack_step as stack_step
+import cgactl.control.compiled.task_eval as task_eval
 import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.kernels import packed_size
 from cgactl.chain.serial_chain import SerialChain
@@ -48,7 +49,6 @@ from cgactl.control.compiled.linalg import finite_rows
 from cgactl.control.compiled.reference import PARAMS_SIZE, sample
 from cgactl.control.compiled.stack_solve import solve_stack
 from cgactl.control.compiled.stack_step import source_stamp
-from cgactl.control.compiled.task_eval import evaluate_rows
 from cgactl.control.compiled.task_form import StackForm, list_form
 from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.controller import TrackingController
@@ -223,7 +223,7 @@ def _entry_point(stamp: str) -> Any:
         if not (finite_rows(mats[tl.M_JXW], 6) and finite_rows(mats[tl.M_JL], 6)):
             return lay.FAIL_KIN
         if stack[tl.S_EVALUATE] == 1.0:  # the tasks on the fed kinematics, at t [s]
-            code = evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
+            code = task_eval.evaluate_rows(rows, q, t, ref, mats, cubes, vecs)
             if code != lay.OK:
                 return int(code)
         if not record:

@@ -1,7 +1,8 @@
 """Compiled forms of task-list controllers: a :class:`~cgactl.control.tasks.TaskController` over
 a :class:`~cgactl.SerialChain` whose :class:`~cgactl.control.tasks.TaskStack` holds only the
-shipped task classes packs into rows of numbers (:mod:`.task_layout`); anything else (a plugin's
-task, a subclass, another kinematics provider) has none, and :func:`stack_form` says why. Over
+task types with a registered kernel packs into rows of numbers (:mod:`.task_layout`), each by
+its record's packer (:mod:`cgactl.control.tasks.kernel`); anything else (a task without a
+kernel, a subclass, another kinematics provider) has none, and :func:`stack_form` says why. Over
 a provider that evaluates the tasks itself (a kinematics feed, :mod:`.task_feed`) the rows give
 the solve its numbers (:func:`list_form`)."""
 
@@ -16,49 +17,14 @@ from numpy.typing import NDArray
 import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up_coefficients
+from cgactl.control.compiled.task_eval import dispatched
 from cgactl.control.dls import DampedPinv, PlainPinv
-from cgactl.control.tasks import (
-    EQUALITY,
-    AbovePlane,
-    AxisInPlane,
-    AxisOnLine,
-    AxisTangentToSphere,
-    AxisThroughPoint,
-    DirectionTask,
-    InsideSphere,
-    LineTask,
-    OutsideSphere,
-    PointOnCircle,
-    PointOnLine,
-    PointOnPlane,
-    PointOnSphere,
-    PoseTask,
-    PositionTask,
-    PostureTask,
-    TaskController,
-    TaskStack,
-)
+from cgactl.control.tasks import EQUALITY, TaskController, TaskStack
+from cgactl.control.tasks.kernel import kernel_of
 from cgactl.entities.line import plucker_to_blades
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-CODES: dict[type, float] = {
-    PositionTask: tl.POSITION, DirectionTask: tl.DIRECTION, LineTask: tl.LINE,
-    PoseTask: tl.POSE, PostureTask: tl.POSTURE, PointOnPlane: tl.POINT_ON_PLANE,
-    PointOnSphere: tl.POINT_ON_SPHERE, PointOnLine: tl.POINT_ON_LINE,
-    PointOnCircle: tl.POINT_ON_CIRCLE, AxisThroughPoint: tl.AXIS_THROUGH_POINT,
-    AxisOnLine: tl.AXIS_ON_LINE, AxisInPlane: tl.AXIS_IN_PLANE,
-    OutsideSphere: tl.OUTSIDE_SPHERE, InsideSphere: tl.INSIDE_SPHERE,
-    AbovePlane: tl.ABOVE_PLANE, AxisTangentToSphere: tl.AXIS_TANGENT_TO_SPHERE,
-}  # fmt: skip
-
-
-#: Tasks solved on exactly their independent rows (the Jacobian is those rows, or the look-at
-#: task's basis puts them there): a first level of only these, unscaled, that is also the
-#: measured set, gives the diagnostics' singular values from its own SVD.
-SAME_ROWS = (tl.POSITION, tl.POSE, tl.POINT_ON_PLANE, tl.POINT_ON_SPHERE, tl.POINT_ON_CIRCLE,
-             tl.AXIS_THROUGH_POINT, tl.AXIS_IN_PLANE, tl.AXIS_TANGENT_TO_SPHERE)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -100,62 +66,38 @@ class StackForm:
         return tl.fed_workspace(self.dof, n, self.max_dim, self.solve_rows, self.independent)
 
 
-def _entity(row: FloatArray, slot: int, moving: Any) -> None:
-    """A MovingEntity's coefficients, generator and velocity into the row."""
-    row[slot : slot + 32] = moving.entity
-    row[tl.T_GEN : tl.T_GEN + 32] = moving.generator
-    row[tl.T_VEL : tl.T_VEL + 3] = moving.velocity
-    row[tl.T_MOVING] = 1.0 if moving.moving else 0.0
-
-
 def task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:
-    """The row of one task, or why it has none."""
-    code = CODES.get(type(task))
-    if code is None:
-        return f"task {task.name!r} ({type(task).__name__}) has no compiled form"
+    """The row of one task (the header, then its record's packer), or why it has none."""
+    record = kernel_of(task)
+    if isinstance(record, str):
+        return record
+    why = dispatched(record)
+    if why is not None:
+        return f"task {task.name!r} ({type(task).__name__}) has no compiled form: {why}"
     row = np.zeros(size)
     dim = int(task.dim)
     # an inequality (a monitor here) carries its one row as its TaskValue's independent rows
     nind = int(task.independent_rows) if task.kind == EQUALITY else dim
-    row[tl.T_CODE], row[tl.T_DIM], row[tl.T_NIND] = code, dim, nind
+    row[tl.T_CODE], row[tl.T_DIM], row[tl.T_NIND] = record.code, dim, nind
+    row[tl.T_READS_POINT] = 1.0 if record.reads_point else 0.0
+    row[tl.T_READS_LINE] = 1.0 if record.reads_line else 0.0
+    row[tl.T_BASIS] = 1.0 if record.basis else 0.0
     row[tl.T_GAIN : tl.T_GAIN + dim] = task.gain
     if scaled and task.weight != 1.0:
         row[tl.T_SCALE], row[tl.T_ROOT] = 1.0, np.sqrt(task.weight)
-    if code in (tl.POSITION, tl.POSE):
-        row[tl.T_FOLLOW] = 1.0 if task.point is None else 0.0
-        if task.point is not None:
-            row[tl.T_POINT : tl.T_POINT + 3] = task.point
-        row[tl.T_VEL : tl.T_VEL + 3] = task.velocity
-        if code == tl.POSE:
-            row[tl.T_ENT2 : tl.T_ENT2 + 32] = task.target_reverse
-    elif code == tl.DIRECTION:
-        row[tl.T_FOLLOW] = 1.0 if task.direction is None else 0.0
-        if task.direction is not None:
-            row[tl.T_POINT : tl.T_POINT + 3] = task.direction
-    elif code == tl.POSTURE:
-        if task.q_ref.shape != (dof,):
-            return f"task {task.name!r}: q_ref has {task.dim} joints, the chain {dof}"
-        row[tl.T_GAIN + dof : tl.T_GAIN + 2 * dof] = task.q_ref
-    elif code == tl.POINT_ON_CIRCLE:
-        _entity(row, tl.T_ENT, task.plane)
-        _entity(row, tl.T_ENT2, task.sphere)
-        row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = task.radius, task.radius_sq
-    elif code == tl.AXIS_THROUGH_POINT:
-        _entity(row, tl.T_ENT, task.entity)
-    elif code != tl.LINE:  # a target entity: plane, sphere or line
-        target = task.target
-        _entity(row, tl.T_ENT, target.entity)
-        if code in (tl.POINT_ON_SPHERE, tl.OUTSIDE_SPHERE, tl.INSIDE_SPHERE,
-                    tl.AXIS_TANGENT_TO_SPHERE):  # fmt: skip
-            row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = target.radius, target.radius_sq
-        if code == tl.POINT_ON_LINE:
-            row[tl.T_ACROSS : tl.T_ACROSS + 6] = np.asarray(task.across).ravel()
-    return row
+    problem = record.pack(task, row, dof)
+    return row if problem is None else problem
 
 
-def _solve_rows(row: FloatArray) -> int:
-    code = row[tl.T_CODE]
-    return int(row[tl.T_NIND] if code == tl.AXIS_THROUGH_POINT else row[tl.T_DIM])
+def solve_rows(row: FloatArray) -> int:
+    """Rows a task contributes to its level's solve: its independent rows when it is solved in
+    its basis, else its residual rows."""
+    return int(row[tl.T_NIND] if row[tl.T_BASIS] == 1.0 else row[tl.T_DIM])
+
+
+def _same_rows(task: Any) -> bool:
+    record = kernel_of(task)
+    return not isinstance(record, str) and record.same_rows
 
 
 def stack_form(controller: Any) -> StackForm | str:
@@ -214,12 +156,12 @@ def list_form(
     numbers[tl.S_HMEAS] = 0.0 if stack.h_measure == "position" else 1.0
     numbers[tl.S_EXACT] = 1.0 if stack.exact_null else 0.0
     numbers[tl.S_EP], numbers[tl.S_EO] = offsets
-    codes = set(table[:, tl.T_CODE].tolist())
     if chain is not None:
-        numbers[tl.S_POINT] = 1.0 if codes & set(tl.USES_POINT) else 0.0
-        numbers[tl.S_LINE] = 1.0 if codes & set(tl.USES_LINE) else 0.0
+        numbers[tl.S_POINT] = float(table[:, tl.T_READS_POINT].max())
+        numbers[tl.S_LINE] = float(table[:, tl.T_READS_LINE].max())
     first = list(stack.levels[0])
-    same = [i for i in first if table[i, tl.T_CODE] in SAME_ROWS and table[i, tl.T_SCALE] == 0.0]
+    same = [i for i, task in enumerate(every)
+            if i in first and _same_rows(task) and table[i, tl.T_SCALE] == 0.0]  # fmt: skip
     numbers[tl.S_REUSE] = 1.0 if first == list(stack.measured) == same else 0.0
     order = np.array([i for level in stack.levels for i in level], dtype=np.int64)
     starts = np.cumsum([0, *(len(level) for level in stack.levels)]).astype(np.int64)
@@ -229,6 +171,6 @@ def list_form(
         chain=np.zeros(0) if chain is None else chain, stack=numbers, rows=table, order=order,
         starts=starts, measured=measured, homes=np.zeros((2, 32)) if homes is None else homes,
         offsets=columns, names=tuple(t.name for t in every), dof=dof, max_dim=max_dim,
-        solve_rows=sum(_solve_rows(table[i]) for i in order),
+        solve_rows=sum(solve_rows(table[i]) for i in order),
         independent=sum(int(table[i, tl.T_NIND]) for i in measured),
     )  # fmt: skip

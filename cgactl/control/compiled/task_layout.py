@@ -3,7 +3,8 @@ the diagnostics and the work arrays (one place for every index).
 
 A task row holds its type code, sizes and flags, its target (a point or direction, an entity's
 32 coefficients and the generator ``v e∞`` of its translation at ``v`` [m/s]), its gains
-[1/s] and, for a posture, q_ref; what each type reads is in :mod:`.task_eval`.
+[1/s] and, for a posture, q_ref; what each type reads is in its kernel, in the task's own
+file (:mod:`cgactl.control.tasks.kernel`).
 """
 
 from __future__ import annotations
@@ -13,17 +14,6 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-# ---- task type codes (the shipped classes of cgactl.control.tasks)
-POSITION, DIRECTION, LINE, POSE, POSTURE = 0.0, 1.0, 2.0, 3.0, 4.0
-POINT_ON_PLANE, POINT_ON_SPHERE, POINT_ON_LINE, POINT_ON_CIRCLE = 5.0, 6.0, 7.0, 8.0
-AXIS_THROUGH_POINT, AXIS_ON_LINE, AXIS_IN_PLANE = 9.0, 10.0, 11.0
-OUTSIDE_SPHERE, INSIDE_SPHERE, ABOVE_PLANE = 12.0, 13.0, 14.0
-AXIS_TANGENT_TO_SPHERE = 15.0
-#: codes that read the carried tool point X' and dX'/dq, or the tool line L' and dL'/dq
-USES_POINT = (POINT_ON_PLANE, POINT_ON_SPHERE, POINT_ON_LINE, POINT_ON_CIRCLE, AXIS_IN_PLANE,
-              OUTSIDE_SPHERE, INSIDE_SPHERE, ABOVE_PLANE)  # fmt: skip
-USES_LINE = (AXIS_THROUGH_POINT, AXIS_ON_LINE, AXIS_IN_PLANE, AXIS_TANGENT_TO_SPHERE)
 
 # ---- one task row
 T_CODE = 0
@@ -36,13 +26,16 @@ T_ROOT = 6
 T_RADIUS = 7  # [m] sphere or circle radius
 T_RADIUS_SQ = 8  # s² of the sphere entity (ρ² for weight 1)
 T_PLAIN = 9  # 1: a position residual is x' − x_ref (a TaskLaw's error_path 'numpy'), else eq. 29
-T_VEL = 10  # (3,) [m/s]
-T_POINT = 13  # (3,) target point [m] or unit direction
-T_ACROSS = 16  # (2, 3) row-major: a fixed basis across a target line
-T_GEN = 22  # (32,) v e∞
-T_ENT = 54  # (32,) the target entity at t = 0
-T_ENT2 = 86  # (32,) a second entity (a circle's sphere) or the pose's reversed target rotor
-T_GAIN = 118  # (dim,) gains; a posture's q_ref (dof,) follows at T_GAIN + dof
+T_READS_POINT = 10  # 1: the kernel reads the carried tool point X' and dX'/dq
+T_READS_LINE = 11  # 1: the kernel reads the carried tool line L' and dL'/dq
+T_BASIS = 12  # 1: solved on its T_NIND independent rows in the basis its kernel writes
+T_VEL = 13  # (3,) [m/s]
+T_POINT = 16  # (3,) target point [m] or unit direction
+T_ACROSS = 19  # (2, 3) row-major: a fixed basis across a target line
+T_GEN = 25  # (32,) v e∞
+T_ENT = 57  # (32,) the target entity at t = 0
+T_ENT2 = 89  # (32,) a second entity (a circle's sphere) or the pose's reversed target rotor
+T_GAIN = 121  # (dim,) gains; a posture's q_ref (dof,) follows at T_GAIN + dof
 
 
 def row_size(max_dim: int) -> int:

@@ -6,12 +6,20 @@ velocity damper ``ḣ ≥ −γ h``: the distance to the plane may shrink at mos
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 from numpy.typing import ArrayLike
 
 from cgactl.control.tasks.base import InequalityBase, TaskInput, TaskValue
-from cgactl.control.tasks.point_on_plane import PlaneTarget, point_plane_value
+from cgactl.control.tasks.kernel import TaskKernel, shipped
+from cgactl.control.tasks.point_on_plane import (
+    PlaneTarget,
+    pack_plane,
+    plane_kernel,
+    point_plane_value,
+)
+from cgactl.control.tasks.schema import NORMAL, OFFSET, TaskKind, shipped_kind, target_args
 
 
 class AbovePlane(InequalityBase):
@@ -34,3 +42,16 @@ class AbovePlane(InequalityBase):
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         return point_plane_value(state, self.target)
+
+
+KERNEL = shipped(TaskKernel(AbovePlane, 14.0, plane_kernel, pack_plane, reads_point=True))
+
+
+def _build(v: Mapping[str, Any]) -> AbovePlane:
+    return AbovePlane(normal=v["normal"], offset=v["offset"], **target_args(v, inequality=True))
+
+
+STUDY = shipped_kind(TaskKind(
+    "above_plane", "tool point in the half-space n·x ≥ d: n·x' − d ≥ 0 [length] (QP only)",
+    (NORMAL, OFFSET), _build, entity="plane", inequality=True,
+))  # fmt: skip

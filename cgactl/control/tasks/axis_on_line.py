@@ -9,17 +9,25 @@ the two direction rows tangent to n' and the two of the closest point c' = n' ×
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl.control.tasks.base import TaskBase, TaskInput, TaskValue
+from cgactl.control.tasks.kernel import TaskKernel, shipped
 from cgactl.control.tasks.line import line_independent_rows
 from cgactl.control.tasks.point_on_line import LineTarget
+from cgactl.control.tasks.schema import DIRECTION, POINT, TaskKind, shipped_kind, target_args
 from cgactl.entities.line import blades_to_plucker
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 _ZERO6 = np.zeros(6)
 
 
@@ -58,3 +66,56 @@ class AxisOnLine(TaskBase):
         )
         line = np.asarray(blades_to_plucker(L), dtype=np.float64)
         return TaskValue(e, J, rate, line_independent_rows(line, J))
+
+
+@njit(cache=True)
+def axis_line_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :class:`AxisOnLine`: L' − L (Plücker), dL'/dq and the line's four rows."""
+    LS = kin[tp.KIN_LS]
+    now, rate, B = work[tp.WORK_NOW], work[tp.WORK_RATE], work[tp.WORK_B]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    dof = q.shape[0]
+    tp.entity_at(row, tl.T_ENT, t, now, rate)
+    diff = np.empty((32, 1))
+    for i in range(32):
+        diff[i, 0] = LS[i, 0] - now[i]
+    tp.plucker(diff, 0, res, 0)
+    col = np.empty(6)
+    for j in range(dof):
+        tp.plucker(LS, 1 + j, col, 0)
+        for k in range(6):
+            jac[k, j] = col[k]
+    if row[tl.T_MOVING] == 1.0:
+        rr = np.empty((32, 1))
+        rr[:, 0] = rate
+        tp.plucker(rr, 0, ff, 0)
+    else:
+        for k in range(6):
+            ff[k] = 0.0
+    line = np.empty(6)
+    tp.plucker(LS, 0, line, 0)
+    tp.line_rows(line, jac[:6], B, ind)
+    return lay.OK
+
+
+def pack_axis_line(task: AxisOnLine, row: FloatArray, dof: int) -> None:
+    """The target line (a moving entity) into the row."""
+    tp.pack_entity(row, tl.T_ENT, task.target.entity)
+
+
+KERNEL = shipped(TaskKernel(AxisOnLine, 10.0, axis_line_kernel, pack_axis_line,
+                            reads_line=True))  # fmt: skip
+
+
+def _build(v: Mapping[str, Any]) -> AxisOnLine:
+    return AxisOnLine(point=v["point"], direction=v["direction"], **target_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "axis_on_line", "tool axis onto a line, same orientation: L' − L on six Plücker rows (4 "
+    "independent)",
+    (POINT, DIRECTION), _build, entity="line", unit="1, length", reach="entity",
+))  # fmt: skip

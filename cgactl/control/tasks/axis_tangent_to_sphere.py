@@ -16,18 +16,26 @@ rather than pick one; the compiled step fails on the same test and its Python re
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl import kernels
 from cgactl.control.tasks.base import TaskBase, TaskInput, TaskValue
-from cgactl.control.tasks.point_on_sphere import SphereTarget
+from cgactl.control.tasks.kernel import TaskKernel, shipped
+from cgactl.control.tasks.point_on_sphere import SphereTarget, pack_sphere
 from cgactl.control.tasks.products import columns, stacked
+from cgactl.control.tasks.schema import CENTRE, RADIUS, TaskKind, shipped_kind, target_args
 from cgactl.errors import DegenerateGeometryError
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 #: [m] a distance from the centre to the tool axis at or below which the axis passes through it.
 THROUGH_CENTRE_TOL = 1e-9
 THROUGH_CENTRE = "the tool axis passes through the sphere's centre (the gradient is undefined)"
@@ -69,3 +77,47 @@ class AxisTangentToSphere(TaskBase):
         if self.target.entity.moving:
             rate[0] = -float(w @ kernels.inner(s_rate, L)[1:4]) / d
         return TaskValue(np.array([d - self.target.radius]), J, rate, J)
+
+
+@njit(cache=True)
+def tangent_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :class:`AxisTangentToSphere`: |s·L'| − ρ from the e1..e3 part of s·L'."""
+    LS = kin[tp.KIN_LS]
+    now, rate = work[tp.WORK_NOW], work[tp.WORK_RATE]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    dof = q.shape[0]
+    tp.entity_at(row, tl.T_ENT, t, now, rate)
+    values = tp.inner_columns(LS, now, False)
+    w1, w2, w3 = values[1, 0], values[2, 0], values[3, 0]
+    d = math.sqrt(w1 * w1 + w2 * w2 + w3 * w3)
+    if not d > THROUGH_CENTRE_TOL:
+        return lay.FAIL_TASK
+    res[0] = d - row[tl.T_RADIUS]
+    for j in range(dof):
+        jac[0, j] = (w1 * values[1, 1 + j] + w2 * values[2, 1 + j]
+                     + w3 * values[3, 1 + j]) / d  # fmt: skip
+        ind[0, j] = jac[0, j]
+    ff[0] = 0.0
+    if row[tl.T_MOVING] == 1.0:
+        pr = kernels.inner(rate, LS[:, 0].copy())
+        ff[0] = -(w1 * pr[1] + w2 * pr[2] + w3 * pr[3]) / d
+    return lay.OK
+
+
+KERNEL = shipped(TaskKernel(AxisTangentToSphere, 15.0, tangent_kernel, pack_sphere,
+                            reads_line=True, same_rows=True))  # fmt: skip
+
+
+def _build(v: Mapping[str, Any]) -> AxisTangentToSphere:
+    return AxisTangentToSphere(centre=v["centre"], radius=v["radius"], **target_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "axis_tangent_to_sphere",
+    "tool axis tangent to a sphere: |s·L'| − ρ = distance from c to the axis − ρ [length], "
+    "1 row (c off the tool axis: 'tip' needs a sideways tip_offset)",
+    (CENTRE, RADIUS), _build, entity="sphere",
+))  # fmt: skip

@@ -9,16 +9,24 @@ fixed target line use :class:`~cgactl.control.tasks.AxisOnLine`.
 
 from __future__ import annotations
 
-from typing import ClassVar
+from collections.abc import Mapping
+from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl.control.law import tangent_basis
 from cgactl.control.task_errors import orientation_error_cga_fast
 from cgactl.control.tasks.base import TaskBase, TaskInput, TaskValue
+from cgactl.control.tasks.kernel import TaskKernel, shipped
+from cgactl.control.tasks.schema import TaskKind, equality_args, shipped_kind
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 
 
 def line_independent_rows(line: FloatArray, J_L: FloatArray) -> FloatArray:
@@ -53,3 +61,50 @@ class LineTask(TaskBase):
         kin = state.kin
         e = orientation_error_cga_fast("line", kin.line, ref.line)
         return TaskValue(e, kin.J_L, ref.line_rate, line_independent_rows(kin.line, kin.J_L))
+
+
+@njit(cache=True)
+def line_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :class:`LineTask`: L' − L_ref (Plücker), J_L and the line's four rows."""
+    pl, JL = kin[tp.KIN_PL], kin[tp.KIN_JL]
+    B = work[tp.WORK_B]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    ref_line = np.zeros(6)
+    x1, x2, x3 = ref[lay.R_POS], ref[lay.R_POS + 1], ref[lay.R_POS + 2]  # ReferenceSample.line
+    u1, u2, u3 = ref[lay.R_VEL], ref[lay.R_VEL + 1], ref[lay.R_VEL + 2]
+    r1, r2, r3 = ref[lay.R_DIR], ref[lay.R_DIR + 1], ref[lay.R_DIR + 2]
+    w1, w2, w3 = ref[lay.R_RATE], ref[lay.R_RATE + 1], ref[lay.R_RATE + 2]
+    ref_line[0], ref_line[1], ref_line[2] = r1, r2, r3
+    ref_line[3], ref_line[4], ref_line[5] = (
+        x2 * r3 - x3 * r2,
+        x3 * r1 - x1 * r3,
+        x1 * r2 - x2 * r1,
+    )
+    ff[0], ff[1], ff[2] = w1, w2, w3  # and line_rate
+    ff[3] = (u2 * r3 - u3 * r2) + (x2 * w3 - x3 * w2)
+    ff[4] = (u3 * r1 - u1 * r3) + (x3 * w1 - x1 * w3)
+    ff[5] = (u1 * r2 - u2 * r1) + (x1 * w2 - x2 * w1)
+    tp.line_difference(pl, ref_line, JL, res, jac, 6)
+    tp.line_rows(pl[3:9].copy(), JL, B, ind)
+    return lay.OK
+
+
+def pack_line(task: LineTask, row: FloatArray, dof: int) -> None:
+    """A line task always follows the reference's line."""
+    row[tl.T_FOLLOW] = 1.0
+
+
+KERNEL = shipped(TaskKernel(LineTask, 2.0, line_kernel, pack_line))
+
+
+def _build(v: Mapping[str, Any]) -> LineTask:
+    return LineTask(**equality_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "line", "tool line on the reference line: L' − L_ref on six Plücker rows (4 independent)",
+    (), _build, reference=True, unit="1, length",
+))  # fmt: skip

@@ -6,12 +6,20 @@ Constraint value (1 row, [m]): the clearance ``sqrt(ρ² − 2 X'·s) − ρ`` =
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 from numpy.typing import ArrayLike
 
 from cgactl.control.tasks.base import InequalityBase, TaskInput, TaskValue
-from cgactl.control.tasks.point_on_sphere import SphereTarget, point_sphere_value
+from cgactl.control.tasks.kernel import TaskKernel, shipped
+from cgactl.control.tasks.point_on_sphere import (
+    SphereTarget,
+    pack_sphere,
+    point_sphere_value,
+    sphere_kernel,
+)
+from cgactl.control.tasks.schema import CENTRE, RADIUS, TaskKind, shipped_kind, target_args
 
 
 class OutsideSphere(InequalityBase):
@@ -34,3 +42,17 @@ class OutsideSphere(InequalityBase):
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         return point_sphere_value(state, self.target)
+
+
+KERNEL = shipped(TaskKernel(OutsideSphere, 12.0, sphere_kernel, pack_sphere, reads_point=True))
+
+
+def _build(v: Mapping[str, Any]) -> OutsideSphere:
+    return OutsideSphere(centre=v["centre"], radius=v["radius"], **target_args(v, inequality=True))
+
+
+STUDY = shipped_kind(TaskKind(
+    "outside_sphere",
+    "tool point outside a spherical obstacle: |x' − c| − ρ ≥ 0 [length] (QP only)",
+    (CENTRE, RADIUS), _build, entity="sphere", inequality=True,
+))  # fmt: skip

@@ -8,18 +8,26 @@ translating at v (ṁ = v × n). Independent rows: the two across n.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl import kernels
 from cgactl.control.law import tangent_basis
 from cgactl.control.tasks.base import TaskBase, TaskInput, TaskValue
+from cgactl.control.tasks.kernel import TaskKernel, shipped
 from cgactl.control.tasks.products import columns, stacked
+from cgactl.control.tasks.schema import DIRECTION, POINT, TaskKind, shipped_kind, target_args
 from cgactl.control.tasks.targets import MovingEntity, line_entity, line_target, velocity_vector
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 _ZERO3 = np.zeros(3)
 
 
@@ -63,3 +71,54 @@ class PointOnLine(TaskBase):
         J = values[:, 1:]
         rate = -kernels.inner(X, L_rate)[1:4] if self.target.entity.moving else _ZERO3
         return TaskValue(values[:, 0], J, rate, self.across @ J)
+
+
+@njit(cache=True)
+def point_line_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :class:`PointOnLine`: X'·L (3 rows) and its two rows across the line."""
+    XS = kin[tp.KIN_XS]
+    now, rate = work[tp.WORK_NOW], work[tp.WORK_RATE]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    dof = q.shape[0]
+    tp.entity_at(row, tl.T_ENT, t, now, rate)
+    values = tp.inner_columns(XS, now, True)
+    X = XS[:, 0].copy()
+    moving = row[tl.T_MOVING] == 1.0
+    lr = kernels.inner(X, rate)
+    for k in range(3):
+        res[k] = values[1 + k, 0]
+        ff[k] = -lr[1 + k] if moving else 0.0
+        for j in range(dof):
+            jac[k, j] = values[1 + k, 1 + j]
+    for a in range(2):
+        c1, c2, c3 = (
+            row[tl.T_ACROSS + 3 * a],
+            row[tl.T_ACROSS + 3 * a + 1],
+            row[tl.T_ACROSS + 3 * a + 2],
+        )
+        for j in range(dof):
+            ind[a, j] = c1 * jac[0, j] + c2 * jac[1, j] + c3 * jac[2, j]
+    return lay.OK
+
+
+def pack_point_line(task: PointOnLine, row: FloatArray, dof: int) -> None:
+    """The target line (a moving entity) and the fixed basis across it."""
+    tp.pack_entity(row, tl.T_ENT, task.target.entity)
+    row[tl.T_ACROSS : tl.T_ACROSS + 6] = np.asarray(task.across).ravel()
+
+
+KERNEL = shipped(TaskKernel(PointOnLine, 7.0, point_line_kernel, pack_point_line,
+                            reads_point=True))  # fmt: skip
+
+
+def _build(v: Mapping[str, Any]) -> PointOnLine:
+    return PointOnLine(point=v["point"], direction=v["direction"], **target_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "point_on_line", "tool point on a line: X'·L = n × (x' − p) [length], 3 rows (2 independent)",
+    (POINT, DIRECTION), _build, entity="line", reach="entity",
+))  # fmt: skip

@@ -7,18 +7,26 @@ translating at v.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl import kernels
 from cgactl.control.tasks.base import TaskBase, TaskInput, TaskValue
+from cgactl.control.tasks.kernel import TaskKernel, shipped
 from cgactl.control.tasks.products import columns, stacked
+from cgactl.control.tasks.schema import NORMAL, OFFSET, TaskKind, shipped_kind, target_args
 from cgactl.control.tasks.targets import MovingEntity, plane_target, velocity_vector
 from cgactl.entities.plane import plane
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 
 
 class PlaneTarget:
@@ -65,3 +73,43 @@ class PointOnPlane(TaskBase):
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         return point_plane_value(state, self.target)
+
+
+@njit(cache=True)
+def plane_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :func:`point_plane_value` (point_on_plane, above_plane)."""
+    XS = kin[tp.KIN_XS]
+    now, rate = work[tp.WORK_NOW], work[tp.WORK_RATE]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    dof = q.shape[0]
+    tp.entity_at(row, tl.T_ENT, t, now, rate)
+    values = tp.inner_columns(XS, now, True)
+    X = XS[:, 0].copy()
+    res[0] = values[0, 0]
+    for j in range(dof):
+        jac[0, j] = values[0, 1 + j]
+        ind[0, j] = values[0, 1 + j]
+    ff[0] = -kernels.inner(X, rate)[0] if row[tl.T_MOVING] == 1.0 else 0.0
+    return lay.OK
+
+
+def pack_plane(task: Any, row: FloatArray, dof: int) -> None:
+    """The target plane (a moving entity) into the row."""
+    tp.pack_entity(row, tl.T_ENT, task.target.entity)
+
+
+KERNEL = shipped(TaskKernel(PointOnPlane, 5.0, plane_kernel, pack_plane, reads_point=True,
+                            same_rows=True))  # fmt: skip
+
+
+def _build(v: Mapping[str, Any]) -> PointOnPlane:
+    return PointOnPlane(normal=v["normal"], offset=v["offset"], **target_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "point_on_plane", "tool point on a plane: X'·π = n·x' − d [length], 1 row",
+    (NORMAL, OFFSET), _build, entity="plane", reach="entity",
+))  # fmt: skip

@@ -8,19 +8,27 @@ r = |x' − c|; feed-forward ``(X'·ṡ)/r`` for a sphere translating at v. Unde
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl import kernels
 from cgactl.control.tasks.base import TaskBase, TaskInput, TaskValue
+from cgactl.control.tasks.kernel import TaskKernel, shipped
 from cgactl.control.tasks.products import columns, stacked
+from cgactl.control.tasks.schema import CENTRE, RADIUS, TaskKind, shipped_kind, target_args
 from cgactl.control.tasks.targets import MovingEntity, sphere_target, velocity_vector
 from cgactl.entities.sphere import sphere
 from cgactl.errors import DegenerateGeometryError
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 
 
 class SphereTarget:
@@ -75,3 +83,60 @@ class PointOnSphere(TaskBase):
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         return point_sphere_value(state, self.target)
+
+
+@njit(cache=True)
+def sphere_distance(
+    row: FloatArray, q: FloatArray, t: float, XS: FloatArray, now: FloatArray, rate: FloatArray,
+    res: FloatArray, jac: FloatArray, ff: FloatArray, ind: FloatArray, sign: float,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :func:`point_sphere_value`, times ``sign`` (−1: inside_sphere)."""
+    dof = q.shape[0]
+    tp.entity_at(row, tl.T_ENT, t, now, rate)
+    values = tp.inner_columns(XS, now, True)
+    X = XS[:, 0].copy()
+    r = math.sqrt(max(row[tl.T_RADIUS_SQ] - 2.0 * values[0, 0], 0.0))
+    if not r > 0.0:
+        return lay.FAIL_TASK
+    f = -1.0 / r
+    res[0] = sign * (r - row[tl.T_RADIUS])
+    for j in range(dof):
+        jac[0, j] = sign * (values[0, 1 + j] * f)
+        ind[0, j] = jac[0, j]
+    ff[0] = 0.0
+    if row[tl.T_MOVING] == 1.0:
+        ff[0] = sign * (kernels.inner(X, rate)[0] / r)
+    return lay.OK
+
+
+@njit(cache=True)
+def sphere_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled point_on_sphere (and outside_sphere): |x' − c| − ρ."""
+    XS = kin[tp.KIN_XS]
+    now, rate = work[tp.WORK_NOW], work[tp.WORK_RATE]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    return sphere_distance(row, q, t, XS, now, rate, res, jac, ff, ind, 1.0)
+
+
+def pack_sphere(task: Any, row: FloatArray, dof: int) -> None:
+    """The target sphere (a moving entity), ρ [m] and s² into the row."""
+    target = task.target
+    tp.pack_entity(row, tl.T_ENT, target.entity)
+    row[tl.T_RADIUS], row[tl.T_RADIUS_SQ] = target.radius, target.radius_sq
+
+
+KERNEL = shipped(TaskKernel(PointOnSphere, 6.0, sphere_kernel, pack_sphere, reads_point=True,
+                            same_rows=True))  # fmt: skip
+
+
+def _build(v: Mapping[str, Any]) -> PointOnSphere:
+    return PointOnSphere(centre=v["centre"], radius=v["radius"], **target_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "point_on_sphere", "tool point on a sphere: |x' − c| − ρ [length], 1 row",
+    (CENTRE, RADIUS), _build, entity="sphere", reach="entity",
+))  # fmt: skip

@@ -11,22 +11,36 @@ about u (in the base frame). Jacobian ``[J_x; sgn(w) (w I − [v]×) J_w]`` with
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+import cgactl.control.compiled.layout as lay
+import cgactl.control.compiled.task_layout as tl
+import cgactl.control.compiled.task_parts as tp
 from cgactl import kernels
 from cgactl.basis import NAME_TO_INDEX
 from cgactl.chain.kernels import motor_from_pose
 from cgactl.control.task_errors import position_error_cga_fast
 from cgactl.control.tasks.base import TaskInput, TaskValue
-from cgactl.control.tasks.position import PositionTask
+from cgactl.control.tasks.kernel import TaskKernel, shipped
+from cgactl.control.tasks.position import PositionTask, pack_position, position_rows
+from cgactl.control.tasks.schema import (
+    TaskKind,
+    TaskParam,
+    equality_args,
+    moving_args,
+    shipped_kind,
+)
 from cgactl.errors import InvalidInputError
 from cgactl.multivector import Multivector
 from cgactl.validation import rigid_transform
 
 FloatArray = NDArray[np.float64]
+Arrays = tuple[FloatArray, ...]
 _E23, _E13, _E12 = NAME_TO_INDEX["e23"], NAME_TO_INDEX["e13"], NAME_TO_INDEX["e12"]
 _ZERO3 = np.zeros(3)
 
@@ -107,3 +121,60 @@ class PoseTask(PositionTask):
         e = np.concatenate([position_error_cga_fast(kin.position, x_ref), e_o])
         J = np.vstack([kin.J_x, J_o])
         return TaskValue(e, J, np.concatenate([rate, _ZERO3]), J)
+
+
+@njit(cache=True)
+def pose_kernel(
+    row: FloatArray, q: FloatArray, t: float, ref: FloatArray, kin: Arrays, work: Arrays,
+    out: Arrays,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled :class:`PoseTask`: the position rows, then :func:`pose_orientation`."""
+    pl, Jxw, pose = kin[tp.KIN_PL], kin[tp.KIN_JXW], kin[tp.KIN_POSE]
+    res, jac, ff, ind = out[tp.OUT_RES], out[tp.OUT_JAC], out[tp.OUT_FF], out[tp.OUT_IND]
+    position_rows(row, q, t, ref, pl, Jxw, res, jac, ff, ind)
+    dof = q.shape[0]
+    m = tp.motor_from_pose_nb(pose)
+    rotor = np.zeros(32)
+    rotor[0], rotor[tp.E23], rotor[tp.E13], rotor[tp.E12] = m[0], m[1], -m[2], m[3]
+    error = kernels.gp(rotor, row[tl.T_ENT2 : tl.T_ENT2 + 32].copy())
+    w = error[0]
+    v = np.array([-error[tp.E23], error[tp.E13], -error[tp.E12]])
+    sign = 1.0 if w >= 0.0 else -1.0
+    M = np.array([[w, v[2], -v[1]], [-v[2], w, v[0]], [v[1], -v[0], w]])
+    for a in range(3):
+        for b in range(3):
+            M[a, b] = sign * M[a, b]
+    for a in range(3):
+        res[3 + a] = 2.0 * sign * v[a]
+        ff[3 + a] = 0.0
+        for j in range(dof):
+            acc = M[a, 0] * Jxw[3, j] + M[a, 1] * Jxw[4, j] + M[a, 2] * Jxw[5, j]
+            jac[3 + a, j] = acc
+            ind[3 + a, j] = acc
+    return lay.OK
+
+
+def pack_pose(task: PoseTask, row: FloatArray, dof: int) -> None:
+    """The position's target, then the reversed target rotor R̃ (32 coefficients)."""
+    pack_position(task, row, dof)
+    row[tl.T_ENT2 : tl.T_ENT2 + 32] = task.target_reverse
+
+
+KERNEL = shipped(TaskKernel(PoseTask, 3.0, pose_kernel, pack_pose, same_rows=True))
+
+
+def _build(v: Mapping[str, Any]) -> PoseTask:
+    if v.get("point") is None:
+        return PoseTask(rotation=v["rotation"], **equality_args(v))
+    return PoseTask(v["point"], rotation=v["rotation"], **equality_args(v), **moving_args(v))
+
+
+STUDY = shipped_kind(TaskKind(
+    "pose", "tool frame at a pose: (x' − x_ref [length], 2 sgn(w) v of the error rotor w + v "
+    "[rad]), 6 rows",
+    (TaskParam("point", "point", "absent", "target point [length] (absent: the reference)",
+               tip=True),
+     TaskParam("rotation", "rotation", None, "target orientation: roll, pitch, yaw [rad] or "
+               "'tip'", tip=True)),
+    _build, entity="point", reference=True, unit="length, rad", reach="entity",
+))  # fmt: skip
