@@ -8,6 +8,7 @@ Conventions (docs/conventions.md): e1..e4 square to +1 and e5 to -1, ``einf = e4
 ``SerialChain.from_pinocchio`` when called.
 """
 
+import cgactl.numba_cache  # noqa: F401  # first: files the kernels before any is decorated
 from cgactl.chain.model_chain import ModelChain
 from cgactl.chain.result import ChainKinematics
 from cgactl.chain.serial_chain import SerialChain
