@@ -57,7 +57,7 @@ def test_every_shipped_type_has_both_records_and_they_name_each_other() -> None:
             [k.name for k in SHIPPED_KINDS].index(name)]  # fmt: skip
         record = kernel_of(task)
         assert isinstance(record, TaskKernel) and record.task_class is type(task)
-        assert type(task).kernel is record and record.code < PLUGIN_CODES
+        assert TASK_KERNELS.get(name) is record and record.code < PLUGIN_CODES
         assert task_eval.dispatched(record) is None
     codes = [TASK_KERNELS.get(n).code for n in names]
     assert len(set(codes)) == len(codes)

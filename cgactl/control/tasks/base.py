@@ -194,9 +194,8 @@ class TaskBase:
 
     type: ClassVar[str] = ""
     kind: ClassVar[str] = EQUALITY
-    #: the compiled form of this class (:class:`~cgactl.control.tasks.kernel.TaskKernel`), set
-    #: by its record; None: the class runs on the Python path, for the reason ``no_kernel``
-    kernel: ClassVar[Any] = None
+    #: why a class without a registered kernel record (:mod:`cgactl.control.tasks.kernel`)
+    #: runs on the Python path (shown in ``path_reason``)
     no_kernel: ClassVar[str] = ""
     dim: int = 0
     independent_rows: int = 0

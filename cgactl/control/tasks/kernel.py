@@ -1,9 +1,9 @@
 """The compiled form of a task type, held in the task's own file: its kernel, type code and
 packer (one record per type), and the registry the compiled engine builds its dispatch from.
 
-A task class names its record in ``kernel`` (a :class:`TaskKernel`, or None with the reason in
-``no_kernel``); the record names the class back, so a subclass (whose ``evaluate`` may differ)
-is not taken for it. The engine (:mod:`cgactl.control.compiled.task_eval`) calls the kernel of
+A record is found in the registry by its class's ``type`` and names that class, so a subclass
+(whose ``evaluate`` may differ) is not taken for it; a class without a record gives the reason
+in its ``no_kernel``. The engine (:mod:`cgactl.control.compiled.task_eval`) calls the kernel of
 every registered record from one generated dispatch, so a plugin's task registered in the
 entry-point group ``cgactl.task_kernels`` runs compiled like a shipped one:
 
@@ -92,8 +92,7 @@ TASK_KERNELS: Registry[TaskKernel] = Registry("task kernel", "cgactl.task_kernel
 
 
 def shipped(kernel: TaskKernel) -> TaskKernel:
-    """Register a shipped task's record under its type and give its class the record."""
-    kernel.task_class.kernel = kernel
+    """Register a shipped task's record under its type; returns it."""
     return TASK_KERNELS.register(kernel.type, kernel)
 
 
