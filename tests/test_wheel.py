@@ -6,6 +6,7 @@ whose extra is missing refused in one line."""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import venv
@@ -16,6 +17,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = ("baselines", "robots", "studies", "reports")
+#: what a build reads: the project file, the readme and the package with its linked folders
+BUILD_INPUTS = ("pyproject.toml", "README.md", "cgactl", *FOLDERS)
+#: never part of a build: caches and outputs other tests may be writing while the wheel builds
+NOT_SOURCES = shutil.ignore_patterns("__pycache__", "*.pyc", "out", "*.egg-info", "build")
 HEAVY = ("pinocchio", "casadi", "pandas", "scipy", "matplotlib", "meshcat", "qpsolvers", "dask")
 
 pytestmark = pytest.mark.slow
@@ -25,9 +30,18 @@ CLEAN_ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIR
 
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The wheel of a copy of the sources: pip builds in the tree it is given, and the checkout's
+    caches change under it while the other tests run beside this one."""
     out = tmp_path_factory.mktemp("wheel")
+    sources = tmp_path_factory.mktemp("sources")
+    for name in BUILD_INPUTS:
+        path = ROOT / name
+        if path.is_symlink() or path.is_file():
+            shutil.copy2(path, sources / name, follow_symlinks=False)
+        else:
+            shutil.copytree(path, sources / name, symlinks=True, ignore=NOT_SOURCES)
     done = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(out), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(out), str(sources)],
         capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
