@@ -4,7 +4,7 @@ residuals of the tasks,
     min_q ½ ‖r(q)‖²   s.t.  lower ≤ q ≤ upper,
 
 where r stacks, per task, the residual rows of its Euclidean twin (:mod:`baselines.
-euclidean_tasks`) written on casadi symbols: n·x − d (point on plane), n' − n_ref (direction),
+twins`) written on casadi symbols: n·x − d (point on plane), n' − n_ref (direction),
 |x − c| − ρ (point on sphere), n' × (p − c') (axis through point) and (n' − n_L, c' × n' − m_L)
 (axis on line), for the tool point x and the tool axis (n', c' = n' × m') carried by the chain's
 CGA motor on SX symbols. One NLP per list of task types (the targets are its parameters), reused

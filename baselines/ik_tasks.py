@@ -1,6 +1,6 @@
 """IK to geometric primitives on Pinocchio: the damped least-squares loop of
 :mod:`baselines.ik_loop` on the stacked residuals of the tasks' Euclidean twins
-(:mod:`baselines.euclidean_tasks`, distances and cross products on Pinocchio's kinematics; no
+(:mod:`baselines.twins`, distances and cross products on Pinocchio's kinematics; no
 cgactl algebra). The classical CLIK answer to "put the tool point on this plane".
 """
 
@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cgactl.baselines.euclidean_tasks import evaluate_twin
 from cgactl.baselines.ik_loop import LoopSettings, pinned_damped_step, solve_with_restarts
 from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
+from cgactl.baselines.twins import evaluate_twin
 from cgactl.control.tasks import TaskInput, ToolSource
 from cgactl.ik import TASK_TOLERANCE, IKResult, wrap_angles
 

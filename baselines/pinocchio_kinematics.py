@@ -241,15 +241,16 @@ class PinocchioKinematics:
     ) -> Callable[[FloatArray, float], None] | str:  # fmt: skip
         """The compiled task-list step's hook (:mod:`cgactl.control.compiled.task_feed`):
         ``fill(q, t)`` writes :meth:`kinematics` into ``kinematics`` as :meth:`kinematics_feed`
-        does, then the compiled Euclidean twins (:mod:`baselines.compiled_twins`) of ``tasks``
+        does, then the compiled Euclidean twins (:mod:`baselines.twins`) of ``tasks``
         at time t [s] and the reference sample in ``ref`` into ``values``; or why it cannot."""
         if type(self).evaluate_task is not PinocchioKinematics.evaluate_task:
             return f"{type(self).__name__} overrides evaluate_task"
-        from cgactl.baselines.compiled_twins import evaluate_twins, twin_rows
+        from cgactl.baselines.twins import compiled_twins, twin_rows
 
         rows = twin_rows(tasks, self.dof)
         if isinstance(rows, str):
             return rows
+        evaluate_twins = compiled_twins()
         fill = self.kinematics_feed(kinematics)
         if fill is None:
             return "its chain has a velocity basis or a mimic joint (no kinematics feed)"
@@ -262,9 +263,9 @@ class PinocchioKinematics:
 
     def evaluate_task(self, task: Any, state: Any) -> Any:
         """The controllers' hook for tasks on this provider: the Euclidean twin of ``task``
-        (:mod:`baselines.euclidean_tasks`, no cgactl algebra) at a
+        (:mod:`baselines.twins`, no cgactl algebra) at a
         :class:`cgactl.control.tasks.TaskInput` built from :meth:`kinematics`."""
-        from cgactl.baselines.euclidean_tasks import evaluate_twin
+        from cgactl.baselines.twins import evaluate_twin
 
         return evaluate_twin(task, state)
 

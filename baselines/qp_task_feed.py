@@ -1,7 +1,7 @@
 """The task QP fast path's tasks over a provider numba cannot call (Pinocchio): its ``task_feed``.
 
 The provider's ``task_feed`` hook (:mod:`cgactl.control.compiled.task_feed`; Pinocchio's fills
-its kinematics and runs the compiled Euclidean twins of :mod:`baselines.compiled_twins`) writes
+its kinematics and runs the compiled Euclidean twins of :mod:`baselines.twins`) writes
 the kinematics and every task's value into the flat buffers behind the work arrays
 (:func:`cgactl.control.compiled.task_layout.fed_workspace`); the rows of
 :mod:`baselines.qp_task_rows` follow in one numba call. The exact step's check at the

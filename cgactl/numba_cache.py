@@ -8,9 +8,11 @@ with when that module changes, and would load stale code. So this module files c
 (those of this package and of the folders it links) under one directory per digest of those
 modules: a changed layout or table compiles every kernel afresh. A changed kernel that another
 module's kernel calls is covered by the callers' stamps (:mod:`cgactl.control.compiled.stack_step`,
-:mod:`cgactl.control.compiled.integrate`). The base directory is ``$NUMBA_CACHE_DIR`` when it
-is set, else ``~/.cache/cgactl/numba``. Other packages' kernels are left to numba's own
-locators.
+:mod:`cgactl.control.compiled.integrate`). A folder whose kernels call each other across its
+files (one kernel per file and their shared pieces) is declared with :func:`freeze_folder`: its
+kernels are filed under the digest of all its sources as well. The base directory is
+``$NUMBA_CACHE_DIR`` when it is set, else ``~/.cache/cgactl/numba``. Other packages' kernels
+are left to numba's own locators.
 """
 
 from __future__ import annotations
@@ -38,6 +40,23 @@ def frozen_digest() -> str:
     return h.hexdigest()
 
 
+#: Folders declared by :func:`freeze_folder`: the folder → the SHA-256 of its ``*.py``.
+FOLDER_DIGESTS: dict[Path, str] = {}
+
+
+def freeze_folder(folder: Path) -> str:
+    """File the kernels of ``folder`` under the SHA-256 of all its ``*.py`` as well (numba keys
+    a kernel by its own file; kernels there call each other's files). Call it before the
+    folder's kernels are decorated (in its package's ``__init__``); returns the digest."""
+    folder = Path(folder).resolve()
+    h = hashlib.sha256()
+    for path in sorted(folder.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    FOLDER_DIGESTS[folder] = h.hexdigest()
+    return FOLDER_DIGESTS[folder]
+
+
 def cache_dir() -> Path:
     """The numba cache directory of this source tree's kernels."""
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "cgactl" / "numba")
@@ -60,7 +79,8 @@ class FrozenKeyedLocator(UserProvidedCacheLocator):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
         subpath: str = self.get_suitable_cache_subpath(py_file)  # type: ignore[no-untyped-call]
-        self._cache_path = str(CACHE_DIR / subpath)
+        folder = FOLDER_DIGESTS.get(Path(py_file).resolve().parent)
+        self._cache_path = str(CACHE_DIR / (f"{subpath}-{folder[:12]}" if folder else subpath))
 
     @classmethod
     def from_function(cls, py_func: Any, py_file: str) -> FrozenKeyedLocator | None:

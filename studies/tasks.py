@@ -5,8 +5,8 @@ describes the keys every table takes); this module registers them and checks the
 
 Another package adds a type through the entry-point group ``cgactl.tasks`` with a
 :class:`TaskKind` whose ``build(values)`` returns a task of ``cgactl.control.tasks``' protocol
-(and, for the ``pinocchio`` method, registers its Euclidean twin in
-``baselines.euclidean_tasks.EUCLIDEAN_TWINS``).
+(and, for the ``pinocchio`` method, registers its Euclidean twin, a
+``baselines.twins.EuclideanTwin`` record, in the entry-point group ``cgactl.euclidean_tasks``).
 """
 
 from __future__ import annotations

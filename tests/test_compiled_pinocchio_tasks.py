@@ -1,11 +1,12 @@
 """The compiled task-list step over Pinocchio (cgactl.control.compiled.task_feed with the
-compiled Euclidean twins of baselines.compiled_twins): every shipped task-list study's
+compiled Euclidean twins of baselines.twins): every shipped task-list study's
 ``pinocchio`` case through it (path "compiled-step") and through the Python loop, with the same
 joint trajectories (≤ 1e-12 rad at every step), residuals and metrics (durations capped as in
 test_compiled_task_studies.py, whose rank-deficiency rule for the condition number is used);
-every compiled twin against the Python twin of baselines.euclidean_tasks at random
-configurations; the fall-back with its reason; and the same errors on both paths (NaN q, a
-wrong shape, a degenerate task, a diverging run)."""
+every compiled twin, through the generated dispatch and the packed feed, against the task's
+CGA form on the ur5's CGA chain (an independent algebra) at random configurations; the
+fall-back with its reason; and the same errors on both paths (NaN q, a wrong shape, a
+degenerate task, a diverging run)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,6 @@ from test_compiled_studies import CAP, TOL, _departure, _same_metric
 from test_compiled_task_studies import _rank_deficient
 
 from cgactl import robots
-from cgactl.baselines.euclidean_tasks import evaluate_twin
 from cgactl.baselines.pinocchio_kinematics import PinocchioKinematics
 from cgactl.chain.kernels import packed_size
 from cgactl.control import CircleReference, PlainPinv, SetPoint, simulate, use_path
@@ -51,7 +51,7 @@ from cgactl.studies import STUDIES_DIR
 from cgactl.studies.cases import run_case
 from cgactl.studies.spec import CaseSpec, expand_cases, load_study
 
-TWIN_TOL = 1e-12  # [task units] compiled twin vs Python twin (the same operations)
+TWIN_TOL = 1e-12  # [task units] compiled twin vs the CGA form (as tests/test_control_tasks.py)
 RANK_CUT_TOL = 1e-10  # [rad/s, m, rad] commands of a list with a rank cut (see its test)
 RNG = np.random.default_rng(12)
 
@@ -135,8 +135,9 @@ def _names(tasks: list[Any]) -> list[Any]:
     return tasks
 
 
-def test_every_compiled_twin_equals_the_python_twin() -> None:
+def test_every_compiled_twin_equals_the_cga_form() -> None:
     kin, q0 = _ur5()
+    chain = robots.load("ur5").cga_chain("arm")
     tasks = _names(_every_task(kin, q0))
     reference = CircleReference(centre=kin.kinematics(q0).position, radius=0.1, omega=2.0,
                                 plane="yz", direction=[0.0, 0.0, -1.0])  # fmt: skip
@@ -163,9 +164,9 @@ def test_every_compiled_twin_equals_the_python_twin() -> None:
         ref[lay.R_DIR : lay.R_DIR + 3], ref[lay.R_RATE : lay.R_RATE + 3] = (
             sample.direction, sample.direction_rate)  # fmt: skip
         fill(q, t)
-        state = TaskInput(q, kin.kinematics(q), sample, t, ToolSource(kin))
+        state = TaskInput(q, chain.kinematics(q), sample, t, ToolSource(chain))
         for i, task in enumerate(tasks):
-            want = evaluate_twin(task, state)
+            want = task.evaluate(state)
             d, r = task.dim, want.independent.shape[0]
             got = {"residual": res[i, :d], "jacobian": jac[i, :d], "feedforward": ff[i, :d],
                    "independent": ind[i, :r]}  # fmt: skip

@@ -1,5 +1,5 @@
 """Every task class: the CGA residual, Jacobian, feed-forward and independent rows equal the
-Euclidean twin on Pinocchio (baselines.euclidean_tasks: distances and cross products on
+Euclidean twin on Pinocchio (baselines.twins: distances and cross products on
 Pinocchio's frame Jacobians) to 1e-12, the Jacobian equals central finite differences of the
 residual in q and the feed-forward minus the finite difference in t, to 1e-7 — on the paper arm,
 ur5, panda and a URDF with unaligned and prismatic joints. Plus the protocol's counts and the

@@ -66,3 +66,21 @@ def test_cgactl_kernels_are_filed_under_it_and_foreign_ones_are_not(tmp_path: Pa
     assert paths["dir"].startswith(str(tmp_path / "numba" / "frozen-"))
     assert paths["ours"].startswith(paths["dir"] + os.sep)
     assert not paths["foreign"].startswith(paths["dir"])  # numba's own locator
+
+
+def test_a_frozen_folder_files_its_kernels_under_the_digest_of_its_sources(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import cgactl.baselines.twins.parts as parts
+
+    folder = Path(parts.__file__).resolve().parent
+    assert folder in nc.FOLDER_DIGESTS  # the twins' package declares itself
+    digest = nc.FOLDER_DIGESTS[folder]
+    assert parts.cross._cache._cache_path.endswith(f"-{digest[:12]}")
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 2\n")
+    monkeypatch.setattr(nc, "FOLDER_DIGESTS", {})
+    first = nc.freeze_folder(tmp_path)
+    (tmp_path / "b.py").write_text("y = 3\n")  # a sibling changes: a new directory
+    assert nc.freeze_folder(tmp_path) != first
+    assert {tmp_path.resolve(): nc.freeze_folder(tmp_path)} == nc.FOLDER_DIGESTS

@@ -1,6 +1,8 @@
 """A plugin's task type, installed through entry points: with a kernel (group
 ``cgactl.task_kernels``) its step runs compiled, without one it runs on the Python path and the
-run and the study case record why; the study file names both types (group ``cgactl.tasks``).
+run and the study case record why; the study file names both types (group ``cgactl.tasks``);
+its Euclidean twin (group ``cgactl.euclidean_tasks``) runs the ``pinocchio`` provider's step
+compiled, and on the Python path the same kernel.
 
 The plugin is a distribution on ``PYTHONPATH`` (a module plus its ``*.dist-info``), found by
 ``importlib.metadata`` as a pip-installed one; every check runs in a fresh ``python``. The
@@ -34,6 +36,8 @@ import cgactl.control.compiled.task_parts as tp
 from cgactl.control.tasks import TaskBase, TaskValue
 from cgactl.control.tasks.kernel import TaskKernel
 from cgactl.studies.tasks import TaskKind, TaskParam
+from cgactl.baselines.twins import EuclideanTwin
+from cgactl.baselines.twins.record import W_A
 
 
 class TipHeight(TaskBase):
@@ -71,6 +75,23 @@ def pack(task, row, dof):
 KERNEL = TaskKernel(TipHeight, 100.0, tip_height_kernel, pack, same_rows=True)
 
 
+@njit(cache=True, error_model="numpy")
+def tip_height_twin(row, q, t, ref, kin, res, jac, ff, ind, bas):
+    dof = q.shape[0]
+    res[0] = kin[18] - row[W_A]  # kin: pose 16 | x 3 | line 6 | [J_x; J_w] (6, dof) | J_L
+    ff[0] = 0.0
+    for j in range(dof):
+        jac[0, j] = kin[25 + 2 * dof + j]
+        ind[0, j] = jac[0, j]
+
+
+def pack_twin(task, row, dof):
+    row[W_A] = task.height
+
+
+TWIN = EuclideanTwin(TipHeight, 100.0, tip_height_twin, pack_twin)
+
+
 class TipHeightPython(TipHeight):
     """The same task, registered without a kernel."""
 
@@ -95,6 +116,9 @@ ENTRY_POINTS = """
 [cgactl.task_kernels]
 tip_height = cgactl_task_plugin:KERNEL
 
+[cgactl.euclidean_tasks]
+tip_height = cgactl_task_plugin:TWIN
+
 [cgactl.tasks]
 tip_height = cgactl_task_plugin:STUDY_TASK
 tip_height_python = cgactl_task_plugin:STUDY_TASK_PYTHON
@@ -104,7 +128,7 @@ RUN = """
 import json, sys
 import numpy as np
 from cgactl import robots
-from cgactl.control import SetPoint, simulate
+from cgactl.control import SetPoint, simulate, use_path
 from cgactl.control.tasks import PostureTask, TaskController, TaskStack
 import cgactl_task_plugin as plugin
 
@@ -120,6 +144,14 @@ for cls in (plugin.TipHeight, plugin.TipHeightPython):
                    dt=0.01, duration=1.0, integrator="rk4")
     out[cls.type] = {"path": run.path, "reason": run.path_reason, "t": run.t.tolist(),
                      "q": run.q.tolist(), "residual": run.residuals["height"][:, 0].tolist()}
+pin = entry.pinocchio_kinematics("arm")
+task = plugin.TipHeight(kin.position[2] - 0.05, name="height", gain=2.0)
+for path in ("auto", "python"):
+    stack = TaskStack([task, PostureTask(q0, gain=0.5, priority=1)])
+    with use_path(path):
+        run = simulate(TaskController(pin, stack), SetPoint(kin.position, kin.direction), q0,
+                       dt=0.01, duration=1.0, integrator="rk4")
+    out["pinocchio_" + path] = {"path": run.path, "reason": run.path_reason, "q": run.q.tolist()}
 json.dump(out, sys.stdout)
 """
 
@@ -204,8 +236,16 @@ def test_a_plugin_task_with_a_kernel_runs_compiled_and_one_without_in_python(
     z_end = float(model.kinematics(q_end).position[2])
     height = out["z0"] - 0.05
     assert z_end - height == pytest.approx(e[-1], abs=1e-12)
-    # the generated dispatch calls the plugin's kernel, in the cache directory given
-    assert any("tip_height_kernel" in p.read_text() for p in (plugin_path / "cache").glob("*.py"))
+    # the generated dispatches call the plugin's kernel and twin, in the cache directory given
+    generated = [p.read_text() for p in (plugin_path / "cache").glob("*.py")]
+    assert any("tip_height_kernel" in text for text in generated)
+    assert any("tip_height_twin" in text for text in generated)
+    # the twin on Pinocchio: compiled step, and the same kernel on the Python path
+    twin, python = out["pinocchio_auto"], out["pinocchio_python"]
+    assert (twin["path"], twin["reason"]) == ("compiled-step", "")
+    assert python["path"] == "python"
+    np.testing.assert_allclose(np.array(twin["q"]), np.array(python["q"]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.array(twin["q"]), np.array(fast["q"]), rtol=0, atol=1e-12)
 
 
 def test_a_study_case_records_why_a_plugin_task_ran_in_python(

@@ -15,8 +15,8 @@ import pinocchio as pin
 import pytest
 
 from cgactl import robots
-from cgactl.baselines.euclidean_tasks import evaluate_twin
 from cgactl.baselines.qp_tasks import TaskQPController
+from cgactl.baselines.twins import evaluate_twin
 from cgactl.control import SetPoint, simulate, use_path
 from cgactl.control.tasks import (
     AxisTangentToSphere,

@@ -14,9 +14,11 @@ import pytest
 import cgactl.control.compiled.task_eval as task_eval
 import cgactl.control.tasks as tasks
 import cgactl.control.tasks.kernel as kernel_module
+import cgactl.generated_dispatch as generated_dispatch
 from cgactl.control.compiled.task_form import task_row
 from cgactl.control.tasks.kernel import PLUGIN_CODES, TASK_KERNELS, TaskKernel, kernel_of
 from cgactl.control.tasks.schema import SHIPPED_KINDS
+from cgactl.generated_dispatch import records_by_code
 from cgactl.numba_cache import CACHE_DIR, FrozenKeyedLocator
 from cgactl.registry import Registry
 from cgactl.studies.tasks import TASKS
@@ -119,7 +121,7 @@ def test_the_dispatch_leaves_out_a_record_it_cannot_call_and_says_why(
                      ("c_misnamed", misnamed), ("d_shipped_range", shipped_range),
                      ("foreign_position", fine))  # fmt: skip
     monkeypatch.setattr(task_eval, "TASK_KERNELS", registry)
-    by_code, left_out = task_eval._records()
+    by_code, left_out = records_by_code(task_eval.TASK_KERNELS, PLUGIN_CODES)
     assert sorted(by_code) == [0.0, 102.0]
     assert "is taken by 'position'" in left_out["z_clash"]
     assert "a plugin's type code must be 100 or more" in left_out["d_shipped_range"]
@@ -141,8 +143,8 @@ def test_a_record_the_dispatch_does_not_call_runs_in_python_with_the_reason(
 
 
 def test_the_dispatch_is_importable_by_name_for_numbas_cache(tmp_path: Path) -> None:
-    module = task_eval._dispatch()[0]
-    finder = task_eval._DispatchFinder()
+    module = task_eval.DISPATCH.built[0]
+    finder = generated_dispatch._FINDER
     assert finder.find_spec("cgactl_task_dispatch_0000", None) is None
     assert finder.find_spec("numpy", None) is None
     spec = finder.find_spec(module.__name__, None)
@@ -150,7 +152,7 @@ def test_the_dispatch_is_importable_by_name_for_numbas_cache(tmp_path: Path) -> 
     assert spec.loader.create_module(spec) is module
     spec.loader.exec_module(module)  # nothing to run: the module is the one in use
     assert task_eval.evaluate_rows is module.evaluate_rows
-    assert task_eval.KERNELS is task_eval._dispatch()[1] and task_eval.LEFT_OUT == {}
+    assert task_eval.KERNELS is task_eval.DISPATCH.built[1] and task_eval.LEFT_OUT == {}
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         _ = task_eval.nothing
 

@@ -119,7 +119,7 @@ def sample_targets(
 
 def residuals(chain: IKChain, target: PrimitiveTarget, pose: FloatArray) -> FloatArray:
     """The target's residual rows at a base → tip ``pose``, in the Euclidean twins' forms
-    (:mod:`baselines.euclidean_tasks`): pen (n·x − n·p [m], n' − n), look_at (n' × (P − c')
+    (:mod:`baselines.twins`): pen (n·x − n·p [m], n' − n), look_at (n' × (P − c')
     [m], |x − P| − d [m]), peg (n' − n, c' × n' − p × n [m]) for the tool point x and the tool
     axis n' through c'."""
     x, axis, c = tool(chain, pose)

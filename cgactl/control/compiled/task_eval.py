@@ -22,17 +22,8 @@ monitor of a row table on the workspace of :func:`.task_layout.workspace`.
 
 from __future__ import annotations
 
-import functools
-import hashlib
-import importlib.abc
-import importlib.util
 import inspect
-import os
-import sys
-import tempfile
-from importlib.metadata import entry_points
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import cgactl.control.compiled.layout as lay
@@ -41,7 +32,9 @@ import cgactl.control.compiled.task_parts as task_parts
 import cgactl.control.tasks  # noqa: F401  # registers the shipped kernels
 import cgactl.control.tasks.kernel as kernel_module
 from cgactl.control.tasks.kernel import PLUGIN_CODES, TASK_KERNELS, TaskKernel
-from cgactl.registry import PluginError
+from cgactl.generated_dispatch import GeneratedDispatch, cache_dir, sources_stamp
+
+__all__ = ["CALL", "STAMP", "TaskKernel", "cache_dir", "dispatched"]
 
 ARGS = ("row, q, t, ref, pl, JL, Jxw, pose, XS, LS, now, rate, now2, rate2, B, res, jac, ff, "
         "ind, bas")  # fmt: skip
@@ -79,30 +72,6 @@ def evaluate_rows(rows, q, t, ref, mats, cubes, vecs):
 '''
 
 
-def _records() -> tuple[dict[float, TaskKernel], dict[str, str]]:
-    """The loadable records by type code, and the reason of every plugin that is not."""
-    by_code: dict[float, TaskKernel] = {}
-    broken: dict[str, str] = {}
-    for name in TASK_KERNELS.names():
-        try:
-            record = TASK_KERNELS.get(name)
-        except PluginError as exc:
-            broken[name] = str(exc)
-            continue
-        clash = by_code.get(record.code)
-        if clash is not None:
-            broken[name] = f"type code {record.code} is taken by {clash.type!r}"
-        elif name != record.type:
-            broken[name] = f"registered as {name!r}, but its class's type is {record.type!r}"
-        elif record.code != int(record.code) or record.code < 0.0:
-            broken[name] = f"type code {record.code} is not a non-negative integer"
-        elif record.task_class.__module__.startswith("cgactl.") != (record.code < PLUGIN_CODES):
-            broken[name] = f"a plugin's type code must be {PLUGIN_CODES:g} or more"
-        else:
-            by_code[record.code] = record
-    return by_code, broken
-
-
 def _source(by_code: dict[float, TaskKernel]) -> str:
     imports, branches = [], []
     for i, (code, record) in enumerate(sorted(by_code.items())):
@@ -118,118 +87,35 @@ def _source(by_code: dict[float, TaskKernel]) -> str:
     )  # fmt: skip
 
 
-def cache_dir() -> Path:
-    """Where the generated dispatch is written: ``$CGACTL_CACHE_DIR``, else ``~/.cache/cgactl``
-    (a temporary directory when neither can be written)."""
-    for candidate in (os.environ.get("CGACTL_CACHE_DIR"), Path.home() / ".cache" / "cgactl"):
-        if not candidate:
-            continue
-        path = Path(candidate)
-        try:
-            path.mkdir(parents=True, exist_ok=True)
-        except OSError:
-            continue
-        if os.access(path, os.W_OK):
-            return path
-    path = Path(tempfile.gettempdir()) / f"cgactl-{os.getuid() if hasattr(os, 'getuid') else 0}"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def _load(source: str, digest: str) -> ModuleType:
-    name = f"cgactl_task_dispatch_{digest[:20]}"
-    if name in sys.modules:
-        return sys.modules[name]
-    path = cache_dir() / f"{name}.py"
-    if not path.exists() or path.read_text() != source:
-        part = path.with_suffix(f".{os.getpid()}.part")
-        part.write_text(source)
-        os.replace(part, path)  # atomic: concurrent workers write the same text
-    spec = importlib.util.spec_from_file_location(name, path)
-    if spec is None or spec.loader is None:  # pragma: no cover - a .py path always has a loader
-        raise ImportError(f"cannot load the generated task dispatch {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def _stamp() -> str:
     """SHA-256 of the sources the kernels may be compiled from (no plugin is imported)."""
-    h = hashlib.sha256(_TEMPLATE.encode())
     tasks = Path(inspect.getfile(kernel_module)).parent
-    for path in [
-        *sorted(tasks.glob("*.py")),
-        *(Path(inspect.getfile(m)) for m in (task_parts, lay, tl)),
-    ]:
-        h.update(path.read_bytes())
-    for point in sorted(entry_points(group=TASK_KERNELS.group or ""), key=lambda p: p.name):
-        h.update(f"{point.name}={point.value}".encode())
-        spec = importlib.util.find_spec(point.module) if point.module else None
-        origin = spec.origin if spec is not None else None
-        if origin and Path(origin).is_file():
-            h.update(Path(origin).read_bytes())
-    return h.hexdigest()
+    parts = (Path(inspect.getfile(m)) for m in (task_parts, lay, tl))
+    return sources_stamp(_TEMPLATE, [*sorted(tasks.glob("*.py")), *parts], TASK_KERNELS.group or "")
 
 
 #: SHA-256 of every source a kernel may be compiled from (part of the callers' cache keys).
 STAMP = _stamp()
-_PREFIX = "cgactl_task_dispatch_"
-
-
-@functools.cache
-def _dispatch() -> tuple[ModuleType, dict[float, TaskKernel], dict[str, str]]:
-    """The generated dispatch module, the records it calls by type code and the plugins left
-    out with the reason (built once per process)."""
-    by_code, left_out = _records()
-    source = _source(by_code)
-    digest = hashlib.sha256((STAMP + source).encode()).hexdigest()
-    return _load(source, digest), by_code, left_out
-
-
-class _ExistingModule(importlib.abc.Loader):
-    def __init__(self, module: ModuleType) -> None:
-        self.module = module
-
-    def create_module(self, spec: Any) -> ModuleType:
-        return self.module
-
-    def exec_module(self, module: ModuleType) -> None:
-        return None
-
-
-class _DispatchFinder(importlib.abc.MetaPathFinder):
-    """Builds the dispatch when numba's cache asks for it by name before first use."""
-
-    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
-        if not fullname.startswith(_PREFIX):
-            return None
-        module = _dispatch()[0]
-        if module.__name__ != fullname:
-            return None
-        return importlib.util.spec_from_loader(fullname, _ExistingModule(module))
-
-
-sys.meta_path.append(_DispatchFinder())
+#: The dispatch of the registered task kernels (``TASK_KERNELS`` is read when it is built).
+DISPATCH: GeneratedDispatch[TaskKernel] = GeneratedDispatch(
+    "cgactl_task_dispatch_",
+    lambda: TASK_KERNELS,
+    PLUGIN_CODES,
+    lambda by_code: _source(by_code),
+    STAMP,
+)
 
 
 def __getattr__(name: str) -> Any:
     if name in ("evaluate_task", "evaluate_rows"):
-        return getattr(_dispatch()[0], name)
+        return getattr(DISPATCH.built[0], name)
     if name == "KERNELS":
-        return _dispatch()[1]
+        return DISPATCH.built[1]
     if name == "LEFT_OUT":
-        return _dispatch()[2]
+        return DISPATCH.built[2]
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def dispatched(record: TaskKernel) -> str | None:
     """None when the dispatch calls ``record``'s kernel, else why not."""
-    _, by_code, left_out = _dispatch()
-    if by_code.get(record.code) is record:
-        return None
-    why = left_out.get(record.type)
-    if why:
-        return why
-    return ("it was registered after the compiled dispatch was built: register it through "
-            "the entry-point group 'cgactl.task_kernels'")  # fmt: skip
+    return DISPATCH.dispatched(record, TASK_KERNELS.group or "cgactl.task_kernels")

@@ -19,7 +19,7 @@ configuration it gives (:class:`TaskValue`):
 
 Residuals are evaluated in the algebra from conformal entities (:class:`TaskInput` carries the
 tool point X' and line L' with their entity Jacobians); the Euclidean twin of every task type,
-on Pinocchio, lives on the study side (``baselines.euclidean_tasks``). Each class has a stable
+on Pinocchio, lives on the study side (``baselines.twins``). Each class has a stable
 ``type`` string (the study file's ``type``).
 """
 
