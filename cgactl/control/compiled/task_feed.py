@@ -51,6 +51,16 @@ from cgactl.control.compiled.stack_solve import solve_stack
 from cgactl.control.compiled.stack_step import source_stamp
 from cgactl.control.compiled.task_form import StackForm, list_form
 from cgactl.control.compiled.task_loop import task_arrays
+from cgactl.control.compiled.work_views import (
+    N_CUBES,
+    N_MATS,
+    N_VECS,
+    index_view,
+    matrix_view,
+    table_row,
+    vector_view,
+    workspace_views,
+)  # fmt: skip
 from cgactl.control.controller import TrackingController
 from cgactl.control.law import TaskLaw
 from cgactl.control.tasks import TaskController
@@ -59,7 +69,6 @@ from cgactl.errors import CgaError, SimulationError
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 PATH = "compiled-step"
-N_MATS, N_CUBES, N_VECS = 20, 3, 15  # task_layout.workspace
 #: view-table rows of the fixed parts, after the workspace's
 F_STACK, F_ROWS, F_PARAMS, F_REF, F_DIAG = range(38, 43)
 #: rows of the integer table ``ints``: order, starts, measured, offsets (offset, length)
@@ -134,8 +143,7 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
     table = np.zeros((len(arrays), 4), dtype=np.int64)
     buffer = np.zeros(at)
     for i, a in enumerate(arrays):
-        shape = (*a.shape, 1, 1)[:3] if a.ndim < 3 else a.shape
-        table[i] = (placed[i], *shape)
+        table[i] = table_row(placed[i], a)
         buffer[placed[i] : placed[i] + a.size] = a.ravel()
     head: list[int] = []
     body: list[int] = []
@@ -146,45 +154,6 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
     return buffer, table, ints, kin_at, values_at, size
 
 
-@njit(cache=True)
-def _m(work: FloatArray, t: IntArray, i: int) -> FloatArray:  # pragma: no cover - compiled
-    return work[t[i, 0] : t[i, 0] + t[i, 1] * t[i, 2]].reshape((t[i, 1], t[i, 2]))
-
-
-@njit(cache=True)
-def _c(work: FloatArray, t: IntArray, i: int) -> FloatArray:  # pragma: no cover - compiled
-    size = t[i, 1] * t[i, 2] * t[i, 3]
-    return work[t[i, 0] : t[i, 0] + size].reshape((t[i, 1], t[i, 2], t[i, 3]))
-
-
-@njit(cache=True)
-def _v(work: FloatArray, t: IntArray, i: int) -> FloatArray:  # pragma: no cover - compiled
-    return work[t[i, 0] : t[i, 0] + t[i, 1]]
-
-
-@njit(cache=True)
-def _i(ints: IntArray, i: int) -> IntArray:  # pragma: no cover - compiled
-    return ints[ints[2 * i] : ints[2 * i] + ints[2 * i + 1]]
-
-
-@njit(cache=True)
-def _views(w: FloatArray, t: IntArray) -> tuple[Any, Any, Any]:  # pragma: no cover - compiled
-    """The workspace of :func:`.task_layout.workspace` as views of ``w``."""
-    mats = (
-        _m(w, t, 0), _m(w, t, 1), _m(w, t, 2), _m(w, t, 3), _m(w, t, 4), _m(w, t, 5),
-        _m(w, t, 6), _m(w, t, 7), _m(w, t, 8), _m(w, t, 9), _m(w, t, 10), _m(w, t, 11),
-        _m(w, t, 12), _m(w, t, 13), _m(w, t, 14), _m(w, t, 15), _m(w, t, 16), _m(w, t, 17),
-        _m(w, t, 18), _m(w, t, 19),
-    )  # fmt: skip
-    cubes = (_c(w, t, 20), _c(w, t, 21), _c(w, t, 22))
-    vecs = (
-        _v(w, t, 23), _v(w, t, 24), _v(w, t, 25), _v(w, t, 26), _v(w, t, 27), _v(w, t, 28),
-        _v(w, t, 29), _v(w, t, 30), _v(w, t, 31), _v(w, t, 32), _v(w, t, 33), _v(w, t, 34),
-        _v(w, t, 35), _v(w, t, 36), _v(w, t, 37),
-    )  # fmt: skip
-    return mats, cubes, vecs
-
-
 def _entry_point(stamp: str) -> Any:
     """:func:`prepare` and :func:`task_feed_step` as closures over ``stamp`` (see
     :func:`.stack_step._entry_point`: a change in a module they call compiles them afresh)."""
@@ -193,7 +162,7 @@ def _entry_point(stamp: str) -> Any:
     def prepare(work: FloatArray, table: IntArray, t: float) -> int:  # pragma: no cover
         """The reference sample at t [s] into the step's reference slot; OK or FAIL_REF."""
         _ = stamp  # part of numba's cache key (see stack_step._entry_point)
-        return int(sample(_v(work, table, F_PARAMS), t, _v(work, table, F_REF)))
+        return int(sample(vector_view(work, table, F_PARAMS), t, vector_view(work, table, F_REF)))
 
     @njit(cache=True)
     def task_feed_step(
@@ -207,11 +176,11 @@ def _entry_point(stamp: str) -> Any:
         e_o, the diagnostics and null-space dimension, every task's residual). Returns
         layout.OK or a FAIL_* code."""
         _ = stamp
-        mats, cubes, vecs = _views(work, table)
-        stack, rows = _v(work, table, F_STACK), _m(work, table, F_ROWS)
-        ref = _v(work, table, F_REF)
-        order, starts = _i(ints, I_ORDER), _i(ints, I_STARTS)
-        measured, offsets = _i(ints, I_MEASURED), _i(ints, I_OFFSETS)
+        mats, cubes, vecs = workspace_views(work, table)
+        stack, rows = vector_view(work, table, F_STACK), matrix_view(work, table, F_ROWS)
+        ref = vector_view(work, table, F_REF)
+        order, starts = index_view(ints, I_ORDER), index_view(ints, I_STARTS)
+        measured, offsets = index_view(ints, I_MEASURED), index_view(ints, I_OFFSETS)
         dof = q.shape[0]
         for j in range(dof):
             if not math.isfinite(q[j]):
@@ -228,7 +197,7 @@ def _entry_point(stamp: str) -> Any:
                 return int(code)
         if not record:
             return int(solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
-                                   qdot, _v(work, table, F_DIAG), False))  # fmt: skip
+                                   qdot, vector_view(work, table, F_DIAG), False))  # fmt: skip
         row = rec[k]
         o_pose = 2 * dof
         o_ref = o_pose + 25

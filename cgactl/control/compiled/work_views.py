@@ -1,0 +1,91 @@
+"""The work arrays of a compiled step as views of one flat buffer, rebuilt inside numba from a
+table of (offset, d0, d1, d2) rows.
+
+Passing the workspace's 38 arrays from Python costs numba one unboxing per array (about 3 µs
+a call); a buffer and its table cost two. :func:`view_table` lays arrays out in a buffer;
+:func:`workspace_views` gives back the (matrices, cubes, vectors) tuples of
+:func:`.task_layout.workspace` from the first rows of a table.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+#: the tuples of :func:`.task_layout.workspace`: matrices, cubes, vectors
+N_MATS, N_CUBES, N_VECS = 20, 3, 15
+
+
+def table_row(offset: int, array: FloatArray) -> tuple[int, int, int, int]:
+    """(offset, d0, d1, d2) of ``array`` placed at ``offset`` (missing dimensions 1)."""
+    d0, d1, d2 = (*array.shape, 1, 1, 1)[:3]
+    return offset, d0, d1, d2
+
+
+def view_table(arrays: Sequence[FloatArray]) -> tuple[FloatArray, IntArray, list[FloatArray]]:
+    """One buffer holding ``arrays`` one after the other (their values copied in), its table,
+    and each array's view of the buffer."""
+    buffer = np.zeros(sum(a.size for a in arrays))
+    table = np.zeros((len(arrays), 4), dtype=np.int64)
+    views: list[FloatArray] = []
+    at = 0
+    for i, a in enumerate(arrays):
+        table[i] = table_row(at, a)
+        view = buffer[at : at + a.size].reshape(a.shape)
+        view[...] = a
+        views.append(view)
+        at += a.size
+    return buffer, table, views
+
+
+@njit(cache=True)
+def matrix_view(work: FloatArray, t: IntArray, i: int) -> FloatArray:  # pragma: no cover
+    """Row i of the table as a (d0, d1) view."""
+    return work[t[i, 0] : t[i, 0] + t[i, 1] * t[i, 2]].reshape((t[i, 1], t[i, 2]))
+
+
+@njit(cache=True)
+def cube_view(work: FloatArray, t: IntArray, i: int) -> FloatArray:  # pragma: no cover
+    """Row i of the table as a (d0, d1, d2) view."""
+    size = t[i, 1] * t[i, 2] * t[i, 3]
+    return work[t[i, 0] : t[i, 0] + size].reshape((t[i, 1], t[i, 2], t[i, 3]))
+
+
+@njit(cache=True)
+def vector_view(work: FloatArray, t: IntArray, i: int) -> FloatArray:  # pragma: no cover
+    """Row i of the table as a (d0,) view."""
+    return work[t[i, 0] : t[i, 0] + t[i, 1]]
+
+
+@njit(cache=True)
+def index_view(ints: IntArray, i: int) -> IntArray:  # pragma: no cover - compiled
+    """Part i of an index array headed by (start, size) pairs."""
+    return ints[ints[2 * i] : ints[2 * i] + ints[2 * i + 1]]
+
+
+@njit(cache=True)
+def workspace_views(w: FloatArray, t: IntArray) -> tuple[Any, Any, Any]:  # pragma: no cover
+    """The workspace of :func:`.task_layout.workspace` (table rows 0–37) as views of ``w``."""
+    mats = (
+        matrix_view(w, t, 0), matrix_view(w, t, 1), matrix_view(w, t, 2), matrix_view(w, t, 3),
+        matrix_view(w, t, 4), matrix_view(w, t, 5), matrix_view(w, t, 6), matrix_view(w, t, 7),
+        matrix_view(w, t, 8), matrix_view(w, t, 9), matrix_view(w, t, 10),
+        matrix_view(w, t, 11), matrix_view(w, t, 12), matrix_view(w, t, 13),
+        matrix_view(w, t, 14), matrix_view(w, t, 15), matrix_view(w, t, 16),
+        matrix_view(w, t, 17), matrix_view(w, t, 18), matrix_view(w, t, 19),
+    )  # fmt: skip
+    cubes = (cube_view(w, t, 20), cube_view(w, t, 21), cube_view(w, t, 22))
+    vecs = (
+        vector_view(w, t, 23), vector_view(w, t, 24), vector_view(w, t, 25),
+        vector_view(w, t, 26), vector_view(w, t, 27), vector_view(w, t, 28),
+        vector_view(w, t, 29), vector_view(w, t, 30), vector_view(w, t, 31),
+        vector_view(w, t, 32), vector_view(w, t, 33), vector_view(w, t, 34),
+        vector_view(w, t, 35), vector_view(w, t, 36), vector_view(w, t, 37),
+    )  # fmt: skip
+    return mats, cubes, vecs
