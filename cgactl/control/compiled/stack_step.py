@@ -52,7 +52,7 @@ def carry_entity(
             out[i, 1 + j] = dx[i, j]
 
 
-@njit  # not cached on its own: compiled into the stamped entry points below
+@njit(cache=False)  # not cached on its own: compiled into the stamped entry points below
 def _step(
     chain: FloatArray, stack: FloatArray, rows: FloatArray, order: IntArray, starts: IntArray,
     measured: IntArray, homes: FloatArray, q: FloatArray, t: float, ref: FloatArray,
