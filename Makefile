@@ -36,9 +36,10 @@ JOBS ?= auto
 test: setup browser lint docs
 	$(BIN)/python -m pytest -q -n $(JOBS) --durations=30
 
-# The inner loop: no lint, no closed-loop studies, no browser, no cold-compile test.
+# The inner loop: no lint, no closed-loop studies, no browser, no cold-compile test, no Dask
+# cluster and no killed workers (make test runs them all).
 test-fast: setup
-	$(BIN)/python -m pytest -q -n $(JOBS) -m "not slow and not browser"
+	$(BIN)/python -m pytest -q -n $(JOBS) -m "not slow and not browser and not processes"
 
 paper: setup
 	$(BIN)/cgactl study run paper --out $(OUT)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
+from inner_loop import inner_loop
 from test_compiled_studies import CAP, TOL, _departure, _same_metric
 from test_compiled_task_studies import _rank_deficient
 
@@ -67,7 +68,7 @@ def _cases() -> list[Any]:
         for case in expand_cases(short):
             if case.method.kind == "pinocchio":
                 params.append(pytest.param(case, id=f"{study.name}/{case.name}"))
-    return params
+    return inner_loop(params)
 
 
 def test_every_task_study_has_a_pinocchio_case() -> None:

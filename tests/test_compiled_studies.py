@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from inner_loop import inner_loop
 
 import cgactl.control
 from cgactl.control import use_path
@@ -58,7 +59,7 @@ def _cases() -> list[Any]:
         for case in expand_cases(short):
             if case.method.kind in PATHS:
                 params.append(pytest.param(case, id=f"{study.name}/{case.name}"))
-    return params
+    return inner_loop(params)
 
 
 def _q(result: Any) -> np.ndarray:

@@ -15,6 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from inner_loop import inner_loop
 from test_compiled_studies import CAP, TOL, _departure, _same_metric
 
 from cgactl.studies import STUDIES_DIR
@@ -40,7 +41,7 @@ def _cases() -> list[object]:
         for case in expand_cases(short):
             if case.method.kind == "cga":
                 params.append(pytest.param(case, id=f"{study.name}/{case.name}"))
-    return params
+    return inner_loop(params)
 
 
 def _rank_deficient(result: object) -> bool:

@@ -75,6 +75,7 @@ def _assert_one_line_and_the_log(done: subprocess.CompletedProcess[str], prefix:
     assert " - distributed.client - ERROR - " in log  # its account of the lost connection
 
 
+@pytest.mark.processes
 def test_study_run_when_the_scheduler_dies(tmp_path, doomed_scheduler):
     study = tmp_path / "small.toml"
     study.write_text(STUDY)
@@ -90,6 +91,7 @@ def test_study_run_when_the_scheduler_dies(tmp_path, doomed_scheduler):
     # computes them
 
 
+@pytest.mark.processes
 def test_ik_benchmark_when_the_scheduler_dies(tmp_path, doomed_scheduler):
     out = tmp_path / "ik"
     done = _run(

@@ -132,6 +132,7 @@ def small_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     return runs
 
 
+@pytest.mark.processes
 def test_serial_and_dask_give_identical_rows(small_runs: dict[str, Any]) -> None:
     assert_same_rows(small_runs["serial"].config.out, small_runs["dask2"].config.out)
     frame = results(small_runs["serial"].config.out)
@@ -139,6 +140,7 @@ def test_serial_and_dask_give_identical_rows(small_runs: dict[str, Any]) -> None
     assert frame["success"].mean() > 0.9
 
 
+@pytest.mark.processes
 def test_one_or_two_workers_give_the_same_table(small_runs: dict[str, Any]) -> None:
     assert_same_rows(small_runs["dask1"].config.out, small_runs["dask2"].config.out)
     timeless = (
@@ -159,6 +161,7 @@ def test_one_or_two_workers_give_the_same_table(small_runs: dict[str, Any]) -> N
     assert len(csv) == 2 * 2 * 2 and set(csv["method"]) == {"cga", "pinocchio"}
 
 
+@pytest.mark.processes
 def test_a_worker_killed_mid_run_has_its_chunks_rerun(tmp_path: Path) -> None:
     from distributed import default_client
 
@@ -199,6 +202,7 @@ def test_a_worker_killed_mid_run_has_its_chunks_rerun(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------------------ resuming
+@pytest.mark.processes
 def test_sigkill_then_rerun_computes_only_the_missing_chunks(tmp_path: Path) -> None:
     out = tmp_path / "killed"
     command = [
@@ -309,6 +313,7 @@ def test_bad_input_is_a_clear_message_and_exit_status_2(tmp_path, capsys, args, 
     assert "Traceback" not in err
 
 
+@pytest.mark.processes
 def test_an_unreachable_scheduler_is_reported_within_10_s(tmp_path, capsys):
     start = time.monotonic()
     code = main(

@@ -41,6 +41,7 @@ def _rows(out: Path) -> pd.DataFrame:
     return pd.read_parquet(out / "ik_short" / RESULTS_DIR)
 
 
+@pytest.mark.processes
 def test_the_paper_report_has_the_short_ik_table_from_the_parquet_rows(tmp_path, paper_run):  # type: ignore[no-untyped-def]
     out = tmp_path / "out"
     assert paper_run(out, "--executor", "dask") == 0  # cases and short run on one local cluster
@@ -64,6 +65,7 @@ def test_the_paper_report_has_the_short_ik_table_from_the_parquet_rows(tmp_path,
     ]  # fmt: skip
 
 
+@pytest.mark.processes
 def test_a_rerun_reuses_the_partitions_and_links_the_full_run(tmp_path, paper_run):  # type: ignore[no-untyped-def]
     out = tmp_path / "out"
     assert paper_run(out) == 0
@@ -90,6 +92,7 @@ def test_no_ik_skips_the_short_run(tmp_path, paper_run):  # type: ignore[no-unty
 WALL_COLUMNS = ["time_s", "within_timeout"]
 
 
+@pytest.mark.processes
 def test_on_the_cases_pool_the_short_run_gives_the_rows_of_the_dask_run(tmp_path, paper_run):  # type: ignore[no-untyped-def]
     pooled, dask = tmp_path / "pooled", tmp_path / "dask"
     assert paper_run(pooled, "--jobs", "2") == 0  # local executor: one pool for both

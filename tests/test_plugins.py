@@ -135,6 +135,7 @@ def test_a_plugin_sub_command_is_listed_and_runs(plugin_path: Path, tmp_path: Pa
     assert (done.returncode, done.stdout.strip()) == (0, "hello from the plugin world")
 
 
+@pytest.mark.slow
 def test_a_study_runs_with_a_plugin_method_reference_and_metric(
     plugin_path: Path, tmp_path: Path
 ) -> None:

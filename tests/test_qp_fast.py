@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from inner_loop import inner_loop
 
 import cgactl.control
 from cgactl import robots
@@ -74,7 +75,7 @@ def _cases() -> list[Any]:
                     params.append(
                         pytest.param(_with_solver(case, solver), id=f"{study.name}/{solver}")
                     )
-    return params
+    return inner_loop(params)
 
 
 def _q(result: Any) -> np.ndarray:

@@ -49,6 +49,7 @@ def outcomes(tmp_path_factory: pytest.TempPathFactory) -> list[StudyOutcome]:
     return [run_study(_short(f), out, case_fn=run_case, jobs=1, progress=False) for f in files]
 
 
+@pytest.mark.slow
 def test_every_study_figure_keeps_its_text_inside_the_canvas(
     outcomes: list[StudyOutcome], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:

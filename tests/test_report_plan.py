@@ -84,6 +84,7 @@ def studies(tmp_path_factory: pytest.TempPathFactory) -> list[StudySpec]:
     return _studies(tmp_path_factory.mktemp("plan-studies"))
 
 
+@pytest.mark.processes
 def test_pooled_report_equals_the_one_process_report(
     studies: list[StudySpec], tmp_path: Path
 ) -> None:
@@ -187,6 +188,7 @@ def dies_on_slow_qp(case: CaseSpec, progress: ProgressFn) -> CaseResult:
     return result
 
 
+@pytest.mark.processes
 def test_a_dead_worker_leaves_its_cases_missing_and_the_report_whole(
     studies: list[StudySpec], tmp_path: Path
 ) -> None:

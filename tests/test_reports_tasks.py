@@ -79,6 +79,7 @@ def test_replay_scene_draws_them_translucent_and_moving():
     )  # fmt: skip (float32 keys)
 
 
+@pytest.mark.slow
 def test_residual_figure_of_a_task_study(tmp_path, monkeypatch):
     qp = """
 [[methods]]

@@ -51,6 +51,7 @@ def _popen(*args: str) -> subprocess.Popen[str]:
     )  # fmt: skip
 
 
+@pytest.mark.processes
 def test_two_runs_into_one_out_both_finish_with_every_case_intact(tmp_path: Path) -> None:
     study_file = write_study(tmp_path, duration=0.8, extra=MORE)  # ~0.2 s a case
     out = tmp_path / "out"

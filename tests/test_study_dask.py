@@ -100,6 +100,7 @@ def _never(case, progress):  # type: ignore[no-untyped-def]
     raise AssertionError(f"case {case.name} was computed again")
 
 
+@pytest.mark.processes
 def test_dask_gives_the_local_executors_summary_bit_for_bit(tmp_path: Path, scheduler: str) -> None:
     study = _study(tmp_path)
     assert _cli(study, tmp_path / "dask", "--executor", "dask", "--scheduler", scheduler) == 0
@@ -123,6 +124,7 @@ def test_dask_gives_the_local_executors_summary_bit_for_bit(tmp_path: Path, sche
     assert frame.loc["cga", "position_rms_ss"] != frame.loc["cga_soft", "position_rms_ss"]
 
 
+@pytest.mark.processes
 def test_dask_resumes_with_the_missing_cases_only(tmp_path: Path, scheduler: str) -> None:
     study = _study(tmp_path)
     executor = make_executor("dask", ExecutorOptions(scheduler=scheduler))
@@ -150,6 +152,7 @@ def _partial(case, progress):  # type: ignore[no-untyped-def]
     return run_case(case, progress)
 
 
+@pytest.mark.processes
 def test_an_unreachable_scheduler_is_a_clear_message_within_10_s(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

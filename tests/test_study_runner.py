@@ -120,6 +120,7 @@ def _cli(study: Path, out: Path, jobs: int, case_fn: str) -> list[str]:
             "--jobs", str(jobs), "--no-report", "--quiet", "--case-fn", case_fn]  # fmt: skip
 
 
+@pytest.mark.processes
 @pytest.mark.parametrize(
     ("make_study", "jobs", "case_fn"),
     [(_standin_study, 1, CASE_FN), (_real_study, 2, "cgactl.studies.cases:run_case")],

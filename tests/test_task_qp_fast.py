@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from inner_loop import inner_loop
 from task_fixtures import robot
 from test_compiled_pinocchio_tasks import _slider as pinocchio_slider
 from test_compiled_studies import CAP, TOL, _departure, _same_metric
@@ -65,7 +66,7 @@ def _cases() -> list[Any]:
         for case in expand_cases(short):
             if case.method.kind == "qp":
                 params.append(pytest.param(case, id=f"{study.name}/{case.method.name}"))
-    return params
+    return inner_loop(params)
 
 
 def test_the_cases_cover_both_kinematics() -> None:
