@@ -205,8 +205,18 @@ class TaskQPFastPath:
         c = self.controller
         values = info.values  # type: ignore[attr-defined]  # a TaskSolveInfo
         residuals = dict(zip(c.task_names, [value.residual for value in values], strict=True))
-        return control_output(t, qdot, kin, info, c.law.h_measure, elapsed, residuals=residuals,
-                              nullspace=True)  # fmt: skip
+        if not np.isfinite(qdot).all():  # control_output raises the Python path's error
+            return control_output(t, qdot, kin, info, c.law.h_measure, elapsed,
+                                  residuals=residuals, nullspace=True)  # fmt: skip
+        # the diagnostics control_output computes, from the compiled step's (kern.finish)
+        V_p, V_o, _, _, manip, smin, cond, null = self.diag.tolist()
+        task = info.task
+        return ControlOutput(
+            qdot=qdot, pose=kin.pose, position=kin.position, direction=kin.direction,
+            e_p=task.e_p, e_o=task.e_o, V_p=V_p, V_o=V_o, alpha=info.alpha, h=info.h,
+            manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
+            info=info, residuals=residuals, nullspace_dim=int(null),
+        )  # fmt: skip
 
     def velocity(self, q: Any, ref: Any) -> tuple[FloatArray, PackedKinematics, SolveInfo] | None:
         """``controller.velocity(q, ref)``, or None (then the Python path takes it)."""
