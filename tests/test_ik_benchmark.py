@@ -302,6 +302,13 @@ def free_port() -> int:
         (["--timeout-ms", "-1"], "--timeout-ms: must be a finite number > 0, got -1"),
         (["--workers", "0"], "--workers: must be > 0, got 0"),
         (["--executor", "threads"], "invalid choice: 'threads'"),
+        (["--samples-of", "nlp"], "--samples-of: expected METHOD=N, got 'nlp'"),
+        (["--samples-of", "nlp=0"], "--samples-of: must be > 0, got 0"),
+        (["--samples-of", "kdl=5"], "unknown IK method 'kdl'; valid choices: cga, eaik, nlp"),
+        (
+            ["--methods", "cga", "--samples-of", "nlp=5"],
+            "a sample count is given for 'nlp', which this run does not have (methods: cga)",
+        ),
     ],
 )
 def test_bad_input_is_a_clear_message_and_exit_status_2(tmp_path, capsys, args, message):
@@ -395,3 +402,26 @@ def test_the_short_run_gives_the_report_page_and_the_summary_table(tmp_path):
     assert solves == {
         (m, k): 2 if m == "nlp" else 6 for m in METHODS.names() for k in ("mid", "random")
     }
+
+
+def test_samples_of_gives_one_method_the_first_n_of_the_same_sequence(tmp_path, capsys):
+    import pandas as pd
+
+    code = main(["--robots", "so100", "--methods", "cga,pinocchio", "--samples", "6",
+                 "--samples-of", "pinocchio=2", "--executor", "serial", "--out", str(tmp_path),
+                 "--quiet"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    summary = pd.read_csv(tmp_path / "ik_summary.csv")
+    solves = {(r.method, r.seed_kind): r.solves for r in summary.itertuples()}
+    assert solves == {(m, k): 2 if m == "pinocchio" else 6
+                      for m in ("cga", "pinocchio") for k in ("mid", "random")}  # fmt: skip
+    rows = pd.read_parquet(results_dir(tmp_path))
+    cga, pin = (
+        rows[rows.method == m].sort_values(["seed_kind", "sample"]) for m in ("cga", "pinocchio")
+    )
+    first = cga[cga["sample"] < 2]
+    # the same sample indices, so the same targets (their generator depends on the index only)
+    assert (
+        first[["seed_kind", "sample"]].values.tolist()
+        == pin[["seed_kind", "sample"]].values.tolist()
+    )

@@ -1,7 +1,8 @@
 """cgactl ik-benchmark [options]: IK solve rate and time per solve per method, the arm chains.
 
-``cgactl ik-benchmark [--robots R,...] [--methods M,...] [--samples N] [--seed S]
-[--timeout-ms T] [--executor serial|dask] [--scheduler ADDRESS] [--workers K] [--out DIR]``:
+``cgactl ik-benchmark [--robots R,...] [--methods M,...] [--samples N] [--samples-of M=N,...]
+[--seed S] [--timeout-ms T] [--executor serial|dask] [--scheduler ADDRESS] [--workers K]
+[--out DIR]``:
 the TRAC-IK-style IK benchmark over the arm chains (see :mod:`studies.ik_benchmark.protocol`);
 an interrupted run resumes with its missing chunks. Also ``python -m studies.ik_benchmark``.
 """
@@ -44,6 +45,17 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _method_counts(text: str) -> tuple[tuple[str, int], ...]:
+    """``nlp=2000,pink=5000`` as ((method, count), ...)."""
+    pairs = []
+    for part in _names(text):
+        name, sep, count = part.partition("=")
+        if not sep or not name.strip():
+            raise argparse.ArgumentTypeError(f"expected METHOD=N, got {part!r}")
+        pairs.append((name.strip(), _positive_int(count.strip())))
+    return tuple(pairs)
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -77,6 +89,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--samples", type=_positive_int, default=10_000, help="targets per chain (default 10000)"
+    )
+    parser.add_argument(
+        "--samples-of",
+        type=_method_counts,
+        default=(),
+        metavar="METHOD=N[,...]",
+        help="targets per chain of single methods, e.g. nlp=2000: the first N of the same "
+        "sequence (default: --samples for every method)",
     )
     parser.add_argument("--seed", type=int, default=0, help="protocol seed (default 0)")
     parser.add_argument(
@@ -165,10 +185,17 @@ def main(argv: list[str] | None = None) -> int:
         args = _parser().parse_args(args_list)
     except SystemExit as exc:  # argparse printed the usage and the error
         return int(exc.code or 0)
+    methods = args.methods or methods_for(args.targets)
+    for method, _ in args.samples_of:
+        if method in METHODS and method not in methods:
+            print(f"cgactl ik-benchmark: a sample count is given for {method!r}, which this run "
+                  f"does not have (methods: {', '.join(methods)})", file=sys.stderr)  # fmt: skip
+            return 2
     config = BenchmarkConfig(
         robots=args.robots,
-        methods=args.methods or methods_for(args.targets),
+        methods=methods,
         samples=args.samples,
+        samples_by_method=args.samples_of,
         seed=args.seed,
         timeout_s=args.timeout_ms * 1e-3,
         executor=args.executor,

@@ -90,6 +90,8 @@ class BenchmarkConfig:
             raise InvalidInputError("give at least one method")
         for name in self.methods:
             METHODS.get(name)
+        for method, _ in self.samples_by_method:
+            METHODS.get(method)
         counts = [self.samples, *(n for _, n in self.samples_by_method)]
         if any(isinstance(n, bool) or not isinstance(n, int) or n <= 0 for n in counts):
             raise InvalidInputError(
