@@ -208,11 +208,18 @@ def write_ik_report(
         if means.get(a) and means.get(b)
     ]
     samples = ", ".join(f"{m}: {n}" for m, n in facts["samples"].items())
+    timed = [(float(r.get("mean_time_ms", "nan")), int(r.get("solves", 0) or 0)) for r in rows]
+    solving = sum(ms * n for ms, n in timed if ms == ms) * 1e-3  # n/a rows have NaN
+    wall = f"wall time of this invocation {wall_s:.1f} s"
+    if "chunks_planned" in facts:
+        wall += (f" ({facts['chunks_computed']} of {facts['chunks_planned']} chunks computed "
+                 "now, the others reused from earlier invocations)")  # fmt: skip
+    wall += f"; the solves' own time, summed over every row: {solving:.1f} s"
     body = [
         "<h1>IK benchmark (TRAC-IK protocol)</h1>",
         f"<p>N per chain: {_e(samples)}; seed {facts['seed']}; timeout "
         f"{float(facts['timeout_s']) * 1e3:g} ms; executor: {_e(facts['executor'])}; "
-        f"wall time {wall_s:.1f} s. Files: <a href='ik_results.parquet'>ik_results.parquet</a> "
+        f"{_e(wall)}. Files: <a href='ik_results.parquet'>ik_results.parquet</a> "
         "(one row per solve), <a href='ik_summary.csv'>ik_summary.csv</a>.</p>",
         "<h2>Protocol</h2><ul>"
         + "".join(

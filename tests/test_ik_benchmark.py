@@ -404,12 +404,16 @@ def test_the_short_run_gives_the_report_page_and_the_summary_table(tmp_path):
     }
 
 
+ARGS = ["--robots", "so100", "--methods", "cga,pinocchio", "--samples", "6", "--samples-of",
+        "pinocchio=2", "--executor", "serial", "--quiet"]  # fmt: skip
+
+
 def test_samples_of_gives_one_method_the_first_n_of_the_same_sequence(tmp_path, capsys):
+    """And the page's header: this invocation's wall time with the chunks it computed, and the
+    solves' own time, the same on a rerun that computes nothing."""
     import pandas as pd
 
-    code = main(["--robots", "so100", "--methods", "cga,pinocchio", "--samples", "6",
-                 "--samples-of", "pinocchio=2", "--executor", "serial", "--out", str(tmp_path),
-                 "--quiet"])  # fmt: skip
+    code = main([*ARGS, "--out", str(tmp_path)])
     assert code == 0, capsys.readouterr().err
     summary = pd.read_csv(tmp_path / "ik_summary.csv")
     solves = {(r.method, r.seed_kind): r.solves for r in summary.itertuples()}
@@ -425,3 +429,10 @@ def test_samples_of_gives_one_method_the_first_n_of_the_same_sequence(tmp_path, 
         first[["seed_kind", "sample"]].values.tolist()
         == pin[["seed_kind", "sample"]].values.tolist()
     )
+    page = (tmp_path / "index.html").read_text()
+    assert "wall time of this invocation" in page and "2 of 2 chunks computed now" in page
+    solving = float(np.sum(rows["time_s"]))  # the solves' own time, from the rows
+    assert f"summed over every row: {solving:.1f} s" in page
+    assert main([*ARGS, "--out", str(tmp_path)]) == 0  # a rerun reuses every chunk
+    again = (tmp_path / "index.html").read_text()
+    assert "0 of 2 chunks computed now" in again and f"every row: {solving:.1f} s" in again

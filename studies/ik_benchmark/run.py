@@ -205,7 +205,9 @@ class PlannedRun:
         index = out / "index.html"
         if report:
             writer = REPORT_WRITERS.get(REPORT_WRITER)
-            index = writer(out, config_facts(self.config), aggregates, wall)
+            facts = {**config_facts(self.config), "chunks_planned": len(self.chunks),
+                     "chunks_computed": len(self.todo)}  # fmt: skip
+            index = writer(out, facts, aggregates, wall)
         return BenchmarkOutcome(
             self.config, self.chunks, self.todo, aggregates, index, summary_csv, wall
         )
