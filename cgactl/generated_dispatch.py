@@ -28,6 +28,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any, Generic, Protocol, TypeVar
 
+from cgactl.errors import CgaError
 from cgactl.registry import PluginError, Registry
 
 
@@ -151,7 +152,14 @@ class GeneratedDispatch(Generic[R]):
         _, by_code, left_out = self.built
         if by_code.get(record.code) is record:
             return None
-        why = left_out.get(record.type)
+        registry = self._registry()
+        for name, reason in left_out.items():  # the record itself, under whatever name it came
+            try:
+                if registry.get(name) is record:
+                    return reason
+            except CgaError:  # a plugin that fails to load, a name gone
+                continue
+        why = left_out.get(record.type)  # a plugin of its type that failed to load
         if why:
             return why
         return ("it was registered after the compiled dispatch was built: register it through "
