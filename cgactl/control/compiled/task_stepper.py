@@ -13,7 +13,7 @@ import cgactl.control.compiled.layout as lay
 import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.reference import load_sample
-from cgactl.control.compiled.stack_step import stack_step_in
+from cgactl.control.compiled.stack_step import stack_step
 from cgactl.control.compiled.work_views import view_table
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import InvalidInputError
@@ -44,8 +44,7 @@ class CompiledTaskStep:
         arrays = (*mats, *cubes, *vecs, np.zeros(form.dof), np.zeros(tl.DIAG_SIZE),
                   np.zeros(lay.REF_SIZE))  # fmt: skip
         # every array a C-contiguous view of one buffer, so a caller copies a step out at once
-        # and the compiled step rebuilds them from the buffer and its table (one unboxing)
-        self.work, self.table, held = view_table(arrays)
+        self.work, _, held = view_table(arrays)
         n_m, n_c, n_v = len(mats), len(cubes), len(vecs)
         self.mats = tuple(held[:n_m])
         self.cubes = tuple(held[n_m : n_m + n_c])
@@ -61,9 +60,9 @@ class CompiledTaskStep:
         """Evaluate the task list at time t [s] and q ``(dof,)`` float64 for the reference
         buffer ``ref``; returns ``layout.OK`` or a ``FAIL_*`` code (``layout.FAILURES``)."""
         f = self.form
-        code = stack_step_in(
+        code = stack_step(
             f.chain, f.stack, f.rows, f.order, f.starts, f.measured, f.homes, q, float(t), ref,
-            self.work, self.table, self.qdot, self.diag, diagnostics,
+            self.mats, self.cubes, self.vecs, self.qdot, self.diag, diagnostics,
         )  # fmt: skip
         return int(code)
 

@@ -2,9 +2,11 @@
 table of (offset, d0, d1, d2) rows.
 
 Passing the workspace's 38 arrays from Python costs numba one unboxing per array (about 3 µs
-a call); a buffer and its table cost two. :func:`view_table` lays arrays out in a buffer;
-:func:`workspace_views` gives back the (matrices, cubes, vectors) tuples of
-:func:`.task_layout.workspace` from the first rows of a table.
+a call); a buffer and its table cost two (the kinematics-feed step, :mod:`.task_feed`).
+:func:`view_table` lays arrays out in a buffer; :func:`workspace_views` gives back the
+(matrices, cubes, vectors) tuples of :func:`.task_layout.workspace` from the first rows of a
+table. The step of a SerialChain (:mod:`.stack_step`) takes the tuples: rebuilding the views
+inside it made its cold compile 30 s longer for 2 µs a call.
 """
 
 from __future__ import annotations
