@@ -28,7 +28,7 @@ from cgactl.baselines.twins.record import (
     EuclideanTwin,
 )  # fmt: skip
 from cgactl.generated_dispatch import GeneratedDispatch, sources_stamp
-from cgactl.registry import PluginError
+from cgactl.registry import PluginError, Registry
 
 FloatArray = NDArray[np.float64]
 ARGS = "row, q, t, ref, kin, res, jac, ff, ind, bas"
@@ -76,8 +76,6 @@ def _source(by_code: dict[float, EuclideanTwin]) -> str:
 
 def _compiled() -> Any:
     """The registry of the records with a kernel (a Python-only plugin twin is left out)."""
-    from cgactl.registry import Registry
-
     kept: Registry[EuclideanTwin] = Registry("Euclidean twin kernel")
     for name in EUCLIDEAN_TWINS.names():
         try:

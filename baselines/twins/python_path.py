@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 import cgactl.control.compiled.layout as lay
 from cgactl.baselines.twins.dispatch import twin_row
 from cgactl.baselines.twins.record import EUCLIDEAN_TWINS, W_FOLLOW, EuclideanTwin
+from cgactl.control.compiled.reference import load_sample
 from cgactl.control.tasks import TaskInput, TaskValue
 from cgactl.errors import InvalidInputError
 
@@ -39,9 +40,7 @@ def evaluate_twin(task: Any, state: TaskInput) -> TaskValue:
     ref = np.zeros(lay.REF_SIZE)
     if row[W_FOLLOW] == 1.0:
         sample = state.reference(task.name)
-        ref[:] = np.concatenate(
-            (sample.position, sample.velocity, sample.direction, sample.direction_rate)
-        )
+        load_sample(sample, ref)
     dim = int(task.dim)
     rank = int(task.independent_rows) or dim  # an inequality's rows: its Jacobian
     m = max(dim, rank)
