@@ -19,6 +19,7 @@ once, holds the OSQP settings, and solves ``min ½ xᵀPx + pᵀx s.t. lo ≤ A 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -217,9 +218,9 @@ class QPBackend:
         self.last_status = "solved" if exitflag > 0 else f"daqp exit flag {exitflag}"
         self.last_iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
         self.last_refined = False
-        if exitflag <= 0 or not np.isfinite(x).all():
+        if exitflag <= 0 or not math.isfinite(x @ x):
             return None
-        return np.asarray(x, dtype=np.float64)
+        return x  # type: ignore[no-any-return]  # daqp's float64 array
 
     def _qpsolvers_options(self) -> dict[str, Any]:
         """Options for a qpsolvers backend: proxqp asks for 1e-12 by default (its error in q̇

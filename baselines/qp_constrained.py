@@ -98,6 +98,11 @@ class ConstrainedQP(QPBackend):
                 Px = P[self._triu_rows, self._triu_cols]
             return self._osqp_solve(P, p, Px, G, lo, hi, self._a_values(G) if Ax is None else Ax)
         if self.solver == "daqp":
+            if self.m == 0:  # the box alone
+                found = self._daqp(P, p, G, lo, hi)
+                if found is None:
+                    raise QPSolveError("daqp", self.last_status, self._data(P, p, G, lo, hi))
+                return found
             used = G.any(axis=1) | (lo[n:] > 0.0) | (hi[n:] < 0.0)  # zero rows are vacuous
             keep = np.concatenate([np.ones(n, dtype=bool), used])
             found = self._daqp(P, p, np.ascontiguousarray(G[used]), lo[keep], hi[keep],

@@ -22,8 +22,10 @@ from cgactl.chain.kernels import kinematics_one
 from cgactl.chain.result import PackedKinematics
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
+from cgactl.control.compiled import work_views
 from cgactl.control.compiled.stack_step import SOURCE_STAMP, carry_entity, source_stamp
 from cgactl.control.compiled.task_form import StackForm
+from cgactl.control.compiled.work_views import workspace_views
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -67,21 +69,26 @@ def _entry_point(stamp: str) -> tuple[Any, Any]:
     def begin(
         chain: FloatArray, stack: FloatArray, rows: FloatArray, every: IntArray, order: IntArray,
         homes: FloatArray, ineq: IntArray, rates: FloatArray, box: FloatArray, q: FloatArray,
-        t: float, ref: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
-        vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
-        gi: FloatArray, floor: FloatArray,
+        t: float, ref: FloatArray, work: FloatArray, table: IntArray, lb: FloatArray,
+        ub: FloatArray, Gi: FloatArray, gi: FloatArray, floor: FloatArray, measured: IntArray,
+        diag: FloatArray, lev: IntArray, held: IntArray, eps: float, qdot: FloatArray,
+        P: FloatArray, p: FloatArray, Px: FloatArray, lo: FloatArray, hi: FloatArray,
+        Ax: FloatArray, Gk: FloatArray,
     ) -> int:  # fmt: skip  # pragma: no cover - compiled
-        """Every task (``every``) evaluated at (q, t, ref), then
-        :func:`~baselines.qp_task_rows.evaluated_rows`. Returns OK or a FAIL_* code."""
+        """Every task (``every``) evaluated at (q, t, ref) into the workspace (``work`` and its
+        view table), then :func:`~baselines.qp_task_rows.rows_and_diagnostics`. Returns OK or
+        a FAIL_* code."""
         _ = stamp
+        mats, cubes, vecs = workspace_views(work, table)
         for j in range(q.shape[0]):
             if not math.isfinite(q[j]):
                 return lay.FAIL_Q
         code = _evaluate(chain, stack, rows, every, homes, q, t, ref, mats, cubes, vecs)
         if code != lay.OK:
             return code
-        return kern.evaluated_rows(rows, order, ineq, rates, box, q, mats, cubes, vecs, lb, ub, Gi,
-                                   gi, floor)  # fmt: skip
+        return kern.rows_and_diagnostics(rows, order, ineq, rates, box, q, mats, cubes, vecs, lb,
+                                         ub, Gi, gi, floor, stack, measured, ref, diag, lev, held,
+                                         eps, qdot, P, p, Px, lo, hi, Ax, Gk)  # fmt: skip
 
     @njit(cache=True)
     def predict(
@@ -105,33 +112,46 @@ def _entry_point(stamp: str) -> tuple[Any, Any]:
     return begin, predict
 
 
-#: SHA-256 of the modules the kernels call into (the task evaluation's, then the QP rows').
-STAMP = SOURCE_STAMP + source_stamp(kern)
+#: SHA-256 of the modules the kernels call into (the task evaluation's, the QP rows', the views').
+STAMP = SOURCE_STAMP + source_stamp(kern, work_views)
 begin, predict = _entry_point(STAMP)
 
 
 class ChainTasks:
     """The tasks of a TaskQPController over a SerialChain (``owner``: its packed data) for
-    :class:`~baselines.qp_task_fast.TaskQPFastPath`: the work arrays of the step and of the
+    :class:`~baselines.qp_task_fast.TaskQPFastPath`: the work arrays of the step (with the
+    answer ``qdot`` and the diagnostics ``diag``, views of one buffer ``work``) and of the
     predicted state, :meth:`begin`, :meth:`predict` and the step's :meth:`kinematics`."""
 
     def __init__(self, form: StackForm, owner: FloatArray) -> None:
         self.form = form
         self.owner = owner
-        self.mats, self.cubes, self.vecs = form.workspace()
-        self.ahead = form.workspace()
+        ws = form.workspace((form.dof, tl.DIAG_SIZE))
+        self.work, self.mats, self.cubes, self.vecs = ws.work, ws.mats, ws.cubes, ws.vecs
+        self.table = ws.table
+        self.qdot, self.diag = ws.extras
+        self.ahead = form.workspace()[1:4]
         self.every = np.arange(len(form.names), dtype=np.int64)
 
-    def begin(self, b: kern.LevelBuffers, q: FloatArray, t: float) -> int:
-        """The tasks and rows at (q, t, ``b.ref``) into b's arrays (:func:`begin`)."""
+    def bind(self, b: kern.LevelBuffers) -> None:
+        """Take b's arrays for every later call (they are allocated once: the arguments of
+        :func:`begin` and :func:`predict` around q and t are built here, not per step)."""
         f = self.form
-        return int(begin(f.chain, f.stack, f.rows, self.every, f.order, f.homes, b.ineq,
-                         b.rates, b.box, q, t, b.ref, self.mats, self.cubes, self.vecs,
-                         b.lb, b.ub, b.Gi, b.gi, b.floor))  # fmt: skip
+        self.b = b
+        self._begin = (f.chain, f.stack, f.rows, self.every, f.order, f.homes, b.ineq, b.rates,
+                       b.box)  # fmt: skip
+        self._begun = (b.ref, self.work, self.table, b.lb, b.ub, b.Gi, b.gi, b.floor, f.measured,
+                       self.diag, b.lev, b.held, b.eps, b.qdot, b.P, b.p, b.Px, b.lo, b.hi, b.Ax,
+                       b.Gk)  # fmt: skip
 
-    def predict(self, b: kern.LevelBuffers, q: FloatArray, dt: float, t_next: float) -> int:
+    def begin(self, q: FloatArray, t: float) -> int:
+        """The tasks, rows, diagnostics and first level's QP at (q, t, the bound buffers'
+        ``ref``) into their arrays and ``diag`` (:func:`begin`)."""
+        return int(begin(*self._begin, q, t, *self._begun))
+
+    def predict(self, q: FloatArray, dt: float, t_next: float) -> int:
         """The exact step's check at ``q + dt b.qdot`` and ``t_next`` (:func:`predict`)."""
-        f = self.form
+        f, b = self.form, self.b
         return int(predict(f.chain, f.stack, f.rows, b.ineq, f.homes, q, b.qdot, dt, t_next,
                            b.ref, b.floor, *self.ahead, b.Gi, b.gi, b.c))  # fmt: skip
 

@@ -20,6 +20,7 @@ Python path's :class:`QPSolveError`.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -37,13 +38,12 @@ from cgactl.control import ControlOutput
 from cgactl.control.compiled import layout as lay
 from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.integrate import LoopForm, LoopRun, run_form
+from cgactl.control.compiled.outputs import TaskOutputs
 from cgactl.control.compiled.reference import load_sample, reference_params, sample
 from cgactl.control.compiled.task_form import StackForm, list_form, solve_rows, task_list_form
 from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.controller import control_output
 from cgactl.control.references import ReferenceSample
-from cgactl.control.tasks import TaskValue
-from cgactl.control.tasks.controller import diagnostic_task, solve_info
 from cgactl.errors import CgaError, SimulationError
 
 if TYPE_CHECKING:
@@ -54,7 +54,7 @@ _ND, _F64 = np.ndarray, np.dtype(np.float64)
 #: who evaluates the tasks: cgactl's compiled tasks over a SerialChain or a provider's feed
 Tasks = ChainTasks | FedTasks
 #: backends the fast path calls directly
-SOLVERS = ("osqp",)
+SOLVERS = ("osqp", "daqp")
 
 
 class TaskQPOwner(Protocol):
@@ -94,35 +94,36 @@ class TaskQPFastPath:
         self.form = form
         self.tasks = tasks
         self.buf = b = buffers
-        n = self.n = controller.dof
+        self.n = controller.dof
         self.mats, self.cubes, self.vecs, self.ref = tasks.mats, tasks.cubes, tasks.vecs, b.ref
         self.ineq, self.qdot, self.lb, self.ub = b.ineq, b.qdot, b.lb, b.ub
         sizes = [
             sum(solve_rows(form.rows[i]) for i in level) for level in controller.law.levels
         ]  # fmt: skip
         self.sizes = sizes
-        self.lev = np.cumsum([0, *sizes]).astype(np.int64)
-        self.held = np.minimum(self.lev[:-1], n).astype(np.int64)
-        m = self.ineq.size + int(self.held.max())
-        self.lo, self.hi = np.zeros(n + m), np.zeros(n + m)
-        self.Ax, self.Gk = np.zeros((m + 1) * n), np.zeros((max(m, 1), n))
-        self.P, self.p, self.Px = np.zeros((n, n)), np.zeros(n), np.zeros(n * (n + 1) // 2)
-        self.eps = controller.regularization
-        self.diag = np.zeros(tl.DIAG_SIZE)
+        b.levels(np.array(sizes, dtype=np.int64), controller.regularization)
+        self.lev = b.lev
+        b.qdot = self.qdot = tasks.qdot  # the answer and the diagnostics in the tasks' buffer
+        tasks.bind(b)
+        self.diag = tasks.diag
+        self.outputs = TaskOutputs(form, tasks.work, tasks.mats, tasks.cubes, tasks.vecs,
+                                   tasks.qdot, tasks.diag)  # fmt: skip
 
     # ------------------------------------------------------------------ one step
-    def _cascade(self) -> int:
+    def _cascade(self, assembled: bool = False) -> int:
         """The level QPs in priority order (``TaskQPController._cascade``) into ``qdot``: each
-        assembled compiled, solved and refined by the Python path's ``solve_rows``."""
+        assembled compiled (the first already, when ``assembled``: by the tasks' ``begin``),
+        solved and refined by the Python path's ``solve_rows``."""
         b, n = self.buf, self.n
         qps = self.controller.level_qps(self.sizes[:-1], self.ineq.size)
-        P, p, Px, lo, hi, Ax, Gk = self.P, self.p, self.Px, self.lo, self.hi, self.Ax, self.Gk
+        P, p, Px, lo, hi, Ax, Gk = b.P, b.p, b.Px, b.lo, b.hi, b.Ax, b.Gk
         JA, VA = self.mats[tl.M_JA], self.vecs[tl.V_VA]
         for k, qp in enumerate(qps):
-            code = kern.assemble(k, self.lev, self.held, JA, VA, b.Gi, b.gi, b.lb, b.ub, b.qdot,
-                                 self.eps, P, p, Px, lo, hi, Ax, Gk)  # fmt: skip
-            if code != lay.OK:
-                return int(code)
+            if k > 0 or not assembled:
+                code = kern.assemble(k, b.lev, b.held, JA, VA, b.Gi, b.gi, b.lb, b.ub, b.qdot,
+                                     b.eps, P, p, Px, lo, hi, Ax, Gk)  # fmt: skip
+                if code != lay.OK:
+                    return int(code)
             m = qp.m
             x = qp.solve_rows(P, p, Gk[:m], lo[: n + m], hi[: n + m], Ax[: (m + 1) * n], Px)
             np.minimum(np.maximum(x, b.lb), b.ub, out=b.qdot)
@@ -132,16 +133,16 @@ class TaskQPFastPath:
         """The step at (q, t, the reference sample in ``ref``): q̇ into ``qdot``, the tasks and
         diagnostics in the buffers. Returns OK or a failure code (the Python path then takes
         the step); raises QPSolveError as the Python path does."""
-        f, c = self.form, self.controller
-        code = self.tasks.begin(self.buf, q, t)
+        c = self.controller
+        code = self.tasks.begin(q, t)
         if code != lay.OK:
             return int(code)
-        code = self._cascade()
+        code = self._cascade(assembled=True)
         if code != lay.OK:
             return code
         if c.exact and self.ineq.size:
             for _ in range(kern.MAX_CORRECTIONS + 1):
-                code = self.tasks.predict(self.buf, q, c.dt, t + c.dt)
+                code = self.tasks.predict(q, c.dt, t + c.dt)
                 if code == lay.OK:
                     break
                 if code != kern.AGAIN:
@@ -157,9 +158,6 @@ class TaskQPFastPath:
                     f"the inequalities stay {float(-self.buf.c.min()):.3g} below the damper after "
                     f"{kern.MAX_CORRECTIONS} corrections",
                 )  # fmt: skip
-        if kern.finish(f.stack, f.rows, f.measured, self.ref, self.mats, self.cubes, self.vecs,
-                       self.n, self.diag) < 0:  # fmt: skip
-            return lay.FAIL_LINALG
         return lay.OK
 
     def _take(self, q: Any, ref: Any) -> float | None:
@@ -174,55 +172,25 @@ class TaskQPFastPath:
             return None
         return time.perf_counter() - start
 
-    def _results(self, ref: ReferenceSample) -> tuple[FloatArray, PackedKinematics, SolveInfo]:
-        """q̇, the kinematics and the SolveInfo of the step in the buffers (copies)."""
-        mats, cubes, f = self.mats, self.cubes, self.form
-        kin = self.tasks.kinematics()
-        res, ff, jac, ind, bas = (mats[tl.M_RES], mats[tl.M_FF], cubes[tl.C_JAC],
-                                  cubes[tl.C_IND], cubes[tl.C_BAS])  # fmt: skip
-        values = []
-        for i in range(len(f.names)):
-            row = f.rows[i]
-            dim, nind = int(row[tl.T_DIM]), int(row[tl.T_NIND])
-            basis = bas[i, :, :dim].copy() if row[tl.T_BASIS] == 1.0 else None
-            values.append(TaskValue(res[i, :dim].copy(), jac[i, :dim].copy(), ff[i, :dim].copy(),
-                                    ind[i, :nind].copy(), basis))  # fmt: skip
-        total = int(self.lev[-1])
-        ni = sum(int(f.rows[i, tl.T_NIND]) for i in f.measured)
-        J, v = mats[tl.M_JA][:total].copy(), self.vecs[tl.V_VA][:total].copy()
-        E = self.vecs[tl.V_E]
-        task = diagnostic_task(kin, ref, J, v, mats[tl.M_JI][:ni].copy(), E[:3].copy(),
-                               E[3:6].copy())  # fmt: skip
-        h = self.diag[lay.D_H]
-        return self.qdot.copy(), kin, solve_info(task, 0.0, float(h), tuple(values))
-
     def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
         """``controller.step(t, q, ref)``, or None (then the Python path takes the step)."""
         elapsed = self._take(q, ref)
         if elapsed is None:
             return None
-        qdot, kin, info = self._results(ref)
-        c = self.controller
-        values = info.values  # type: ignore[attr-defined]  # a TaskSolveInfo
-        residuals = dict(zip(c.task_names, [value.residual for value in values], strict=True))
-        if not np.isfinite(qdot).all():  # control_output raises the Python path's error
-            return control_output(t, qdot, kin, info, c.law.h_measure, elapsed,
-                                  residuals=residuals, nullspace=True)  # fmt: skip
-        # the diagnostics control_output computes, from the compiled step's (kern.finish)
-        V_p, V_o, _, _, manip, smin, cond, null = self.diag.tolist()
-        task = info.task
-        return ControlOutput(
-            qdot=qdot, pose=kin.pose, position=kin.position, direction=kin.direction,
-            e_p=task.e_p, e_o=task.e_o, V_p=V_p, V_o=V_o, alpha=info.alpha, h=info.h,
-            manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
-            info=info, residuals=residuals, nullspace_dim=int(null),
-        )  # fmt: skip
+        qdot = self.qdot
+        if not math.isfinite(qdot @ qdot):  # control_output raises the Python path's error
+            c = self.controller
+            info = self.outputs.info(self.outputs.copy(), ref)
+            return control_output(t, self.qdot.copy(), self.tasks.kinematics(), info,
+                                  c.law.h_measure, elapsed, nullspace=True)  # fmt: skip
+        return self.outputs.output(self.outputs.copy(), elapsed, ref)
 
     def velocity(self, q: Any, ref: Any) -> tuple[FloatArray, PackedKinematics, SolveInfo] | None:
         """``controller.velocity(q, ref)``, or None (then the Python path takes it)."""
         if self._take(q, ref) is None:
             return None
-        return self._results(ref)
+        copy = self.outputs.copy()
+        return copy[: self.n], self.tasks.kinematics(), self.outputs.info(copy, ref)
 
     # ------------------------------------------------------------------ a closed loop
     def run(

@@ -3,7 +3,7 @@
 The provider's ``task_feed`` hook (:mod:`cgactl.control.compiled.task_feed`; Pinocchio's fills
 its kinematics and runs the compiled Euclidean twins of :mod:`baselines.twins`) writes
 the kinematics and every task's value into the flat buffers behind the work arrays
-(:func:`cgactl.control.compiled.task_layout.fed_workspace`); the rows of
+(:meth:`cgactl.control.compiled.task_form.StackForm.workspace`); the rows of
 :mod:`baselines.qp_task_rows` follow in one numba call. The exact step's check at the
 predicted state ``q + dt q̇`` is a second feed of the inequalities alone (as the Python path
 evaluates them) into separate buffers, then :func:`~baselines.qp_task_rows.ahead_rows`.
@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from cgactl.baselines import qp_task_rows as kern
 from cgactl.chain.result import PackedKinematics
+from cgactl.control.compiled import task_layout as tl
 from cgactl.control.compiled.task_form import StackForm
 
 FloatArray = NDArray[np.float64]
@@ -29,31 +30,47 @@ Fill = Callable[[FloatArray, float], None]
 class FedTasks:
     """The tasks of a TaskQPController over a ``task_feed`` provider for
     :class:`~baselines.qp_task_fast.TaskQPFastPath` (made by :func:`fed_tasks`): the work
-    arrays of the step and of the predicted state, :meth:`begin`, :meth:`predict` and the
+    arrays of the step (with ``qdot`` and ``diag``, views of one buffer ``work``) and of the
+    predicted state, :meth:`begin`, :meth:`predict` and the
     step's :meth:`kinematics`."""
 
     def __init__(self, form: StackForm, inequalities: int, ref: FloatArray) -> None:
         self.form = form
         self.ref = ref
-        self.mats, self.cubes, self.vecs, self.packed, self.values = form.fed_workspace()
-        mats, cubes, vecs, self.packed_ahead, self.values_ahead = form.fed_workspace(inequalities)
-        self.ahead = mats, cubes, vecs
+        ws = form.workspace((form.dof, tl.DIAG_SIZE))
+        self.work, self.mats, self.cubes, self.vecs = ws.work, ws.mats, ws.cubes, ws.vecs
+        self.qdot, self.diag = ws.extras
+        self.packed, self.values = ws.kinematics, ws.values
+        ahead = form.workspace(n_tasks=inequalities)
+        self.ahead = ahead.mats, ahead.cubes, ahead.vecs
+        self.packed_ahead, self.values_ahead = ahead.kinematics, ahead.values
         self.index = np.arange(inequalities, dtype=np.int64)  # the inequalities' value rows
         self.q_next, self.move = np.zeros(form.dof), np.zeros(form.dof)
         self.fill: Fill = _unset
         self.fill_ahead: Fill = _unset
 
-    def begin(self, b: kern.LevelBuffers, q: FloatArray, t: float) -> int:
-        """The provider's feed at (q, t, ``b.ref``), then the rows into b's arrays."""
-        self.fill(q, t)
+    def bind(self, b: kern.LevelBuffers) -> None:
+        """Take b's arrays for every later call (the rows' arguments are built here, once)."""
         f = self.form
-        return int(kern.evaluated_rows(f.rows, f.order, b.ineq, b.rates, b.box, q, self.mats,
-                                       self.cubes, self.vecs, b.lb, b.ub, b.Gi, b.gi,
-                                       b.floor))  # fmt: skip
+        self.b = b
+        self._rows: tuple[Any, ...] = (f.rows, f.order, b.ineq, b.rates, b.box)
+        self._rowed: tuple[Any, ...] = (
+            self.mats, self.cubes, self.vecs, b.lb, b.ub, b.Gi, b.gi, b.floor, f.stack,
+            f.measured, b.ref, self.diag, b.lev, b.held, b.eps, b.qdot, b.P, b.p, b.Px, b.lo,
+            b.hi, b.Ax, b.Gk,
+        )  # fmt: skip
 
-    def predict(self, b: kern.LevelBuffers, q: FloatArray, dt: float, t_next: float) -> int:
+    def begin(self, q: FloatArray, t: float) -> int:
+        """The provider's feed at (q, t, the bound buffers' ``ref``), then the rows and the
+        first level's QP into their arrays and the diagnostics into ``diag``."""
+        self.fill(q, t)
+        rows: Any = kern.rows_and_diagnostics  # a numba dispatcher: its arguments above
+        return int(rows(*self._rows, q, *self._rowed))
+
+    def predict(self, q: FloatArray, dt: float, t_next: float) -> int:
         """The inequalities fed at ``q + dt b.qdot`` and ``t_next``, then the exact step's
         check (:func:`~baselines.qp_task_rows.ahead_rows`)."""
+        b = self.b
         np.multiply(dt, b.qdot, out=self.move)
         np.add(q, self.move, out=self.q_next)
         self.fill_ahead(self.q_next, t_next)

@@ -11,7 +11,7 @@ the compiled Euclidean twins, :mod:`baselines.qp_task_feed`):
   inequality rows ``J q̇ ≥ f − γ h``;
 - :func:`assemble`: level k's QP (``TaskQPController._cascade``): the held rows (an
   orthonormal basis of the higher levels' rows by LAPACK's SVD, as ``numpy.linalg.svd``),
-  ``P``, ``p`` and P's upper triangle (:func:`baselines.qp_rows.least_squares`), the two-sided
+  ``P``, ``p`` and P's upper triangle (:func:`least_squares`), the two-sided
   bounds and the values of ``A = [I; G]`` in OSQP's CSC order; the level's solve and
   refinement are :meth:`baselines.qp_constrained.ConstrainedQP.solve_rows`;
 - :func:`ahead_rows`: the exact step's check from the inequalities evaluated at the predicted
@@ -31,7 +31,6 @@ from numba import njit
 from numpy.typing import NDArray
 
 from cgactl.baselines.qp_common import SOLVER_INFINITY
-from cgactl.baselines.qp_rows import FAIL_LIMIT, least_squares
 from cgactl.baselines.qp_solver import box_into
 from cgactl.chain.kernels import first_non_finite
 from cgactl.control.compiled import layout as lay
@@ -75,6 +74,51 @@ class LevelBuffers:
         self.Gi, self.gi = np.zeros((ni, n)), np.zeros(ni)
         self.floor, self.c = np.zeros(ni), np.zeros(ni)
         self.ref = np.zeros(lay.REF_SIZE)
+        self.levels(np.zeros(1, dtype=np.int64), 0.0)
+
+    def levels(self, sizes: IntArray, eps: float) -> None:
+        """The level QPs' arrays for levels of ``sizes`` solve rows and the Tikhonov weight
+        ``eps``: ``lev`` (the levels' first rows, then the total), ``held`` (each level's rows
+        of the higher levels' basis), P, p, Px, lo, hi, Ax and Gk (:func:`assemble`)."""
+        n = self.lb.shape[0]
+        self.eps = eps
+        self.lev = np.cumsum(np.concatenate([[0], sizes])).astype(np.int64)
+        self.held = np.minimum(self.lev[:-1], n).astype(np.int64)
+        m = self.Gi.shape[0] + int(self.held.max())
+        self.lo, self.hi = np.zeros(n + m), np.zeros(n + m)
+        self.Ax, self.Gk = np.zeros((m + 1) * n), np.zeros((max(m, 1), n))
+        self.P, self.p, self.Px = np.zeros((n, n)), np.zeros(n), np.zeros(n * (n + 1) // 2)
+
+
+#: return code: q is outside the joint limits by more than the tolerance (JointLimitError)
+FAIL_LIMIT = 16
+
+
+@njit(cache=True)
+def least_squares(
+    J: FloatArray, v: FloatArray, a: int, b: int, eps: float, P: FloatArray, p: FloatArray,
+    Px: FloatArray,
+) -> None:  # fmt: skip  # pragma: no cover - compiled
+    """The compiled paths' least-squares QP (``QPBackend.assemble`` is the Python paths'):
+    ``P = JᵀJ + εI`` (n, n), ``p = −Jᵀv`` over rows a:b of J and v, and P's upper triangle in
+    OSQP's CSC order (column j holds rows 0..j) into Px."""
+    n = P.shape[0]
+    idx = 0
+    for c in range(n):
+        acc = 0.0
+        for k in range(a, b):
+            acc += J[k, c] * v[k]
+        p[c] = -acc
+        for r in range(c + 1):
+            acc = 0.0
+            for k in range(a, b):
+                acc += J[k, r] * J[k, c]
+            if r == c:
+                acc += eps
+            P[r, c] = acc
+            P[c, r] = acc
+            Px[idx] = acc
+            idx += 1
 
 
 @njit(cache=True)
@@ -134,7 +178,7 @@ def assemble(
 ) -> int:  # fmt: skip  # pragma: no cover - compiled
     """Level k's QP (rows ``lev[k]:lev[k+1]`` of JA, VA checked finite; ``held[k]`` rows of the
     higher levels' basis; qdot the previous level's answer) into P, p, Px
-    (:func:`baselines.qp_rows.least_squares`), lo, hi, Ax and Gk (the rows of G). Returns OK,
+    (:func:`least_squares`), lo, hi, Ax and Gk (the rows of G). Returns OK,
     FAIL_DATA or FAIL_BOUNDS."""
     n = qdot.shape[0]
     a, b = lev[k], lev[k + 1]
@@ -252,3 +296,26 @@ def finish(
     diag[lay.D_SMIN], diag[lay.D_COND], rank = sigma_range(sig, r, RANK_RTOL)
     diag[tl.D_NULL] = float(dof - rank)
     return ni
+
+
+@njit(cache=True)
+def rows_and_diagnostics(
+    rows: FloatArray, order: IntArray, ineq: IntArray, rates: FloatArray, box: FloatArray,
+    q: FloatArray, mats: tuple[FloatArray, ...], cubes: tuple[FloatArray, ...],
+    vecs: tuple[FloatArray, ...], lb: FloatArray, ub: FloatArray, Gi: FloatArray,
+    gi: FloatArray, floor: FloatArray, stack: FloatArray, measured: IntArray, ref: FloatArray,
+    diag: FloatArray, lev: IntArray, held: IntArray, eps: float, qdot: FloatArray,
+    P: FloatArray, p: FloatArray, Px: FloatArray, lo: FloatArray, hi: FloatArray,
+    Ax: FloatArray, Gk: FloatArray,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """:func:`evaluated_rows`, the step's diagnostics (:func:`finish`: they depend on the tasks
+    at q only, not on the answer) and the first level's QP (:func:`assemble`). Returns OK or
+    a FAIL_* code (FAIL_LINALG: the SVD)."""
+    code = evaluated_rows(rows, order, ineq, rates, box, q, mats, cubes, vecs, lb, ub, Gi, gi,
+                          floor)  # fmt: skip
+    if code != lay.OK:
+        return code
+    if finish(stack, rows, measured, ref, mats, cubes, vecs, q.shape[0], diag) < 0:
+        return lay.FAIL_LINALG
+    return assemble(0, lev, held, mats[tl.M_JA], vecs[tl.V_VA], Gi, gi, lb, ub, qdot, eps, P,
+                    p, Px, lo, hi, Ax, Gk)  # fmt: skip

@@ -11,8 +11,9 @@ per round, the loops take turns, and a step's time is the minimum over ``rounds`
 round's CPU time (``time.thread_time``: the machine is shared, so the time the process was
 not running is left out) divided by ``steps``. Goals: ratio ≤ 0.5 with daqp, ≤ 0.2 with OSQP.
 
-Our step runs the fast path (``baselines.qp_fast``: task rows, box, P, p and diagnostics in one
-numba call, then daqp / the warm-started OSQP); ``use_path("python")`` runs the Python objects.
+Our step runs the task QP's fast path over the law's task list (``baselines.qp_task_fast``: the
+tasks, their rows, the box, P, p and the diagnostics in one numba call, then daqp / the
+warm-started OSQP); ``use_path("python")`` runs the Python objects.
 The profiles replay recorded states through each part of either path alone (same timing rule).
 """
 
@@ -136,26 +137,27 @@ def cyclic(parts: dict[str, Callable[[int], Any]], steps: int) -> dict[str, Call
 def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
     """CPU µs of each part of QPController.step on the Python path, on recorded states."""
     from cgactl.baselines.qp_solver import velocity_bounds
-    from cgactl.control import SolveInfo, manipulability, use_path
-    from cgactl.control.controller import control_output
+    from cgactl.control import use_path
+    from cgactl.control.tasks.controller import evaluate_tasks
 
     c, samples, qs = _replay(solver, steps)
     kins = [c.kinematics.kinematics(x) for x in qs]
-    tasks = [c.law.task(kins[i], samples[i]) for i in range(steps)]
+
+    def evaluated(i: int) -> Any:
+        return evaluate_tasks(c.all_tasks, c._hook, c._source, qs[i], kins[i], samples[i])
+
+    values = [evaluated(i) for i in range(steps)]
+    levels = [[c.law.level_rows(v, level) for level in c.law.levels] for v in values]
     boxes = [velocity_bounds(x, c.lower, c.upper, c.velocity_limit, c.dt) for x in qs]
-    infos = [SolveInfo(t, 0.0, manipulability(t.J_x)) for t in tasks]
-    qdots = [c.qp.solve_box(t.J, t.v, *b) for t, b in zip(tasks, boxes, strict=True)]
+    none = np.zeros((0, c.dof)), np.zeros(0)
     parts: dict[str, Callable[[int], Any]] = {
         "step (all)": lambda i: c.python_step(i * DT, qs[i], samples[i]),
         "check_q": lambda i: c.check_q(qs[i]),
         "kinematics": lambda i: c.kinematics.kinematics(qs[i]).J_x,
-        "law.task": lambda i: c.law.task(kins[i], samples[i]),
+        "tasks evaluated": evaluated,
+        "level rows": lambda i: [c.law.level_rows(values[i], lv) for lv in c.law.levels],
         "velocity box": lambda i: velocity_bounds(qs[i], c.lower, c.upper, c.velocity_limit, c.dt),
-        "QP assembly + solve": lambda i: c.qp.solve_box(tasks[i].J, tasks[i].v, *boxes[i]),
-        "h (manipulability)": lambda i: manipulability(tasks[i].J_x),
-        "control_output": lambda i: control_output(
-            i * DT, qdots[i], kins[i], infos[i], c.law.h_measure, 0.0
-        ),
+        "QP assembly + solve": lambda i: c._cascade(levels[i], *boxes[i], *none),
     }
     with use_path("python"):
         best = cpu_per_step(cyclic(parts, steps), steps, rounds)
@@ -163,42 +165,20 @@ def profile_python(solver: str, steps: int, rounds: int) -> dict[str, float]:
 
 
 def profile_fast(solver: str, steps: int, rounds: int) -> dict[str, float]:
-    """CPU µs of each part of QPController.step on the fast path, on recorded states."""
-    from cgactl.baselines.qp_rows import qp_rows
-    from cgactl.control.compiled import layout
+    """CPU µs of each part of QPController.step on the fast path (``TaskQPFastPath``), on
+    recorded states."""
+    from cgactl.control.compiled.reference import load_sample
 
     c, samples, qs = _replay(solver, steps)
     f = c._fast
-    refs = [
-        np.concatenate([s.position, s.velocity, s.direction, s.direction_rate]) for s in samples
-    ]
-    filled, answers = [], []
-    for i in range(steps):
-        qp_rows(f.chain, f.law, qs[i], refs[i], f.box, f.work, f.out)
-        filled.append(f.out.copy())
-        answers.append(f.solve())
-
-    def load(i: int) -> None:
-        s, buf = samples[i], f.ref
-        buf[layout.R_POS : layout.R_POS + 3] = s.position
-        buf[layout.R_VEL : layout.R_VEL + 3] = s.velocity
-        buf[layout.R_DIR : layout.R_DIR + 3] = s.direction
-        buf[layout.R_RATE : layout.R_RATE + 3] = s.direction_rate
-
-    def solve(i: int) -> Any:
-        np.copyto(f.out, filled[i])
-        return f.solve()
-
     parts: dict[str, Callable[[int], Any]] = {
         "step (all)": lambda i: c.step(i * DT, qs[i], samples[i]),
-        "reference into buffer": load,
-        "rows (one numba call)": lambda i: qp_rows(
-            f.chain, f.law, qs[i], refs[i], f.box, f.work, f.out
-        ),
-        "QP solve (+ copyto)": solve,
-        "clip into the box": lambda i: np.minimum(np.maximum(answers[i], f.lb), f.ub),
-        "result objects": lambda i: f._results(),
-    }
+        "reference into buffer": lambda i: load_sample(samples[i], f.ref),
+        "tasks, rows, box, P, p (one numba call)": lambda i: f.tasks.begin(qs[i], i * DT),
+        "QP solve and clip": lambda i: f._cascade(assembled=True),
+        "output (one copy, lazy objects)": lambda i: f.outputs.output(f.outputs.copy(), 0.0,
+                                                                       samples[i]),
+    }  # fmt: skip
     best = cpu_per_step(cyclic(parts, steps), steps, rounds)
     return {name: t * 1e6 for name, t in best.items()}
 
@@ -237,8 +217,8 @@ def main() -> None:
             print(f"\n  where a {solver} step goes on the {path} path (CPU µs, replayed states; "
                   f"step {total:.1f}):")  # fmt: skip
             for name, value in parts.items():
-                print(f"    {name:22} {value:7.1f}  {value / total:5.0%}")
-            print(f"    {'(sum of the parts)':22} {sum(parts.values()):7.1f}")
+                print(f"    {name:40} {value:7.1f}  {value / total:5.0%}")
+            print(f"    {'(sum of the parts)':40} {sum(parts.values()):7.1f}")
 
 
 if __name__ == "__main__":

@@ -314,7 +314,9 @@ def test_controller_equals_dls_controller_when_no_limit_is_active(combination, t
         sample = reference.sample(t)
         a, b = dls.step(t, Q0, sample), qp.step(t, Q0, sample)
         assert np.max(np.abs(a.qdot - b.qdot)) <= tol
-        np.testing.assert_array_equal(a.e_p, b.e_p)
+        # the QP's e_p is its position task's (eq. 29 on this provider's kinematics), the DLS
+        # controller's the law's own: the same formula in another association, to one ulp
+        np.testing.assert_allclose(a.e_p, b.e_p, rtol=0, atol=1e-15)
         assert b.alpha == 0.0  # no adaptive damping; the constant ε is the solver's
         assert b.h == pytest.approx(a.h, rel=1e-14)
         assert b.sigma_min == pytest.approx(a.sigma_min, rel=1e-12)

@@ -9,7 +9,8 @@ agree to TOL = 1e-12 rad at every step. Where it is not (``singularity``: the ar
 within h ~ 1e-6 of a singular configuration, ε = 1e-6, so P's condition number is ~1e6 and
 the loop itself amplifies round-off), the bound is the Python path's own sensitivity, as in
 ``test_compiled_studies.py``: the fast path stays within max(TOL, SENSITIVITY × the departure
-of the Python run started 1e-15 rad away). A refinement that fails leaves OSQP's iterate,
+of the Python run started 1e-15 rad away), and the case must be ill-conditioned (that
+departure beyond 1e-9 rad, or σ_min² ≤ ε along the run). A refinement that fails leaves OSQP's iterate,
 accurate to its eps_abs = eps_rel = 1e-9 only; the two paths hand OSQP the same numbers to
 rounding and run the same iterations, so their iterates still agree to rounding (the test
 counts such steps: none occur in the shipped cases).
@@ -128,7 +129,11 @@ def test_fast_and_python_paths_agree(case: CaseSpec, monkeypatch: pytest.MonkeyP
         f"step {worst}: fast departs by {departure[worst]:.3g} rad, the Python path from "
         f"itself by {own[worst]:.3g} rad"
     )
-    assert own.max() > math.sqrt(TOL) * 1e-3, "an ill-conditioned case shows it on Python too"
+    # the exception is for ill-conditioned cases only: the Python run itself amplifies a 1e-15
+    # start (its own departure), or P = JᵀJ + εI is near singular (σ_min² ≤ ε: cond(P) ≳ 1e6)
+    sigma = next(v for k, v in python.arrays.items() if k.endswith("sigma_min"))
+    near_singular = float(np.min(sigma)) ** 2 <= float(case.method.option("regularization"))
+    assert own.max() > math.sqrt(TOL) * 1e-3 or near_singular, "not an ill-conditioned case"
 
 
 # ---------------------------------------------------------------------- single steps
@@ -182,7 +187,8 @@ def test_fast_step_equals_python_step(solver: str, options: dict[str, str]) -> N
         assert np.abs(a.qdot - b.qdot).max() <= max(1e-12, scale)
         for name in FIELDS:
             assert np.allclose(getattr(a, name), getattr(b, name), rtol=1e-12, atol=1e-12), name
-        assert math.isclose(a.condition, b.condition, rel_tol=1e-9)
+        # σ_min/σ_max, not its inverse: a rank-deficient task's condition is 1/rounding
+        assert math.isclose(1 / a.condition, 1 / b.condition, rel_tol=1e-9, abs_tol=1e-12)
         for name in TASK_FIELDS:
             x, y = getattr(a.info.task, name), getattr(b.info.task, name)
             assert x.shape == y.shape and np.allclose(x, y, rtol=0, atol=1e-12), name

@@ -220,10 +220,10 @@ def test_rk4_and_other_solvers_run_the_python_loop(kinematics: str) -> None:
     controller, reference, q0 = _keep_out(kinematics)
     run = simulate(controller, reference, q0, dt=1e-3, duration=0.01, integrator="rk4")
     assert run.path == "python" and "rk4" in run.path_reason
-    controller, reference, q0 = _keep_out(kinematics, solver="daqp")
-    assert controller._fast is None and "daqp" in controller.fast_path_reason
+    controller, reference, q0 = _keep_out(kinematics, solver="proxqp")
+    assert controller._fast is None and "proxqp" in controller.fast_path_reason
     run = simulate(controller, reference, q0, dt=1e-3, duration=0.01)
-    assert run.path == "python" and "daqp" in run.path_reason
+    assert run.path == "python" and "proxqp" in run.path_reason
 
 
 def test_a_stack_or_provider_without_a_compiled_form_runs_the_python_loop() -> None:

@@ -1,6 +1,5 @@
 """Array layouts shared by the compiled steps and loops: the return codes, the reference
-sample, the diagnostics and a ``TaskLaw``'s numbers (the QP controller's fast path,
-``baselines.law_rows``; the task-list engine's own layout is :mod:`.task_layout`)."""
+sample and the diagnostics (the task-list engine's own layout is :mod:`.task_layout`)."""
 
 from __future__ import annotations
 
@@ -25,23 +24,6 @@ FAILURES = {
     FAIL_LINALG: "the singular value decomposition did not converge",
     FAIL_TASK: "a task could not be evaluated",
 }
-
-# ---- the law (TaskLaw) as numbers
-L_MODE = 0  # orientation mode: 0 direction, 1 line
-L_COMB = 1  # combination code (below)
-L_PINV = 2  # 0 plain, 1 adaptive DLS
-L_ALPHA0 = 3
-L_HS = 4
-L_SCHED = 5  # 0 linear, 1 squared
-L_RTOL = 6
-L_HMEAS = 7  # h on 0: J_x, 1: the independent task rows
-L_K1 = 8  # (3,)
-L_K2 = 11  # (3,) or (6,)
-LAW_SIZE = 17
-STACKED, PRIORITY, POSITION, ORIENTATION = 0.0, 1.0, 2.0, 3.0
-COMBINATION_CODES = {
-    "stacked": STACKED, "priority": PRIORITY, "position": POSITION, "orientation": ORIENTATION,
-}  # fmt: skip
 
 # ---- one reference sample: position, velocity, direction, direction rate
 R_POS, R_VEL, R_DIR, R_RATE = 0, 3, 6, 9

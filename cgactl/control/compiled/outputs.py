@@ -205,25 +205,24 @@ class LawOutputStep(CopiedStep):
                     float(c[d + lay.D_VP]), float(c[d + lay.D_VO]), J_ind)  # fmt: skip
 
 
-class TaskOutputStep(CopiedStep):
-    """``TaskController.step`` (shipped tasks over a SerialChain) on :class:`CompiledTaskStep`.
+class TaskOutputs:
+    """The :class:`ControlOutput` of a compiled task-list step (the form ``form``; its
+    workspace, answer and diagnostics views of the one buffer ``work``) from one gathered copy
+    of its buffers (q̇, pose, tool point and direction, e, the diagnostics, the residuals,
+    then the rows and task values). The public task step and the task QP's fast path
+    (``baselines.qp_task_fast``) both build their outputs here."""
 
-    Each output's arrays are views of one gathered copy of the step's buffers (q̇, pose, tool
-    point and direction, e, the diagnostics, the residuals, then the rows and task values)."""
-
-    def __init__(self, controller: Any) -> None:
-        self.compiled = s = CompiledTaskStep(controller)
-        self.check_q = controller.check_q
-        f = s.form
-        self.dof = dof = f.dof
-        self.names = f.names
-        total, ni = int(f.solve_rows), int(f.independent)
+    def __init__(self, form: Any, work: FloatArray, mats: tuple[FloatArray, ...],
+                 cubes: tuple[FloatArray, ...], vecs: tuple[FloatArray, ...], qdot: FloatArray,
+                 diag: FloatArray) -> None:  # fmt: skip
+        self.dof = dof = form.dof
+        self.names = form.names
+        total, ni = int(form.solve_rows), int(form.independent)
         tasks = [(int(r[tl.T_DIM]), int(r[tl.T_NIND]), r[tl.T_BASIS] == 1.0)
-                 for r in f.rows]  # fmt: skip
-        mats, cubes, vecs = s.mats, s.cubes, s.vecs
+                 for r in form.rows]  # fmt: skip
         parts: list[tuple[str, FloatArray, int]] = [
-            ("qdot", s.qdot, dof), ("pose", mats[tl.M_POSE], 16), ("pl", vecs[tl.V_PL], 6),
-            ("e", vecs[tl.V_E], 6), ("diag", s.diag, tl.DIAG_SIZE),
+            ("qdot", qdot, dof), ("pose", mats[tl.M_POSE], 16), ("pl", vecs[tl.V_PL], 6),
+            ("e", vecs[tl.V_E], 6), ("diag", diag, tl.DIAG_SIZE),
         ]  # fmt: skip
         parts += [(f"res{i}", mats[tl.M_RES][i], dim) for i, (dim, _, _) in enumerate(tasks)]
         parts += [
@@ -237,8 +236,8 @@ class TaskOutputStep(CopiedStep):
             if based:
                 parts += [(f"bas{i}a", cubes[tl.C_BAS][i, 0], dim),
                           (f"bas{i}b", cubes[tl.C_BAS][i, 1], dim)]  # fmt: skip
-        self._work = s.work
-        self._index, at = _offsets(s.work, tuple(parts))
+        self._work = work
+        self._index, at = _offsets(work, tuple(parts))
         self._at, self._tasks, self._total, self._ni = at, tasks, total, ni
         self._slices = (slice(0, dof), slice(at["pose"], at["pose"] + 16),
                         slice(at["pl"], at["pl"] + 3), slice(at["pl"] + 3, at["pl"] + 6),
@@ -246,24 +245,33 @@ class TaskOutputStep(CopiedStep):
                         slice(at["diag"], at["diag"] + tl.DIAG_SIZE))  # fmt: skip
         self._residuals = tuple(
             (name, slice(at[f"res{i}"], at[f"res{i}"] + dim))
-            for i, (name, (dim, _, _)) in enumerate(zip(f.names, tasks, strict=True))
+            for i, (name, (dim, _, _)) in enumerate(zip(form.names, tasks, strict=True))
         )
 
-    def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
-        """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
-        taken = self.copied_step(q, ref)
-        if taken is None:
-            return None
-        c, elapsed = taken
+    def copy(self) -> FloatArray:
+        """One fresh copy of the step's buffers (the parts the outputs read)."""
+        return self._work.take(self._index)
+
+    def output(self, c: FloatArray, elapsed: float, ref: ReferenceSample) -> ControlOutput:
+        """The :class:`ControlOutput` of the step copied into ``c`` (:meth:`copy`) for the
+        sample ``ref``, which took ``elapsed`` [s]."""
         i_q, i_pose, i_x, i_n, i_ep, i_eo, i_diag = self._slices
         V_p, V_o, alpha, h, manip, smin, cond, null = c[i_diag].tolist()
-        info = _record(CompiledTaskSolveInfo, alpha=alpha, h=h, _copy=c, _ref=ref, _maker=self)
+        info = self.info(c, ref)
         return _record(  # type: ignore[no-any-return]
             ControlOutput, qdot=c[i_q], pose=c[i_pose].reshape(4, 4), position=c[i_x],
             direction=c[i_n], e_p=c[i_ep], e_o=c[i_eo], V_p=V_p, V_o=V_o, alpha=alpha, h=h,
             manipulability=manip, sigma_min=smin, condition=cond, compute_time=elapsed,
             info=info, residuals={name: c[i] for name, i in self._residuals},
             nullspace_dim=int(null),
+        )  # fmt: skip
+
+    def info(self, c: FloatArray, ref: ReferenceSample) -> TaskSolveInfo:
+        """The step's :class:`TaskSolveInfo` (its task and values made when first read)."""
+        d = self._at["diag"]
+        return _record(  # type: ignore[no-any-return]
+            CompiledTaskSolveInfo, alpha=float(c[d + lay.D_ALPHA]), h=float(c[d + lay.D_H]),
+            _copy=c, _ref=ref, _maker=self,
         )  # fmt: skip
 
     def task(self, c: FloatArray, ref: ReferenceSample) -> Task:
@@ -291,6 +299,25 @@ class TaskOutputStep(CopiedStep):
                                  c[f : f + dim], c[k : k + nind * dof].reshape(nind, dof),
                                  basis))  # fmt: skip
         return out
+
+
+class TaskOutputStep(CopiedStep):
+    """``TaskController.step`` (shipped tasks over a SerialChain) on :class:`CompiledTaskStep`,
+    its outputs built by :class:`TaskOutputs`."""
+
+    def __init__(self, controller: Any) -> None:
+        self.compiled = s = CompiledTaskStep(controller)
+        self.check_q = controller.check_q
+        self.dof = s.form.dof
+        self.outputs = TaskOutputs(s.form, s.work, s.mats, s.cubes, s.vecs, s.qdot, s.diag)
+        self._work, self._index = s.work, self.outputs._index
+
+    def step(self, t: float, q: Any, ref: Any) -> ControlOutput | None:
+        """The step's :class:`ControlOutput`, or None (the Python path takes the step)."""
+        taken = self.copied_step(q, ref)
+        if taken is None:
+            return None
+        return self.outputs.output(taken[0], taken[1], ref)
 
 
 def fast_step(controller: Any) -> LawOutputStep | TaskOutputStep | None:

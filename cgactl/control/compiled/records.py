@@ -1,5 +1,5 @@
 """The per-sample records the compiled tracking loops share (the task-list engine's loop,
-:mod:`.task_loop`, and the QP's, ``baselines.qp_fast``): their arrays and their reading as
+:mod:`.task_loop`, and the task QP's fast path): their arrays and their reading as
 ``SimulationResult`` fields.
 """
 

@@ -122,7 +122,7 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
     M_FF, C_JAC, C_IND, C_BAS) are each one contiguous block. Returns (buffer, table, ints,
     kinematics offset, values offset, values size)."""
     dof = form.dof
-    mats, cubes, vecs = form.workspace()
+    _, mats, cubes, vecs, *_ = form.workspace()
     fixed = [form.stack, form.rows, np.zeros(PARAMS_SIZE), np.zeros(lay.REF_SIZE),
              np.zeros(tl.DIAG_SIZE)]  # fmt: skip
     arrays = [*mats, *cubes, *vecs, *fixed]

@@ -18,6 +18,7 @@ import cgactl.control.compiled.task_layout as tl
 from cgactl.chain.serial_chain import SerialChain
 from cgactl.conformal import up_coefficients
 from cgactl.control.compiled.task_eval import dispatched
+from cgactl.control.compiled.work_views import Workspace, buffer_workspace
 from cgactl.control.dls import DampedPinv, PlainPinv
 from cgactl.control.tasks import EQUALITY, TaskController, TaskStack
 from cgactl.control.tasks.kernel import kernel_of
@@ -51,19 +52,14 @@ class StackForm:
     independent: int
     reports_tasks: bool = True
 
-    def workspace(
-        self,
-    ) -> tuple[tuple[FloatArray, ...], tuple[FloatArray, ...], tuple[FloatArray, ...]]:
-        """Fresh work arrays for this form (:func:`.task_layout.workspace`)."""
-        return tl.workspace(self.dof, self.rows.shape[0], self.max_dim, self.solve_rows,
-                            self.independent)  # fmt: skip
-
-    def fed_workspace(self, n_tasks: int | None = None) -> tuple[Any, ...]:
-        """Fresh work arrays for this form whose kinematics and task values are the flat
-        buffers of a ``task_feed`` hook (:func:`.task_layout.fed_workspace`; ``n_tasks`` task
-        rows, default every task and monitor): (mats, cubes, vecs, kinematics, values)."""
+    def workspace(self, extras: tuple[int, ...] = (), n_tasks: int | None = None) -> Workspace:
+        """Fresh work arrays for this form in one buffer (:func:`.work_views.buffer_workspace`;
+        ``extras`` zeroed vectors of those sizes after them; ``n_tasks`` task rows, default
+        every task and monitor). Its ``kinematics`` and ``values`` runs are the flat buffers a
+        provider's ``task_feed`` hook writes (:mod:`.task_feed`)."""
         n = self.rows.shape[0] if n_tasks is None else n_tasks
-        return tl.fed_workspace(self.dof, n, self.max_dim, self.solve_rows, self.independent)
+        return buffer_workspace(self.dof, n, self.max_dim, self.solve_rows, self.independent,
+                                extras)  # fmt: skip
 
 
 def task_row(task: Any, size: int, dof: int, scaled: bool) -> FloatArray | str:

@@ -122,30 +122,3 @@ def workspace(
         np.zeros(big),  # the first level's singular values (when the diagnostics need them)
     )
     return mats, cubes, vecs
-
-
-def fed_workspace(
-    dof: int, n_tasks: int, max_dim: int, rows: int, independent: int
-) -> tuple[tuple[FloatArray, ...], tuple[FloatArray, ...], tuple[FloatArray, ...], FloatArray,
-           FloatArray]:  # fmt: skip
-    """:func:`workspace` whose kinematics and task values are views of two flat buffers, the
-    ones a provider's ``task_feed`` hook writes (:mod:`.task_feed`): ``kinematics`` (25 +
-    12·dof: pose 16 | point and line 9 | [J_x; J_w] 6·dof | J_L 6·dof) behind M_POSE, V_PL,
-    M_JXW, M_JL and ``values`` ([residuals (n, m) | feed-forwards (n, m) | Jacobians
-    (n, m, dof) | independent rows (n, m, dof) | bases (n, 2, m)], m = max_dim) behind M_RES,
-    M_FF, C_JAC, C_IND, C_BAS. Returns (mats, cubes, vecs, kinematics, values)."""
-    mats, cubes, vecs = (list(part) for part in workspace(dof, n_tasks, max_dim, rows,
-                                                          independent))  # fmt: skip
-    kinematics = np.zeros(25 + 12 * dof)
-    split = 25 + 6 * dof
-    mats[M_POSE], vecs[V_PL] = kinematics[:16].reshape(4, 4), kinematics[16:25]
-    mats[M_JXW] = kinematics[25:split].reshape(6, dof)
-    mats[M_JL] = kinematics[split:].reshape(6, dof)
-    a, b = n_tasks * max_dim, n_tasks * max_dim * dof
-    values = np.zeros(4 * a + 2 * b)
-    mats[M_RES] = values[:a].reshape(n_tasks, max_dim)
-    mats[M_FF] = values[a : 2 * a].reshape(n_tasks, max_dim)
-    cubes[C_JAC] = values[2 * a : 2 * a + b].reshape(n_tasks, max_dim, dof)
-    cubes[C_IND] = values[2 * a + b : 2 * a + 2 * b].reshape(n_tasks, max_dim, dof)
-    cubes[C_BAS] = values[2 * a + 2 * b :].reshape(n_tasks, 2, max_dim)
-    return tuple(mats), tuple(cubes), tuple(vecs), kinematics, values

@@ -66,7 +66,7 @@ def task_step(stamp: str) -> Any:
 def loop_form(form: StackForm, params: FloatArray, n: int) -> LoopForm:
     """The loop form of n samples: :func:`task_step`, its workspace and records."""
     dof = form.dof
-    mats, cubes, vecs = form.workspace()
+    _, mats, cubes, vecs, *_ = form.workspace()
     Q, QD = np.empty((n, dof)), np.empty((n, dof))
     POSE, PL, REF = np.empty((n, 4, 4)), np.empty((n, 9)), np.empty((n, lay.REF_SIZE))
     E, DIAG = np.empty((n, 6)), np.empty((n, tl.DIAG_SIZE))

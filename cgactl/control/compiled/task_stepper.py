@@ -14,7 +14,6 @@ import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.reference import load_sample
 from cgactl.control.compiled.stack_step import stack_step
-from cgactl.control.compiled.work_views import view_table
 from cgactl.control.references import ReferenceSample
 from cgactl.errors import InvalidInputError
 
@@ -40,16 +39,10 @@ class CompiledTaskStep:
         if isinstance(form, str):
             raise InvalidInputError(f"{type(controller).__name__} has no compiled step: {form}")
         self.form = form
-        mats, cubes, vecs = form.workspace()
-        arrays = (*mats, *cubes, *vecs, np.zeros(form.dof), np.zeros(tl.DIAG_SIZE),
-                  np.zeros(lay.REF_SIZE))  # fmt: skip
         # every array a C-contiguous view of one buffer, so a caller copies a step out at once
-        self.work, _, held = view_table(arrays)
-        n_m, n_c, n_v = len(mats), len(cubes), len(vecs)
-        self.mats = tuple(held[:n_m])
-        self.cubes = tuple(held[n_m : n_m + n_c])
-        self.vecs = tuple(held[n_m + n_c : n_m + n_c + n_v])
-        self.qdot, self.diag, self.ref = held[-3:]
+        ws = form.workspace((form.dof, tl.DIAG_SIZE, lay.REF_SIZE))
+        self.work, self.mats, self.cubes, self.vecs = ws.work, ws.mats, ws.cubes, ws.vecs
+        self.qdot, self.diag, self.ref = ws.extras
         self.errors = self.vecs[tl.V_E]
 
     def load_reference(self, ref: ReferenceSample) -> FloatArray:

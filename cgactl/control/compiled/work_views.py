@@ -12,11 +12,13 @@ inside it made its cold compile 30 s longer for 2 µs a call.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
+
+import cgactl.control.compiled.task_layout as tl
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -44,6 +46,51 @@ def view_table(arrays: Sequence[FloatArray]) -> tuple[FloatArray, IntArray, list
         views.append(view)
         at += a.size
     return buffer, table, views
+
+
+class Workspace(NamedTuple):
+    """The work arrays of :func:`.task_layout.workspace` as views of one buffer ``work``:
+    ``extras`` the zeroed vectors asked for after them; ``kinematics`` (pose 16 | point and
+    line 9 | [J_x; J_w] 6·dof | J_L 6·dof) and ``values`` ([residuals | feed-forwards |
+    Jacobians | independent rows | bases]) the flat runs behind those arrays, the buffers a
+    provider's ``task_feed`` hook writes (:mod:`.task_feed`); ``table`` the view table of the
+    matrices, cubes and vectors (:func:`workspace_views`). One buffer lets a caller copy a
+    whole step out with one ``take``, and a compiled call take the workspace as two arrays."""
+
+    work: FloatArray
+    mats: tuple[FloatArray, ...]
+    cubes: tuple[FloatArray, ...]
+    vecs: tuple[FloatArray, ...]
+    extras: tuple[FloatArray, ...]
+    kinematics: FloatArray
+    values: FloatArray
+    table: IntArray
+
+
+#: (part, index) of the arrays laid out first, in this order: the kinematics, then the values
+_FED_FIRST = (("m", tl.M_POSE), ("v", tl.V_PL), ("m", tl.M_JXW), ("m", tl.M_JL),
+              ("m", tl.M_RES), ("m", tl.M_FF), ("c", tl.C_JAC), ("c", tl.C_IND),
+              ("c", tl.C_BAS))  # fmt: skip
+
+
+def buffer_workspace(
+    dof: int, n_tasks: int, max_dim: int, rows: int, independent: int, extras: Sequence[int] = ()
+) -> Workspace:
+    """:func:`.task_layout.workspace` (same arguments) in one buffer, with ``extras`` zeroed
+    vectors of those sizes after it (:class:`Workspace`)."""
+    parts = dict(zip("mcv", tl.workspace(dof, n_tasks, max_dim, rows, independent), strict=True))
+    keys = [*_FED_FIRST]
+    keys += [(k, i) for k in "mcv" for i in range(len(parts[k])) if (k, i) not in _FED_FIRST]
+    arrays = [parts[k][i] for k, i in keys] + [np.zeros(size) for size in extras]
+    work, _, views = view_table(arrays)
+    held = {key: view for key, view in zip(keys, views, strict=False)}
+    mats, cubes, vecs = (tuple(held[k, i] for i in range(len(parts[k]))) for k in "mcv")
+    n_kin = 25 + 12 * dof
+    n_values = 4 * n_tasks * max_dim + 2 * n_tasks * max_dim * dof
+    table = np.array([table_row((a.ctypes.data - work.ctypes.data) // 8, a)
+                      for a in (*mats, *cubes, *vecs)], dtype=np.int64)  # fmt: skip
+    return Workspace(work, mats, cubes, vecs, tuple(views[len(keys) :]), work[:n_kin],
+                     work[n_kin : n_kin + n_values], table)  # fmt: skip
 
 
 @njit(cache=True)
