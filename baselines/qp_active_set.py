@@ -8,17 +8,12 @@ equality-constrained QP on it exactly and keeps the candidate only when it is a 
 (feasible to 1e-12 relative, multipliers of the right sign to 1e-9 relative). This is OSQP's
 "polish" without its δ-regularisation and without the line it prints on every call.
 
-The linear system is one of two forms of the same conditions:
-
-- ``kkt=False`` (the box-only QP of :class:`baselines.qp_solver.QPDifferentialIK`, G empty):
-  the n×n system with each active joint's row replaced by the identity row pinning it to its
-  bound; the multipliers are the gradient ``P x + p`` on the pinned joints.
-- ``kkt=True`` (the task QP's levels, :class:`baselines.qp_constrained.ConstrainedQP`): the
-  KKT system ``[P Aᵀ; A 0] [x; λ] = [−p; b]`` on the active rows, with the least-squares KKT
-  point when the active rows depend on each other.
-
-Both go through LAPACK's ``gesv`` (``numpy.linalg.solve``), so the Python and the compiled
-paths that call this function get the same bits.
+The linear system is the KKT system ``[P Aᵀ; A 0] [x; λ] = [−p; b]`` on the active rows (the
+box-only QP of :class:`baselines.qp_solver.QPDifferentialIK` and the task QP's levels,
+:class:`baselines.qp_constrained.ConstrainedQP`, alike), with the least-squares KKT point when
+the active rows depend on each other. It goes through LAPACK's ``gesv``
+(``numpy.linalg.solve``), so the Python and the compiled paths that call this function get the
+same bits.
 """
 
 from __future__ import annotations
@@ -50,7 +45,7 @@ def _row(G: FloatArray, n: int, i: int, x: FloatArray) -> float:  # pragma: no c
 @njit(cache=True)
 def refine(
     P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray,
-    x: FloatArray, y: FloatArray, kkt: bool, out: FloatArray,
+    x: FloatArray, y: FloatArray, out: FloatArray,
 ) -> bool:  # fmt: skip  # pragma: no cover - compiled
     """The exact minimiser on the active set guessed from OSQP's ``(x, y)`` (module docstring)
     into ``out`` (n,); False (out unspecified) when it is not a KKT point. ``G`` (m, n) holds
@@ -70,20 +65,19 @@ def refine(
     count = 0
     for i in range(rows):
         ax = _row(G, n, i, x)
-        equal[i] = kkt and lo[i] == hi[i] and not zero[i]
+        equal[i] = lo[i] == hi[i] and not zero[i]
         low[i] = ((ax - lo[i]) < -y[i] and not zero[i]) or equal[i]
         up[i] = (hi[i] - ax) < y[i] and not low[i] and not zero[i]
         count += low[i] or up[i]
-    size = n + count if kkt else n
+    size = n + count
     K = np.zeros((size, size))
     rhs = np.zeros(size)
     for i in range(n):
-        pinned = not kkt and (low[i] or up[i])
         for j in range(n):
-            K[i, j] = (1.0 if i == j else 0.0) if pinned else P[i, j]
-        rhs[i] = (lo[i] if low[i] else hi[i]) if pinned else -p[i]
+            K[i, j] = P[i, j]
+        rhs[i] = -p[i]
     a = n
-    for i in range(rows if kkt else 0):
+    for i in range(rows):
         if low[i] or up[i]:
             for j in range(n):
                 value = (1.0 if i == j else 0.0) if i < n else G[i - n, j]
@@ -98,8 +92,6 @@ def refine(
     except Exception:  # numba catches LinAlgError only as Exception
         solved = False
     if not solved:
-        if not kkt:
-            return False
         solution = np.linalg.lstsq(K, rhs, rcond=EPS * size)[0]  # dependent active rows
         worst, top = 0.0, 0.0
         for i in range(size):
@@ -130,15 +122,8 @@ def refine(
     for i in range(rows):
         if not (low[i] or up[i]):
             continue
-        if kkt:  # the KKT multiplier of the row
-            mult = solution[a]
-            a += 1
-            if (low[i] and not equal[i] and mult > sign_tol) or (up[i] and mult < -sign_tol):
-                return False
-        else:  # the gradient on a pinned joint
-            g = p[i]
-            for j in range(n):
-                g += P[i, j] * out[j]
-            if (low[i] and g < -sign_tol) or (up[i] and g > sign_tol):
-                return False
+        mult = solution[a]  # the KKT multiplier of the row
+        a += 1
+        if (low[i] and not equal[i] and mult > sign_tol) or (up[i] and mult < -sign_tol):
+            return False
     return True

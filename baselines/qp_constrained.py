@@ -13,8 +13,9 @@ tolerance). ``daqp`` is called directly with the two-sided rows (``g_lo = g_hi``
 equalities); any other installed ``qpsolvers`` backend (``proxqp``, …) can be named instead, G
 rows becoming ``G x ≤ h`` inequalities and ``A x = b`` equalities there.
 
-The box-only problem of the paper's law stays :class:`baselines.qp_solver.QPDifferentialIK`;
-this one serves the task-list QP (:mod:`baselines.qp_tasks`).
+It serves the task-list QP (:mod:`baselines.qp_tasks`, and with it the law's QP,
+:mod:`baselines.qp`) and, with no rows but the box, the IK loop's QP
+(:class:`baselines.qp_solver.QPDifferentialIK`).
 """
 
 from __future__ import annotations
@@ -116,8 +117,12 @@ class ConstrainedQP(QPBackend):
     def _data(
         self, P: FloatArray, p: FloatArray, G: FloatArray, lo: FloatArray, hi: FloatArray
     ) -> dict[str, Any]:
+        """The problem handed to the backend (and the box ``lb``, ``ub`` of its first n rows),
+        attached to :class:`QPSolveError`."""
+        n = self.n
         return {"P": P.copy(), "q": p.copy(), "G": G.copy(), "l": lo.copy(), "u": hi.copy(),
-                "solver": self.solver}  # fmt: skip
+                "lb": lo[:n].copy(), "ub": hi[:n].copy(), "regularization": self.regularization,
+                "iterations": self.last_iterations, "solver": self.solver}  # fmt: skip
 
     def _osqp_solve(
         self, P: FloatArray, p: FloatArray, Px: FloatArray, G: FloatArray, lo: FloatArray,
@@ -130,7 +135,7 @@ class ConstrainedQP(QPBackend):
             raise QPSolveError("osqp", self.last_status, self._data(P, p, G, lo, hi))
         x, y = solved
         refined = np.empty(self.n)
-        if self.refine and active_set.refine(P, p, G, lo, hi, x, y, True, refined):
+        if self.refine and active_set.refine(P, p, G, lo, hi, x, y, refined):
             self.last_refined = True
             return refined
         return x

@@ -24,14 +24,12 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import qpsolvers
-import scipy.sparse as sparse
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from cgactl.baselines import qp_active_set as active_set
 from cgactl.baselines.errors import JointLimitError, QPSolveError
-from cgactl.baselines.qp_common import SOLVER_INFINITY, QPBackend, controller_limits
+from cgactl.baselines.qp_common import SOLVER_INFINITY, controller_limits
+from cgactl.baselines.qp_constrained import ConstrainedQP
 from cgactl.errors import ShapeError
 from cgactl.validation import bounds, real_array
 
@@ -98,8 +96,10 @@ def box_into(
     return -1
 
 
-class QPDifferentialIK(QPBackend):
-    """Box-constrained damped least-squares solver for joint velocities (see module docstring).
+class QPDifferentialIK(ConstrainedQP):
+    """Box-constrained damped least-squares solver for joint velocities (see module docstring):
+    the task QP's :class:`~baselines.qp_constrained.ConstrainedQP` with no rows but the box
+    (one assembly, one set of backends, one exact re-solve on OSQP's active set).
 
     Args:
         n: number of joint velocities (columns of J).
@@ -138,8 +138,8 @@ class QPDifferentialIK(QPBackend):
         solver_options: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(
-            n, solver=solver, regularization=regularization, eps_abs=eps_abs, eps_rel=eps_rel,
-            refine=refine, max_iter=max_iter, solver_options=solver_options,
+            n, 0, solver=solver, regularization=regularization, eps_abs=eps_abs,
+            eps_rel=eps_rel, refine=refine, max_iter=max_iter, solver_options=solver_options,
         )  # fmt: skip
         if joint_names is not None and len(joint_names) != n:
             raise ShapeError("joint_names", f"({n},)", (len(joint_names),))
@@ -150,12 +150,10 @@ class QPDifferentialIK(QPBackend):
         # arrays the assembly writes into, allocated once
         self._P = np.empty((self.n, self.n))
         self._p = np.empty(self.n)
-        self._Px = np.empty(self._triu_rows.shape[0])
-        self._triu_flat = self._triu_rows * self.n + self._triu_cols
         self._no_rows = np.zeros((0, self.n))
 
     # ----------------------------------------------------------------------------- public API
-    def solve(
+    def solve(  # type: ignore[override]  # the box-only QP's own arguments
         self,
         J: ArrayLike,
         v: ArrayLike,
@@ -180,14 +178,9 @@ class QPDifferentialIK(QPBackend):
         names = self.joint_names or [f"joint {i}" for i in range(n)]
         lower_arr, upper_arr, vlim, dt = controller_limits(names, lower, upper, velocity_limit, dt)
         lb, ub = velocity_bounds(
-            q_arr,
-            lower_arr,
-            upper_arr,
-            vlim,
-            float(dt),
-            joint_names=self.joint_names,
+            q_arr, lower_arr, upper_arr, vlim, float(dt), joint_names=self.joint_names,
             limit_tolerance=self.limit_tolerance,
-        )
+        )  # fmt: skip
         return self.solve_box(J, v, lb, ub)
 
     def solve_bounded(self, J: ArrayLike, v: ArrayLike, lb: ArrayLike, ub: ArrayLike) -> FloatArray:
@@ -201,7 +194,7 @@ class QPDifferentialIK(QPBackend):
 
     def solve_box(self, J: ArrayLike, v: ArrayLike, lb: FloatArray, ub: FloatArray) -> FloatArray:
         """:meth:`solve_bounded` for ``lb, ub`` already checked to be ``(n,)`` without NaN (the
-        step of both paths of :class:`baselines.qp.QPController`)."""
+        IK loop's step)."""
         n = self.n
         J_arr: Any = J
         if type(J) is not _ND or J.dtype is not _F64 or J.ndim != 2:
@@ -219,37 +212,17 @@ class QPDifferentialIK(QPBackend):
             real_array(v_arr, "v", v_arr.shape, detail="pass finite values")
         lb_arr = _maximum(lb, -SOLVER_INFINITY)
         ub_arr = _minimum(ub, SOLVER_INFINITY)
-        return self.solve_task(J_arr, v_arr, lb_arr, ub_arr)
-
-    def solve_task(
-        self, J: FloatArray, v: FloatArray, lb: FloatArray, ub: FloatArray
-    ) -> FloatArray:
-        """:meth:`solve_box` for data already checked (J ``(m, n)`` and v ``(m,)`` finite, the
-        box within ±SOLVER_INFINITY): the QP assembled (:meth:`assemble`), then
-        :meth:`solve_assembled`."""
-        P, p = self.assemble(J, v, self._P, self._p)
-        return self.solve_assembled(P, p, lb, ub, J, v)
-
-    def solve_assembled(
-        self, P: FloatArray, p: FloatArray, lb: FloatArray, ub: FloatArray, J: FloatArray,
-        v: FloatArray, Px: FloatArray | None = None,
-    ) -> FloatArray:  # fmt: skip
-        """The assembled QP ``P``, ``p`` of the task ``(J, v)`` solved under the box (within
-        ±SOLVER_INFINITY; ``Px``: P's upper triangle in OSQP's CSC order when the caller has
-        it) and the answer clipped into the box; raises :class:`QPSolveError` when the backend
-        fails (J and v go into its problem)."""
-        if self.solver == "osqp":
-            if Px is None:
-                Px = np.take(P, self._triu_flat, out=self._Px)
-            x = self._solve_osqp(P, p, Px, lb, ub, J, v)
-        elif self.solver == "daqp":
-            found = self._daqp(P, p, self._no_rows, lb, ub)
-            if found is None:
-                raise QPSolveError("daqp", self.last_status, self._problem(P, p, lb, ub, J, v))
-            x = found
-        else:
-            x = self._solve_qpsolvers(P, p, lb, ub, J, v)
-        clipped = _minimum(_maximum(x, lb), ub)
+        P, p = self.assemble(J_arr, v_arr, self._P, self._p)
+        if (lb_arr > ub_arr).any():
+            bad = np.flatnonzero(lb_arr > ub_arr).tolist()
+            raise QPSolveError(
+                self.solver, "primal infeasible (lb > ub)",
+                {**self._data(P, p, self._no_rows, lb_arr, ub_arr), "J": J_arr.copy(),
+                 "v": v_arr.copy()},
+                f"the velocity box is empty at joints {bad}",
+            )  # fmt: skip
+        x = self.solve_rows(P, p, self._no_rows, lb_arr, ub_arr)
+        clipped = _minimum(_maximum(x, lb_arr), ub_arr)
         self._last_raw, self._last_clipped = x, clipped
         return clipped
 
@@ -257,89 +230,3 @@ class QPDifferentialIK(QPBackend):
     def last_bound_violation(self) -> float:
         """How far [unit/s] the last raw solver answer lay outside the box (what was clipped)."""
         return float(np.abs(self._last_clipped - self._last_raw).max())
-
-    # ----------------------------------------------------------------------------- backends
-    def _problem(
-        self,
-        P: FloatArray,
-        p: FloatArray,
-        lb: FloatArray,
-        ub: FloatArray,
-        J: FloatArray,
-        v: FloatArray,
-        **extra: Any,
-    ) -> dict[str, Any]:
-        """The data handed to the solver, attached to :class:`QPSolveError`."""
-        return {
-            "P": P.copy(),
-            "q": p.copy(),
-            "lb": lb.copy(),
-            "ub": ub.copy(),
-            "J": J.copy(),
-            "v": v.copy(),
-            "regularization": self.regularization,
-            "solver": self.solver,
-            **extra,
-        }
-
-    def _solve_osqp(
-        self,
-        P: FloatArray,
-        p: FloatArray,
-        Px: FloatArray,
-        lb: FloatArray,
-        ub: FloatArray,
-        J: FloatArray,
-        v: FloatArray,
-    ) -> FloatArray:
-        if (lb > ub).any():
-            # OSQP's update() would print a validation error and silently keep the old data.
-            bad = np.flatnonzero(lb > ub).tolist()
-            raise QPSolveError(
-                "osqp",
-                "primal infeasible (lb > ub)",
-                self._problem(P, p, lb, ub, J, v),
-                f"the velocity box is empty at joints {bad}",
-            )
-        if self._osqp is None:
-            n = self.n
-            P_pattern = sparse.csc_matrix((Px, self._triu_rows, self._P_indptr), shape=(n, n))
-            eye = sparse.csc_matrix((np.ones(n), np.arange(n), np.arange(n + 1)), shape=(n, n))
-            self._osqp_setup(P_pattern, p, eye, lb, ub)
-        solved = self._osqp_run(Px, None, p, lb, ub)
-        if solved is None:
-            raise QPSolveError(
-                "osqp", self.last_status,
-                self._problem(P, p, lb, ub, J, v, iterations=self.last_iterations),
-            )  # fmt: skip
-        x, y = solved
-        refined = np.empty(self.n)
-        if self.refine and active_set.refine(P, p, self._no_rows, lb, ub, x, y, False, refined):
-            self.last_refined = True
-            return refined
-        return x
-
-    def _solve_qpsolvers(
-        self,
-        P: FloatArray,
-        p: FloatArray,
-        lb: FloatArray,
-        ub: FloatArray,
-        J: FloatArray,
-        v: FloatArray,
-    ) -> FloatArray:
-        problem = qpsolvers.Problem(P, p, lb=lb, ub=ub)
-        solution = qpsolvers.solve_problem(problem, solver=self.solver, **self._qpsolvers_options())
-        info = solution.extras.get("info") if solution.extras else None
-        status = str(getattr(info, "status", "solved" if solution.found else "no solution found"))
-        self.last_status = status
-        self.last_iterations = int(getattr(info, "iter", 0) or 0)
-        self.last_refined = False
-        x = solution.x
-        if not solution.found or x is None or not np.all(np.isfinite(x)):
-            raise QPSolveError(
-                self.solver,
-                status,
-                self._problem(P, p, lb, ub, J, v, x=None if x is None else np.array(x)),
-            )
-        return np.asarray(x, dtype=np.float64)

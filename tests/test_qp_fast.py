@@ -1,5 +1,5 @@
-"""The QP baseline's fast path (compiled task rows, direct daqp / warm-started OSQP) against its
-Python path: the same steps, the same study trajectories and metrics, the same errors.
+"""The QP baseline's fast path (compiled tasks and rows, direct daqp, warm-started OSQP)
+against its Python path: the same steps, the same study trajectories and metrics, the same errors.
 
 Tolerances. daqp is an exact active-set method and OSQP's answer is re-solved exactly on its
 active set (``refine``), so both return the exact minimiser of a QP whose data the two paths
@@ -10,10 +10,11 @@ within h ~ 1e-6 of a singular configuration, ε = 1e-6, so P's condition number 
 the loop itself amplifies round-off), the bound is the Python path's own sensitivity, as in
 ``test_compiled_studies.py``: the fast path stays within max(TOL, SENSITIVITY × the departure
 of the Python run started 1e-15 rad away), and the case must be ill-conditioned (that
-departure beyond 1e-9 rad, or σ_min² ≤ ε along the run). A refinement that fails leaves OSQP's iterate,
-accurate to its eps_abs = eps_rel = 1e-9 only; the two paths hand OSQP the same numbers to
-rounding and run the same iterations, so their iterates still agree to rounding (the test
-counts such steps: none occur in the shipped cases).
+departure beyond 1e-9 rad, or σ_min² ≤ ε along the run). A refinement that fails leaves
+OSQP's iterate, accurate to its eps_abs = eps_rel = 1e-9 only; the two paths hand OSQP the same
+numbers to rounding and run the same iterations, so their iterates still agree to rounding
+(the test counts such steps: none occur in the shipped cases). The fast path is the task QP's
+(the law's task list, ``baselines.qp_task_fast``); the Python path evaluates the task objects.
 """
 
 from __future__ import annotations
