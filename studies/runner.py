@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from cgactl.studies.case_order import spread_families
 from cgactl.studies.local_pool import LocalPool, progress_channel
 from cgactl.studies.progress_display import ProgressDisplay
 from cgactl.studies.results import (
@@ -343,7 +344,7 @@ def _run_parallel(
     with LocalPool(jobs) as pool:
         futures: dict[Future[tuple[str, str, float]], tuple[CaseSpec, Path, StudyOutcome]] = {
             pool.submit(_worker, case, case_fn, cases_dir): (case, cases_dir, outcome)
-            for case, cases_dir, outcome in todo
+            for case, cases_dir, outcome in spread_families(todo)
         }
         side: dict[Future[Any], SideTask] = {pool.submit(t.fn, *t.args): t for t in side_tasks}
         if ready is not None:
