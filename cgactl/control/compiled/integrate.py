@@ -64,13 +64,17 @@ def _template(key: str) -> Any:
     ) -> tuple[int, int]:  # pragma: no cover - compiled
         """Samples k0..n-1 from q0 at t_k0 = k0·dt; returns (OK, n) or (FAIL_*, failing step)."""
         _ = key  # numba's cache key: the step and its sources
+        # plain bools, not the literals True and False: numba compiles a callee once for each
+        # literal it is passed, and the step is the largest kernel there is
+        record = n >= 0
+        stage_only = not record
         dof = q0.shape[0]
         q = q0.copy()
         s1, s2, s3, s4, stage = (np.empty(dof), np.empty(dof), np.empty(dof), np.empty(dof),
                                  np.empty(dof))  # fmt: skip
         for k in range(k0, n):
             t = k * dt
-            code = _step(args, t, q, s1, k, True)
+            code = _step(args, t, q, s1, k, record)
             if code != 0:
                 return code, k
             if k == n - 1:
@@ -82,17 +86,17 @@ def _template(key: str) -> Any:
             half = t + 0.5 * dt
             for j in range(dof):
                 stage[j] = q[j] + 0.5 * dt * s1[j]
-            code = _step(args, half, stage, s2, k, False)
+            code = _step(args, half, stage, s2, k, stage_only)
             if code != 0:
                 return code, k
             for j in range(dof):
                 stage[j] = q[j] + 0.5 * dt * s2[j]
-            code = _step(args, half, stage, s3, k, False)
+            code = _step(args, half, stage, s3, k, stage_only)
             if code != 0:
                 return code, k
             for j in range(dof):
                 stage[j] = q[j] + dt * s3[j]
-            code = _step(args, t + dt, stage, s4, k, False)
+            code = _step(args, t + dt, stage, s4, k, stage_only)
             if code != 0:
                 return code, k
             for j in range(dof):

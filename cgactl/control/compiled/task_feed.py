@@ -197,7 +197,7 @@ def _entry_point(stamp: str) -> Any:
                 return int(code)
         if not record:
             return int(solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
-                                   qdot, vector_view(work, table, F_DIAG), False))  # fmt: skip
+                                   qdot, vector_view(work, table, F_DIAG), record))  # fmt: skip
         row = rec[k]
         o_pose = 2 * dof
         o_ref = o_pose + 25
@@ -206,7 +206,7 @@ def _entry_point(stamp: str) -> Any:
         o_res = o_diag + tl.DIAG_SIZE
         diag = row[o_diag : o_diag + tl.DIAG_SIZE]
         code = solve_stack(stack, rows, order, starts, measured, ref, mats, cubes, vecs,
-                           row[dof : 2 * dof], diag, True)  # fmt: skip
+                           row[dof : 2 * dof], diag, record)  # fmt: skip
         if code != lay.OK:
             return int(code)
         pose, E, RES = mats[tl.M_POSE], vecs[tl.V_E], mats[tl.M_RES]

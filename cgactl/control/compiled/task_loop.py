@@ -36,18 +36,20 @@ def task_step(stamp: str) -> Any:
         _ = stamp  # numba's cache key (integrate.stamped)
         chain, stack, rows, order, starts, measured, homes, offsets, params = args[:9]
         mats, cubes, vecs, ref, scratch, Q, QD, POSE, PL, REF, E, DIAG, RES = args[9:]
+        # ``record`` (a plain bool) is the step's diagnostics flag too: a literal would compile
+        # the step once more
         if not record:
             code = sample(params, t, ref)
             if code != lay.OK:
                 return code
             return int(stack_step(chain, stack, rows, order, starts, measured, homes, q, t, ref,
-                                  mats, cubes, vecs, qdot, scratch, False))  # fmt: skip
+                                  mats, cubes, vecs, qdot, scratch, record))  # fmt: skip
         Q[k] = q
         code = sample(params, t, REF[k])
         if code != lay.OK:
             return code
         code = stack_step(chain, stack, rows, order, starts, measured, homes, q, t, REF[k], mats,
-                          cubes, vecs, QD[k], DIAG[k], True)  # fmt: skip
+                          cubes, vecs, QD[k], DIAG[k], record)  # fmt: skip
         if code != lay.OK:
             return int(code)
         POSE[k] = mats[tl.M_POSE]
