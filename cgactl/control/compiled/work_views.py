@@ -121,20 +121,22 @@ def index_view(ints: IntArray, i: int) -> IntArray:  # pragma: no cover - compil
 @njit(cache=True)
 def workspace_views(w: FloatArray, t: IntArray) -> tuple[Any, Any, Any]:  # pragma: no cover
     """The workspace of :func:`.task_layout.workspace` (table rows 0–37) as views of ``w``."""
+    z = t.shape[0] - t.shape[0]  # 0 as a plain int: numba compiles a callee once per literal
     mats = (
-        matrix_view(w, t, 0), matrix_view(w, t, 1), matrix_view(w, t, 2), matrix_view(w, t, 3),
-        matrix_view(w, t, 4), matrix_view(w, t, 5), matrix_view(w, t, 6), matrix_view(w, t, 7),
-        matrix_view(w, t, 8), matrix_view(w, t, 9), matrix_view(w, t, 10),
-        matrix_view(w, t, 11), matrix_view(w, t, 12), matrix_view(w, t, 13),
-        matrix_view(w, t, 14), matrix_view(w, t, 15), matrix_view(w, t, 16),
-        matrix_view(w, t, 17), matrix_view(w, t, 18), matrix_view(w, t, 19),
+        matrix_view(w, t, z), matrix_view(w, t, z + 1), matrix_view(w, t, z + 2),
+        matrix_view(w, t, z + 3), matrix_view(w, t, z + 4), matrix_view(w, t, z + 5),
+        matrix_view(w, t, z + 6), matrix_view(w, t, z + 7), matrix_view(w, t, z + 8),
+        matrix_view(w, t, z + 9), matrix_view(w, t, z + 10), matrix_view(w, t, z + 11),
+        matrix_view(w, t, z + 12), matrix_view(w, t, z + 13), matrix_view(w, t, z + 14),
+        matrix_view(w, t, z + 15), matrix_view(w, t, z + 16), matrix_view(w, t, z + 17),
+        matrix_view(w, t, z + 18), matrix_view(w, t, z + 19),
     )  # fmt: skip
-    cubes = (cube_view(w, t, 20), cube_view(w, t, 21), cube_view(w, t, 22))
+    cubes = (cube_view(w, t, z + 20), cube_view(w, t, z + 21), cube_view(w, t, z + 22))
     vecs = (
-        vector_view(w, t, 23), vector_view(w, t, 24), vector_view(w, t, 25),
-        vector_view(w, t, 26), vector_view(w, t, 27), vector_view(w, t, 28),
-        vector_view(w, t, 29), vector_view(w, t, 30), vector_view(w, t, 31),
-        vector_view(w, t, 32), vector_view(w, t, 33), vector_view(w, t, 34),
-        vector_view(w, t, 35), vector_view(w, t, 36), vector_view(w, t, 37),
+        vector_view(w, t, z + 23), vector_view(w, t, z + 24), vector_view(w, t, z + 25),
+        vector_view(w, t, z + 26), vector_view(w, t, z + 27), vector_view(w, t, z + 28),
+        vector_view(w, t, z + 29), vector_view(w, t, z + 30), vector_view(w, t, z + 31),
+        vector_view(w, t, z + 32), vector_view(w, t, z + 33), vector_view(w, t, z + 34),
+        vector_view(w, t, z + 35), vector_view(w, t, z + 36), vector_view(w, t, z + 37),
     )  # fmt: skip
     return mats, cubes, vecs
