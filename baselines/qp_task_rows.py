@@ -81,7 +81,7 @@ class LevelBuffers:
         ``eps``: ``lev`` (the levels' first rows, then the total), ``held`` (each level's rows
         of the higher levels' basis), P, p, Px, lo, hi, Ax and Gk (:func:`assemble`)."""
         n = self.lb.shape[0]
-        self.eps = eps
+        self.eps = float(eps)  # a float whatever the study file wrote: one compiled signature
         self.lev = np.cumsum(np.concatenate([[0], sizes])).astype(np.int64)
         self.held = np.minimum(self.lev[:-1], n).astype(np.int64)
         m = self.Gi.shape[0] + int(self.held.max())

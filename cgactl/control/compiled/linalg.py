@@ -272,7 +272,9 @@ def manipulability(M: FloatArray, m: int, n: int, G: FloatArray) -> float:  # pr
 
 
 @njit(cache=True)
-def sigma_range(sig: FloatArray, r: int, rtol: float) -> tuple[float, float, int]:
+def sigma_range(
+    sig: FloatArray, r: int, rtol: float
+) -> tuple[float, float, int]:  # pragma: no cover - compiled
     """``(σ_min, condition σ_max/σ_min, rank)`` of the r singular values in ``sig`` (unsorted):
     σ_min is 0 for r = 0, the condition inf when σ_min = 0, the rank counts σ > rtol·σ_max."""
     lo, hi = math.inf, 0.0
