@@ -52,9 +52,6 @@ from cgactl.control.compiled.stack_step import source_stamp
 from cgactl.control.compiled.task_form import StackForm, list_form
 from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.compiled.work_views import (
-    N_CUBES,
-    N_MATS,
-    N_VECS,
     index_view,
     matrix_view,
     table_row,
@@ -116,42 +113,31 @@ def task_feed_form(controller: Any) -> TaskFeedForm | str | None:
 
 
 def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, int]:
-    """The flat buffer of one run and its view table (offset, d0, d1, d2): the workspace's
-    matrices, cubes and vectors (:func:`.task_layout.workspace`), then the fixed parts (rows
-    ``F_*``). The packed kinematics (M_POSE, V_PL, M_JXW, M_JL) and the task values (M_RES,
-    M_FF, C_JAC, C_IND, C_BAS) are each one contiguous block. Returns (buffer, table, ints,
-    kinematics offset, values offset, values size)."""
-    dof = form.dof
-    _, mats, cubes, vecs, *_ = form.workspace()
+    """The flat buffer of one run and its view table (offset, d0, d1, d2): the form's one-buffer
+    workspace (:meth:`.task_form.StackForm.workspace`: the packed kinematics M_POSE, V_PL,
+    M_JXW, M_JL and the task values M_RES, M_FF, C_JAC, C_IND, C_BAS each one contiguous run),
+    then the fixed parts (rows ``F_*``). Returns (buffer, table, ints, kinematics offset,
+    values offset, values size)."""
     fixed = [form.stack, form.rows, np.zeros(PARAMS_SIZE), np.zeros(lay.REF_SIZE),
              np.zeros(tl.DIAG_SIZE)]  # fmt: skip
-    arrays = [*mats, *cubes, *vecs, *fixed]
-    kin_at = sum(a.size for a in fixed)
-    values_at = kin_at + packed_size(dof)
-    placed = {tl.M_POSE: kin_at, N_MATS + N_CUBES + tl.V_PL: kin_at + 16,
-              tl.M_JXW: kin_at + 25, tl.M_JL: kin_at + 25 + 6 * dof}  # fmt: skip
-    at = values_at
-    for i in (tl.M_RES, tl.M_FF, N_MATS + tl.C_JAC, N_MATS + tl.C_IND, N_MATS + tl.C_BAS):
-        placed[i], at = at, at + arrays[i].size
-    size = at - values_at
-    start = 0
-    for i in range(N_MATS + N_CUBES + N_VECS, len(arrays)):
-        placed[i], start = start, start + arrays[i].size
-    for i, a in enumerate(arrays):
-        if i not in placed:
-            placed[i], at = at, at + a.size
-    table = np.zeros((len(arrays), 4), dtype=np.int64)
-    buffer = np.zeros(at)
-    for i, a in enumerate(arrays):
-        table[i] = table_row(placed[i], a)
-        buffer[placed[i] : placed[i] + a.size] = a.ravel()
+    ws = form.workspace(tuple(a.size for a in fixed))
+    work = ws.work
+
+    def offset(view: FloatArray) -> int:
+        return int((view.ctypes.data - work.ctypes.data) // work.itemsize)
+
+    extra_rows = []
+    for view, part in zip(ws.extras, fixed, strict=True):
+        view[:] = part.ravel()
+        extra_rows.append(table_row(offset(view), part))
+    table = np.vstack([ws.table, np.array(extra_rows, dtype=np.int64)])
     head: list[int] = []
     body: list[int] = []
     for part in (form.order, form.starts, form.measured, form.offsets):
         head += [8 + len(body), int(part.size)]
         body += [int(v) for v in part]
     ints = np.array(head + body, dtype=np.int64)
-    return buffer, table, ints, kin_at, values_at, size
+    return work, table, ints, offset(ws.kinematics), offset(ws.values), int(ws.values.size)
 
 
 def _entry_point(stamp: str) -> Any:

@@ -22,8 +22,6 @@ import cgactl.control.compiled.task_layout as tl
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-#: the tuples of :func:`.task_layout.workspace`: matrices, cubes, vectors
-N_MATS, N_CUBES, N_VECS = 20, 3, 15
 
 
 def table_row(offset: int, array: FloatArray) -> tuple[int, int, int, int]:

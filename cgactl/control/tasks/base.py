@@ -25,7 +25,6 @@ on Pinocchio, lives on the study side (``baselines.twins``). Each class has a st
 
 from __future__ import annotations
 
-import math
 from typing import Any, ClassVar, NamedTuple, Protocol
 
 import numpy as np
@@ -239,8 +238,3 @@ class InequalityBase(TaskBase):
     def __init__(self, *, name: str | None, rate: float) -> None:
         super().__init__(name=name, gain=1.0, weight=1.0, priority=0)
         self.rate = positive(rate, f"task {self.name!r} rate")
-
-
-def finite_sqrt(value: float, what: str) -> float:
-    """``sqrt(value)`` of a quantity that is ≥ 0 in exact arithmetic (clamped at 0)."""
-    return math.sqrt(max(value, 0.0)) if math.isfinite(value) else math.nan

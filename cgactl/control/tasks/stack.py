@@ -35,11 +35,6 @@ FloatArray = NDArray[np.float64]
 H_MEASURES = ("position", "task")
 
 
-def task_velocity(task: ControlTask, value: TaskValue) -> FloatArray:
-    """Desired task velocity ``f − K e`` [residual units/s]."""
-    return value.feedforward - task.gain * value.residual
-
-
 class TaskStack:
     """Tasks with gains, weights and priorities, and how they are solved (module docstring).
 
