@@ -1,21 +1,24 @@
-"""The fast path of :class:`baselines.qp_tasks.TaskQPController`: compiled tasks and level QPs.
+"""The fast path of :class:`baselines.qp_tasks.TaskQPController` (and so of
+:class:`baselines.qp.QPController`, the same controller over a law's task list): compiled tasks
+and level QPs.
 
-For a :class:`~cgactl.control.tasks.TaskStack` with a compiled form and the ``osqp`` backend,
-over a :class:`~cgactl.SerialChain` (cgactl's compiled tasks, :mod:`baselines.qp_task_chain`)
-or a provider with a ``task_feed`` hook (Pinocchio's fill and the compiled Euclidean twins,
-:mod:`baselines.qp_task_feed`), one step is a handful of calls: the tasks evaluated and the
-levels' rows, the box and the inequality rows built (:mod:`baselines.qp_task_rows`); each
-level's QP assembled in one numba call; the exact re-solve on OSQP's active set and the exact
-step's check at the predicted state in one each; all around the controller's own
-persistent, warm-started OSQP problems (one per priority level, ``controller.qps``). No task
+For a :class:`~cgactl.control.tasks.TaskStack` with a compiled form and the ``osqp`` or ``daqp``
+backend, over a :class:`~cgactl.SerialChain` (cgactl's compiled tasks,
+:mod:`baselines.qp_task_chain`) or a provider with a ``task_feed`` hook (Pinocchio's fill and
+the compiled Euclidean twins, :mod:`baselines.qp_task_feed`), one step is a handful of calls:
+one numba call evaluates the tasks and builds the levels' rows, the box, the inequality rows,
+the diagnostics and the first level's QP (:func:`baselines.qp_task_rows.rows_and_diagnostics`);
+each lower level's QP is one numba call more; the backend solves each level (daqp, or the
+controller's own persistent, warm-started OSQP problems with the exact re-solve on OSQP's active
+set: ``controller.qps``); the exact step's check at the predicted state is one call. No task
 object is evaluated and no matrix is built in Python. :meth:`TaskQPFastPath.step` and
-:meth:`~TaskQPFastPath.velocity` build the ``ControlOutput`` and ``SolveInfo`` the Python path
-builds (with ``control_output``); :meth:`~TaskQPFastPath.run` is a whole zero-order-hold closed
-loop recording into preallocated arrays (path ``"compiled-step"``: the loop of
-:mod:`cgactl.control.compiled.integrate` around the compiled calls and the solver). Anything
-the fast path cannot take as it is (other inputs, a step whose compiled evaluation fails) is
-handed back to the Python path, which raises its specific errors; a solver failure raises the
-Python path's :class:`QPSolveError`.
+:meth:`~TaskQPFastPath.velocity` return what the Python path returns, built by the public task
+step's :class:`~cgactl.control.compiled.outputs.TaskOutputs` from one copy of the step's buffer;
+:meth:`~TaskQPFastPath.run` is a whole zero-order-hold closed loop recording into preallocated
+arrays (path ``"compiled-step"``: the loop of :mod:`cgactl.control.compiled.integrate` around
+the compiled calls and the solver). Anything the fast path cannot take as it is (other inputs, a
+step whose compiled evaluation fails) is handed back to the Python path, which raises its
+specific errors; a solver failure raises the Python path's :class:`QPSolveError`.
 """
 
 from __future__ import annotations
