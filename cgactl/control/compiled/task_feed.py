@@ -133,9 +133,9 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
     table = np.vstack([ws.table, np.array(extra_rows, dtype=np.int64)])
     head: list[int] = []
     body: list[int] = []
-    for part in (form.order, form.starts, form.measured, form.offsets):
-        head += [8 + len(body), int(part.size)]
-        body += [int(v) for v in part]
+    for indices in (form.order, form.starts, form.measured, form.offsets):
+        head += [8 + len(body), int(indices.size)]
+        body += [int(v) for v in indices]
     ints = np.array(head + body, dtype=np.int64)
     return work, table, ints, offset(ws.kinematics), offset(ws.values), int(ws.values.size)
 
