@@ -128,7 +128,7 @@ class ChainTasks:
         self.owner = owner
         ws = form.workspace((form.dof, tl.DIAG_SIZE))
         self.work, self.mats, self.cubes, self.vecs = ws.work, ws.mats, ws.cubes, ws.vecs
-        self.table = ws.table
+        self.table, self.packed = ws.table, ws.kinematics  # the packed kinematics' run
         self.qdot, self.diag = ws.extras
         self.ahead = form.workspace()[1:4]
         self.every = np.arange(len(form.names), dtype=np.int64)
@@ -157,7 +157,4 @@ class ChainTasks:
 
     def kinematics(self) -> PackedKinematics:
         """The step's kinematics (a copy) as the chain's ``kinematics(q)`` returns them."""
-        mats = self.mats
-        packed = np.concatenate([mats[tl.M_POSE].ravel(), self.vecs[tl.V_PL],
-                                 mats[tl.M_JXW].ravel(), mats[tl.M_JL].ravel()])  # fmt: skip
-        return PackedKinematics.wrap(packed, self.owner)
+        return PackedKinematics.wrap(self.packed.copy(), self.owner)

@@ -99,13 +99,12 @@ class TaskQPFastPath:
         self.buf = b = buffers
         self.n = controller.dof
         self.mats, self.cubes, self.vecs, self.ref = tasks.mats, tasks.cubes, tasks.vecs, b.ref
-        self.ineq, self.qdot, self.lb, self.ub = b.ineq, b.qdot, b.lb, b.ub
+        self.ineq = b.ineq
         sizes = [
             sum(solve_rows(form.rows[i]) for i in level) for level in controller.law.levels
         ]  # fmt: skip
         self.sizes = sizes
         b.levels(np.array(sizes, dtype=np.int64), controller.regularization)
-        self.lev = b.lev
         b.qdot = self.qdot = tasks.qdot  # the answer and the diagnostics in the tasks' buffer
         tasks.bind(b)
         self.diag = tasks.diag

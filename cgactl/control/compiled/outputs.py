@@ -31,6 +31,7 @@ import cgactl.control.compiled.task_layout as tl
 from cgactl.control.compiled.form import controller_form
 from cgactl.control.compiled.path import active_path
 from cgactl.control.compiled.task_stepper import CompiledTaskStep
+from cgactl.control.compiled.work_views import offset_in
 from cgactl.control.controller import COMPILED_STEP, ControlOutput
 from cgactl.control.law import SolveInfo, Task
 from cgactl.control.references import ReferenceSample
@@ -72,7 +73,7 @@ def _offsets(work: FloatArray, parts: tuple[tuple[str, FloatArray, int], ...]) -
     view of ``work``), concatenated, and where each part starts in the gathered copy."""
     index, at, offset = [], {}, 0
     for name, view, size in parts:
-        first = (view.ctypes.data - work.ctypes.data) // work.itemsize
+        first = offset_in(work, view)
         index.append(np.arange(first, first + size))
         at[name] = offset
         offset += size

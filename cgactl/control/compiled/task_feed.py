@@ -54,6 +54,7 @@ from cgactl.control.compiled.task_loop import task_arrays
 from cgactl.control.compiled.work_views import (
     index_view,
     matrix_view,
+    offset_in,
     table_row,
     vector_view,
     workspace_views,
@@ -122,14 +123,10 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
              np.zeros(tl.DIAG_SIZE)]  # fmt: skip
     ws = form.workspace(tuple(a.size for a in fixed))
     work = ws.work
-
-    def offset(view: FloatArray) -> int:
-        return int((view.ctypes.data - work.ctypes.data) // work.itemsize)
-
     extra_rows = []
     for view, part in zip(ws.extras, fixed, strict=True):
         view[:] = part.ravel()
-        extra_rows.append(table_row(offset(view), part))
+        extra_rows.append(table_row(offset_in(work, view), part))
     table = np.vstack([ws.table, np.array(extra_rows, dtype=np.int64)])
     head: list[int] = []
     body: list[int] = []
@@ -137,7 +134,8 @@ def _layout(form: StackForm) -> tuple[FloatArray, IntArray, IntArray, int, int, 
         head += [8 + len(body), int(indices.size)]
         body += [int(v) for v in indices]
     ints = np.array(head + body, dtype=np.int64)
-    return work, table, ints, offset(ws.kinematics), offset(ws.values), int(ws.values.size)
+    kin_at, values_at = offset_in(work, ws.kinematics), offset_in(work, ws.values)
+    return work, table, ints, kin_at, values_at, int(ws.values.size)
 
 
 def _entry_point(stamp: str) -> Any:

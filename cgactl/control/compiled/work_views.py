@@ -24,6 +24,11 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
+def offset_in(work: FloatArray, view: FloatArray) -> int:
+    """Where the view ``view`` of the buffer ``work`` starts in it [entries]."""
+    return int((view.ctypes.data - work.ctypes.data) // work.itemsize)
+
+
 def table_row(offset: int, array: FloatArray) -> tuple[int, int, int, int]:
     """(offset, d0, d1, d2) of ``array`` placed at ``offset`` (missing dimensions 1)."""
     d0, d1, d2 = (*array.shape, 1, 1, 1)[:3]
@@ -83,10 +88,10 @@ def buffer_workspace(
     work, _, views = view_table(arrays)
     held = {key: view for key, view in zip(keys, views, strict=False)}
     mats, cubes, vecs = (tuple(held[k, i] for i in range(len(parts[k]))) for k in "mcv")
-    n_kin = 25 + 12 * dof
-    n_values = 4 * n_tasks * max_dim + 2 * n_tasks * max_dim * dof
-    table = np.array([table_row((a.ctypes.data - work.ctypes.data) // 8, a)
-                      for a in (*mats, *cubes, *vecs)], dtype=np.int64)  # fmt: skip
+    n_kin = sum(a.size for a in arrays[:4])  # the first four keys: the kinematics
+    n_values = sum(a.size for a in arrays[4 : len(_FED_FIRST)])
+    table = np.array([table_row(offset_in(work, a), a) for a in (*mats, *cubes, *vecs)],
+                     dtype=np.int64)  # fmt: skip
     return Workspace(work, mats, cubes, vecs, tuple(views[len(keys) :]), work[:n_kin],
                      work[n_kin : n_kin + n_values], table)  # fmt: skip
 
