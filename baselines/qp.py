@@ -1,7 +1,7 @@
 """QP differential-IK baseline controller: the law's task list solved as a box-constrained QP.
 
 :class:`QPController` is the task-list QP (:class:`baselines.qp_tasks.TaskQPController`) over
-the law's own task list (:func:`cgactl.control.compiled.form.law_stack`: the position task with
+the law's own task list (:func:`cgactl.control.tasks.from_law.law_stack`: the position task with
 k1 and the direction or line task with k2, the one the combination leaves out a monitor), so
 one QP assembly, one active-set refinement and one fast path serve both. The box-only solver
 of the IK loop, :class:`baselines.qp_solver.QPDifferentialIK`, is re-exported here.
@@ -16,8 +16,8 @@ from numpy.typing import ArrayLike
 from cgactl.baselines.qp_constrained import ConstrainedQP
 from cgactl.baselines.qp_solver import SOLVER_INFINITY, QPDifferentialIK, velocity_bounds
 from cgactl.baselines.qp_tasks import TaskQPController
-from cgactl.control.compiled.form import law_stack
 from cgactl.control.law import TaskLaw
+from cgactl.control.tasks.from_law import law_stack
 from cgactl.errors import InvalidInputError
 
 if TYPE_CHECKING:

@@ -9,6 +9,12 @@ from test_control_fixtures import paper_arm_poe
 
 from cgactl.control import PlainPinv, ReferenceSample, TaskLaw
 from cgactl.control.law import tangent_basis
+from cgactl.control.task_errors import (
+    euclidean_part,
+    orientation_error_cga,
+    position_error_cga,
+    position_lyapunov_cga,
+)
 from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
 
 ARM = paper_arm_poe()
@@ -85,12 +91,25 @@ def test_per_axis_gains_and_stacked_gains() -> None:
     np.testing.assert_allclose(task.v_o, REF.direction_rate - [1.0, 1.0, 4.0] * task.e_o)
 
 
-def test_cga_error_path_gives_the_same_command() -> None:
+def test_both_error_paths_equal_the_multivector_evaluation_of_eqs_29_and_38() -> None:
+    """The law's errors against eqs. 29 and 38 evaluated with Multivector objects (the
+    readable algebra of task_errors, not the task kernels) and against the plain differences."""
+    e_p = euclidean_part(position_error_cga(KIN.position, REF.position))
+    np.testing.assert_allclose(e_p, KIN.position - REF.position, atol=1e-15)
+    V_p = position_lyapunov_cga(KIN.position, REF.position)
+    ref_lines = {"direction": np.concatenate([REF.direction, np.zeros(3)]), "line": REF.line}
     for mode in ("direction", "line"):
-        a = TaskLaw(orientation_mode=mode).solve(KIN, REF)[0]
-        for path in ("cga", "cga-multivector"):
-            b = TaskLaw(orientation_mode=mode, error_path=path).solve(KIN, REF)[0]
-            np.testing.assert_allclose(a, b, atol=1e-12)
+        e_o = orientation_error_cga(mode, KIN.line, ref_lines[mode])
+        commands = []
+        for path in ("numpy", "cga"):
+            qdot, info = TaskLaw(orientation_mode=mode, error_path=path).solve(KIN, REF)
+            np.testing.assert_allclose(info.task.e_p, e_p, rtol=0, atol=1e-15)
+            np.testing.assert_allclose(info.task.e_o, e_o, rtol=0, atol=1e-15)
+            assert info.task.V_p == pytest.approx(V_p, rel=1e-13)
+            commands.append(qdot)
+        np.testing.assert_allclose(commands[0], commands[1], rtol=0, atol=1e-12)
+    with pytest.raises(UnknownNameError, match="error path"):
+        TaskLaw(error_path="quaternion")
 
 
 def test_independent_rows_carry_the_stacked_singular_values() -> None:

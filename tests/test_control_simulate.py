@@ -244,7 +244,7 @@ def test_cga_error_path_run_equals_numpy_path_run() -> None:
             dt=1e-3,
             duration=1.0,
         )
-        for path in ("numpy", "cga", "cga-multivector")
+        for path in ("numpy", "cga")
     ]
     for other in runs[1:]:
         np.testing.assert_allclose(runs[0].q, other.q, atol=1e-12)

@@ -8,10 +8,8 @@ import pytest
 
 from cgactl import Ie, Multivector, einf
 from cgactl.control.task_errors import (
-    orientation_error,
     orientation_error_cga,
     position_command_cga,
-    position_error,
     position_error_cga,
     position_lyapunov_cga,
     printed_eq31_command,
@@ -46,7 +44,7 @@ def test_eq29_matches_clifford(x_p: np.ndarray, x_ref: np.ndarray) -> None:
 @pytest.mark.parametrize(("x_p", "x_ref"), SAMPLES)
 def test_numpy_path_equals_cga_path(x_p: np.ndarray, x_ref: np.ndarray) -> None:
     eps = position_error_cga(x_p, x_ref)
-    np.testing.assert_allclose(eps.coefficients[1:4], position_error(x_p, x_ref), atol=1e-12)
+    np.testing.assert_allclose(eps.coefficients[1:4], x_p - x_ref, atol=1e-12)
     # the rest is ½(|x_p|² − |x_ref|²) e∞ and there is no e0 part (not a conformal point)
     half = 0.5 * (x_p @ x_p - x_ref @ x_ref)
     assert (eps - Multivector.vector(x_p - x_ref) - einf * half).isclose(0.0, atol=1e-12)
@@ -85,7 +83,9 @@ def test_orientation_error_numpy_equals_cga(mode: str) -> None:
         for _ in range(2):
             p, n = RNG.normal(size=3), _unit(RNG.normal(size=3))
             lines.append(np.concatenate([n, np.cross(p, n)]))
-        ours = orientation_error(mode, lines[0], lines[1])
+        ours = lines[0] - lines[1]  # Plücker differences
+        if mode == "direction":
+            ours = ours[:3]
         np.testing.assert_allclose(orientation_error_cga(mode, *lines), ours, atol=1e-12)
         assert ours.shape == ((3,) if mode == "direction" else (6,))
 

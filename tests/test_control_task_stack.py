@@ -1,8 +1,7 @@
-"""The combiner and the task-list controller: the paper's pair as task objects reproduces TaskLaw
-bit for bit; strict priority against an explicit null-space projection (two and three levels,
-conflicting tasks); the weighted stack against least squares; the damped hierarchy's exact
-projectors; the null-space dimension; every equality task's residual decays at its gain; and the
-errors."""
+"""The combiner and the task-list controller: strict priority against an explicit null-space
+projection (two and three levels, conflicting tasks); the weighted stack against least squares;
+the damped hierarchy's exact projectors; the null-space dimension; every equality task's
+residual decays at its gain; and the errors."""
 
 from __future__ import annotations
 
@@ -17,10 +16,8 @@ from cgactl.control import (
     ReferenceSample,
     SetPoint,
     TaskLaw,
-    TrackingController,
     fit_decay_rate,
     simulate,
-    use_path,
 )
 from cgactl.control.tasks import (
     AxisInPlane,
@@ -56,40 +53,6 @@ def _null_basis(J, rtol=1e-10):
     _, s, Vt = np.linalg.svd(J)
     rank = int(np.count_nonzero(s > rtol * s[0]))
     return Vt[rank:].T
-
-
-@pytest.mark.parametrize(
-    ("mode", "combination", "h_measure", "pinv"),
-    [
-        ("direction", "stacked", "position", DampedPinv()),
-        ("direction", "priority", "position", DampedPinv()),
-        ("direction", "priority", "task", DampedPinv(alpha0=0.02, h_s=0.5)),  # damped
-        ("line", "stacked", "position", DampedPinv(alpha0=0.02, h_s=0.5)),
-        ("direction", "position", "position", PlainPinv()),
-        ("line", "orientation", "position", PlainPinv()),
-    ],
-)
-def test_the_paper_pair_as_task_objects_reproduces_task_law_bit_for_bit(
-    mode, combination, h_measure, pinv
-):
-    law = TaskLaw(k1=[1.0, 1.5, 2.0], k2=2.0, orientation_mode=mode, combination=combination,
-                  pinv=pinv, h_measure=h_measure, error_path="cga")  # fmt: skip
-    stack = TaskStack(law.tasks(), pinv=pinv, h_measure=h_measure, exact_null=False)
-    old, new = TrackingController(UR5.chain, law), TaskController(UR5.chain, stack)
-    circle, _ = _reference(UR5.chain, Q0)
-    with use_path("python"):  # the Python objects, bit for bit (the compiled loop: 1e-12)
-        run_old = simulate(old, circle, Q0, dt=1e-3, duration=0.3)
-        run_new = simulate(new, circle, Q0, dt=1e-3, duration=0.3)
-    assert run_old.path == run_new.path == "python"
-    np.testing.assert_array_equal(run_new.q, run_old.q)
-    np.testing.assert_array_equal(run_new.qdot, run_old.qdot)
-    np.testing.assert_array_equal(run_new.h, run_old.h)
-    if combination != "orientation":  # else e_p is a diagnostic x − x_ref (numpy), not a task
-        np.testing.assert_array_equal(run_new.e_p, run_old.e_p)
-    if combination == "priority" and isinstance(pinv, DampedPinv) and pinv.h_s > 0.2:
-        assert run_old.alpha.min() > 0.0  # the damped case really damps
-    if mode == "direction" and combination != "orientation":
-        np.testing.assert_array_equal(run_new.sigma_min, run_old.sigma_min)
 
 
 def test_two_conflicting_levels_against_an_explicit_null_space_projection():

@@ -14,6 +14,11 @@ How the two combine is not stated in the paper (ERRATA, section 7); ``combinatio
 
 Gains may be scalars or per task axis (the biped's K₁ = [1.9]*3 + [3.2]*3 is
 ``TaskLaw.with_stacked_gains(K₁)``: 1.9 on position, 3.2 on orientation).
+
+A law is a factory of its task list (:meth:`TaskLaw.tasks`: a position task and a direction or
+line task, :mod:`cgactl.control.tasks.from_law`); :meth:`TaskLaw.solve` evaluates and solves
+that list as a :class:`~cgactl.control.tasks.TaskStack`, and the compiled step runs the same
+list (:mod:`cgactl.control.compiled.form`).
 """
 
 from __future__ import annotations
@@ -27,25 +32,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from cgactl.chain.result import ChainKinematics
 from cgactl.control.dls import DampedPinv, Pinv, PlainPinv, make_pinv
-from cgactl.control.hierarchy import solve_levels
-from cgactl.control.references import ReferenceSample, check_sample
-from cgactl.control.task_errors import (
-    ORIENTATION_MODES,
-    euclidean_part,
-    orientation_error,
-    orientation_error_cga,
-    orientation_error_cga_fast,
-    position_error,
-    position_error_cga,
-    position_error_cga_fast,
-    position_lyapunov_cga,
-)
+from cgactl.control.references import ReferenceSample
+from cgactl.control.task_errors import ORIENTATION_MODES
 from cgactl.errors import InvalidInputError, ShapeError, UnknownNameError
 
 FloatArray = NDArray[np.float64]
 Combination = Literal["stacked", "priority", "position", "orientation"]
 COMBINATIONS = ("stacked", "priority", "position", "orientation")
-ERROR_PATHS = ("numpy", "cga", "cga-multivector")
+ERROR_PATHS = ("numpy", "cga")
 H_MEASURES = ("position", "task")
 
 
@@ -115,9 +109,9 @@ def _gain(name: str, value: ArrayLike, sizes: tuple[int, ...]) -> FloatArray:
     return arr
 
 
-#: Hook: the builder of a law's task list (:meth:`TaskLaw.tasks`), set by
+#: Hook: the builder of a law's task list and its solve (:meth:`TaskLaw.solve`), set by
 #: :mod:`cgactl.control.tasks.from_law` (the task objects build on this module).
-TASK_LIST: list[Callable[[TaskLaw], list[Any]]] = []
+LAW_SOLVER: list[Callable[[TaskLaw], Any]] = []
 
 
 @dataclass(frozen=True)
@@ -132,10 +126,10 @@ class TaskLaw:
         pinv: a :class:`DampedPinv` (default, eq. 43), :class:`PlainPinv` or ``"plain"``.
         h_measure: matrix h is measured on: ``"position"`` (J_x, default) or ``"task"``
             (the independent task rows).
-        error_path: ``"cga"`` (eqs. 29 and 38 evaluated in the algebra by the compiled
-            product kernels on coefficient arrays), ``"cga-multivector"`` (the same with
-            Multivector objects, slower) or ``"numpy"`` (x'_p − x_ref and Plücker differences,
-            the Pinocchio baseline's path). All three agree to rounding (tests).
+        error_path: ``"cga"`` (eq. 29 evaluated in the algebra) or ``"numpy"`` (the position
+            error as the plain difference x'_p − x_ref, the Pinocchio baseline's path); the
+            orientation error is eq. 38 in the algebra on both. They agree to rounding (tests
+            hold both to the Multivector evaluation of :mod:`cgactl.control.task_errors`).
     """
 
     k1: float | FloatArray = 1.0
@@ -175,67 +169,31 @@ class TaskLaw:
             return make_pinv(self.pinv)
         return self.pinv
 
-    # ------------------------------------------------------------------ task
+    # ------------------------------------------------------------------ solve
+    def _solver(self) -> Any:
+        """The law's task list and its solve (built on first use, then kept)."""
+        solver = self.__dict__.get("_law_solver")
+        if solver is None:
+            solver = self.__dict__["_law_solver"] = LAW_SOLVER[-1](self)
+        return solver
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items() if k != "_law_solver"}
+
     def task(self, kin: ChainKinematics, ref: ReferenceSample) -> Task:
         """Errors, Jacobian rows and desired velocities at one configuration."""
-        check_sample(ref)
-        k1 = np.asarray(self.k1)
-        k2 = np.asarray(self.k2)
-        line = kin.line
-        if self.orientation_mode == "direction":
-            ref_rate, J_o = ref.direction_rate, kin.J_L[:3]
-            ref_line = np.concatenate([ref.direction, np.zeros(3)])
-        else:
-            ref_line, ref_rate, J_o = ref.line, ref.line_rate, kin.J_L
-        if self.error_path == "cga":
-            e_p = position_error_cga_fast(kin.position, ref.position)
-            e_o = orientation_error_cga_fast(self.orientation_mode, line, ref_line)
-            V_p = 0.5 * float(e_p @ e_p)  # corrected eq. 35: ½|(ε∧E)E|² = ½|ε_e|²
-        elif self.error_path == "cga-multivector":
-            e_p = euclidean_part(position_error_cga(kin.position, ref.position))
-            e_o = orientation_error_cga(self.orientation_mode, line, ref_line)
-            V_p = position_lyapunov_cga(kin.position, ref.position)
-        else:
-            e_p = position_error(kin.position, ref.position)
-            e_o = orientation_error(self.orientation_mode, line, ref_line)
-            V_p = 0.5 * float(e_p @ e_p)
-        v_p = ref.velocity - k1 * e_p
-        v_o = ref_rate - k2 * e_o
-        V_o = 0.5 * float(e_o @ e_o)
-        J_x = kin.J_x
-        B = tangent_basis(line[:3])
-        J_dir = B.T @ kin.J_L[:3]
-        if self.combination == "position":
-            J, v, J_ind = J_x, v_p, J_x
-        elif self.combination == "orientation":
-            J, v = J_o, v_o
-            if self.orientation_mode == "direction":
-                J_ind = J_dir
-            else:  # the line's closest point c = n × m moves perpendicular to n
-                n, m = line[:3], line[3:]
-                J_c = np.cross(kin.J_L[:3].T, m).T + np.cross(n, kin.J_L[3:].T).T
-                J_ind = np.vstack([J_dir, B.T @ J_c])
-        else:
-            J, v = np.vstack([J_x, J_o]), np.concatenate([v_p, v_o])
-            J_ind = np.vstack([J_x, J_dir])
-        return Task(J, v, J_x, v_p, J_o, v_o, e_p, e_o, V_p, V_o, J_ind)
+        return self.solve(kin, ref)[1].task
 
-    # ------------------------------------------------------------------ solve
     def solve(self, kin: ChainKinematics, ref: ReferenceSample) -> tuple[FloatArray, SolveInfo]:
-        """Joint velocities q̇ [rad/s] for the task, with the damping α and measure h used."""
-        task = self.task(kin, ref)
-        measure = task.J_x if self.h_measure == "position" else task.J_independent
-        if self.combination != "priority":
-            levels = [(task.J, task.v)]
-        else:
-            levels = [(task.J_x, task.v_p), (task.J_o, task.v_o)]
-        qdot, alpha, h = solve_levels(levels, self.pinv_solver, measure)
-        return qdot, SolveInfo(task, alpha, h)
+        """Joint velocities q̇ [rad/s] for the task, with the damping α and measure h used:
+        the law's task list (:meth:`tasks`) evaluated and solved as a task stack."""
+        result: tuple[FloatArray, SolveInfo] = self._solver().solve(kin, ref)
+        return result
 
     def tasks(self) -> list[Any]:
         """The law as task objects of :mod:`cgactl.control.tasks` following the reference
         (``PositionTask`` with k1, ``DirectionTask`` or ``LineTask`` with k2; in the
-        ``"priority"`` combination the orientation at priority 1). With ``error_path="cga"``, a
+        ``"priority"`` combination the orientation at priority 1): a
         :class:`~cgactl.control.tasks.TaskController` over ``TaskStack(law.tasks(), pinv=...,
-        h_measure=...)`` computes the same q̇ (tests hold it equal bit for bit)."""
-        return TASK_LIST[-1](self)
+        h_measure=..., exact_null=False)`` computes the same q̇."""
+        return list(self._solver().stack.tasks)

@@ -33,21 +33,6 @@ OrientationMode = Literal["direction", "line"]
 ORIENTATION_MODES = ("direction", "line")
 
 
-# ------------------------------------------------------------------ numpy path (per step)
-def position_error(position: FloatArray, ref_position: FloatArray) -> FloatArray:
-    """``x'_p − x_ref`` [length unit]: the Euclidean part of eq. 29."""
-    return position - ref_position
-
-
-def orientation_error(mode: str, line: FloatArray, ref_line: FloatArray) -> FloatArray:
-    """Eq. 38 on Plücker coordinates: ``n − n_ref`` (direction) or ``L − L_ref`` (line, 6)."""
-    if mode == "direction":
-        return line[:3] - ref_line[:3]
-    if mode == "line":
-        return line - ref_line
-    raise UnknownNameError("orientation mode", mode, ORIENTATION_MODES)
-
-
 def orientation_angle(direction: FloatArray, ref_direction: FloatArray) -> FloatArray:
     """Angle [rad] between unit directions (robust atan2 form); works on ``(..., 3)``."""
     cross = np.linalg.norm(np.cross(direction, ref_direction), axis=-1)

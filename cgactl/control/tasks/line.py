@@ -3,8 +3,10 @@
 Residual (6 rows, 4 independent): the bivector difference ``L' − L_ref`` read as Plücker rows
 (n' − n_ref [1], m' − m_ref [m]) against the line through x_ref(t) along n_ref; Jacobian J_L
 (eq. 26); feed-forward L̇_ref = (ṅ_ref, ẋ_ref × n_ref + x_ref × ṅ_ref). Independent rows: the two
-direction rows tangent to n' and the two rows of the closest point c = n' × m' across n'. For a
-fixed target line use :class:`~cgactl.control.tasks.AxisOnLine`.
+direction rows tangent to n' and the two rows of the closest point c = n' × m' across n' (with
+``direction_rows_only`` the first two alone: beside a position task, whose rows already span the
+closest point's motion, as a TaskLaw's ``[J_x; J_dir]``). For a fixed target line use
+:class:`~cgactl.control.tasks.AxisOnLine`.
 """
 
 from __future__ import annotations
@@ -52,15 +54,19 @@ class LineTask(TaskBase):
         gain: ArrayLike = 1.0,
         weight: float = 1.0,
         priority: int = 0,
+        direction_rows_only: bool = False,
     ) -> None:
         super().__init__(name=name, gain=gain, weight=weight, priority=priority)
         self.follows_reference = True
+        if direction_rows_only:
+            self.independent_rows = 2
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         ref = state.reference(self.name)
         kin = state.kin
         e = orientation_error_cga_fast("line", kin.line, ref.line)
-        return TaskValue(e, kin.J_L, ref.line_rate, line_independent_rows(kin.line, kin.J_L))
+        independent = line_independent_rows(kin.line, kin.J_L)[: self.independent_rows]
+        return TaskValue(e, kin.J_L, ref.line_rate, independent)
 
 
 @njit(cache=True)

@@ -2,7 +2,9 @@
 
 Residual (3 rows, 3 independent, [m]): the Euclidean part of ``(x_ref ∧ X')·e∞`` = x' − x_ref,
 Jacobian J_x (eq. 25), feed-forward ẋ_ref. The target is the study's reference (``point`` None:
-x_ref and ẋ_ref of the reference sample) or a point moving at ``velocity``.
+x_ref and ẋ_ref of the reference sample) or a point moving at ``velocity``. With ``plain`` the
+residual is the plain difference of the points (equal to rounding; a TaskLaw's
+``error_path="numpy"``).
 """
 
 from __future__ import annotations
@@ -50,9 +52,11 @@ class PositionTask(TaskBase):
         gain: ArrayLike = 1.0,
         weight: float = 1.0,
         priority: int = 0,
+        plain: bool = False,
     ) -> None:
         super().__init__(name=name, gain=gain, weight=weight, priority=priority)
         what = f"task {self.name!r}"
+        self.plain = bool(plain)
         self.follows_reference = point is None
         self.point = None if point is None else point_target(point, what)
         self.velocity = velocity_vector(velocity, what)
@@ -68,8 +72,10 @@ class PositionTask(TaskBase):
 
     def evaluate(self, state: TaskInput) -> TaskValue:
         x_ref, rate = self.target(state)
-        J_x = state.kin.J_x
-        return TaskValue(position_error_cga_fast(state.kin.position, x_ref), J_x, rate, J_x)
+        kin = state.kin
+        J_x = kin.J_x
+        error = kin.position - x_ref if self.plain else position_error_cga_fast(kin.position, x_ref)
+        return TaskValue(error, J_x, rate, J_x)
 
 
 @njit(cache=True)
@@ -78,7 +84,7 @@ def position_rows(
     res: FloatArray, jac: FloatArray, ff: FloatArray, ind: FloatArray,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
     """Rows 0..2 of a position or pose task: x' − x_ref (eq. 29 in the algebra, or the plain
-    difference when the row's T_PLAIN is set: a TaskLaw's error_path 'numpy'), J_x, ẋ_ref."""
+    difference when the row's T_PLAIN is set: ``PositionTask(plain=True)``), J_x, ẋ_ref."""
     dof = q.shape[0]
     x_ref = np.empty(3)
     v3 = np.empty(3)
@@ -113,6 +119,7 @@ def pack_position(task: PositionTask, row: FloatArray, dof: int) -> None:
     if task.point is not None:
         row[tl.T_POINT : tl.T_POINT + 3] = task.point
     row[tl.T_VEL : tl.T_VEL + 3] = task.velocity
+    row[tl.T_PLAIN] = 1.0 if task.plain else 0.0
 
 
 KERNEL = shipped(TaskKernel(PositionTask, 0.0, position_kernel, pack_position, same_rows=True))
