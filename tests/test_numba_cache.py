@@ -1,10 +1,11 @@
 """numba compiles once: a second fresh process loads every kernel of a compiled closed loop
 from the cache (``cache=True``) and compiles nothing.
 
-Both processes use a fresh, empty cache directory (``NUMBA_CACHE_DIR``), so the first one
-compiles every kernel it calls, in the order a cold start compiles them, and saves them. The
-second runs with ``NUMBA_DEBUG_CACHE=1``, which makes numba print a line for every cache index
-and data file it loads or saves: any ``saved`` line means a kernel was compiled again.
+Both processes use the session's cache (``NUMBA_CACHE_DIR`` or cgactl's default): the first
+compiles and files whatever of the workload is not there yet (on a fresh machine all of it,
+which the rest of the suite then loads instead of compiling it again). The second runs with
+``NUMBA_DEBUG_CACHE=1``, which makes numba print a line for every cache index and data file it
+loads or saves: any ``saved`` line means a kernel was compiled again.
 """
 
 from __future__ import annotations
@@ -36,8 +37,8 @@ print("path", run.path, "code", code)
 """
 
 
-def _run(cache: Path, debug: bool) -> str:
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "NUMBA_DEBUG_CACHE": "1" if debug else "0"}
+def _run(debug: bool) -> str:
+    env = {**os.environ, "NUMBA_DEBUG_CACHE": "1" if debug else "0"}
     done = subprocess.run(
         [sys.executable, "-c", WORKLOAD], cwd=ROOT, env=env, capture_output=True, text=True,
         check=False, timeout=900,
@@ -48,10 +49,10 @@ def _run(cache: Path, debug: bool) -> str:
 
 
 @pytest.mark.slow
-def test_a_second_fresh_process_loads_every_kernel_and_compiles_none(tmp_path: Path) -> None:
-    first = _run(tmp_path, debug=False)
+def test_a_second_fresh_process_loads_every_kernel_and_compiles_none() -> None:
+    first = _run(debug=False)
     assert "path compiled code 0" in first
-    second = _run(tmp_path, debug=True)
+    second = _run(debug=True)
     lines = [line for line in second.splitlines() if line.startswith("[cache]")]
     saved = [line for line in lines if " saved " in line]
     loaded = [line for line in lines if "data loaded" in line]
