@@ -276,16 +276,17 @@ def finish(
     for k in range(3):
         E[k] = RES[ip, k] if ip >= 0 else pl[k] - ref[lay.R_POS + k]
         E[3 + k] = RES[io, k] if io >= 0 else pl[3 + k] - ref[lay.R_DIR + k]
-    ni = 0
+    zero = dof - dof  # plain ints, not literals: one compilation of each callee (stack_solve)
+    ni = zero
     for i in measured:
         for a in range(int(rows[i, tl.T_NIND])):
             for j in range(dof):
                 JI[ni, j] = IND[i, a, j]
             ni += 1
     G, W, V, sig = mats[tl.M_G], mats[tl.M_W], mats[tl.M_V], vecs[tl.V_SIG]
-    manip = manipulability(Jxw, 3, dof, G)
+    manip = manipulability(Jxw, zero + 3, dof, G)
     h = manip if stack[tl.S_HMEAS] == 0.0 else manipulability(JI, ni, dof, G)
-    r = singular_values(JI, ni, dof, W, V, sig) if ni > 0 else 0
+    r = singular_values(JI, ni, dof, W, V, sig) if ni > 0 else zero
     if r < 0:
         return -1
     diag[lay.D_VP] = 0.5 * (E[0] * E[0] + E[1] * E[1] + E[2] * E[2])

@@ -96,7 +96,11 @@ def solve_stack(
     E = vecs[tl.V_E]
     # ---- the levels' rows (TaskStack.level_rows)
     level_rows(rows, order, RES, FF, JAC, IND, BAS, tmp, VA, JA, dof)
-    ni = 0
+    # counters start at a plain int: from a literal 0 (or 3) numba's type inference would
+    # compile pinv, pinv_warm and manipulability once more for that literal on a cold cache
+    zero = dof - dof
+    three = zero + 3
+    ni = zero
     for i in measured:
         for a in range(int(rows[i, tl.T_NIND])):
             for j in range(dof):
@@ -104,7 +108,7 @@ def solve_stack(
             ni += 1
     # ---- h, α and the levels (hierarchy.solve_levels)
     h = (
-        manipulability(Jxw, 3, dof, G)
+        manipulability(Jxw, three, dof, G)
         if stack[tl.S_HMEAS] == 0.0
         else manipulability(JI, ni, dof, G)
     )
@@ -114,7 +118,7 @@ def solve_stack(
         alpha = stack[tl.S_ALPHA0] * (ratio if stack[tl.S_SCHED] == 0.0 else ratio * ratio)
     rtol = stack[tl.S_RTOL]
     levels = starts.shape[0] - 1
-    first = 0
+    first = zero
     for p in range(starts[0], starts[1]):
         i = order[p]
         first += int(rows[i, tl.T_NIND] if rows[i, tl.T_BASIS] == 1.0 else rows[i, tl.T_DIM])
@@ -147,7 +151,7 @@ def solve_stack(
                 N[a, b] = (1.0 if a == b else 0.0) - acc
         off = first
         for lev in range(1, levels):
-            mk = 0
+            mk = zero
             for p in range(starts[lev], starts[lev + 1]):
                 i = order[p]
                 mk += int(rows[i, tl.T_NIND] if rows[i, tl.T_BASIS] == 1.0 else rows[i, tl.T_DIM])
@@ -195,8 +199,8 @@ def solve_stack(
     diag[lay.D_VO] = 0.5 * V_o
     diag[lay.D_ALPHA] = alpha
     diag[lay.D_H] = h
-    diag[lay.D_MANIP] = h if stack[tl.S_HMEAS] == 0.0 else manipulability(Jxw, 3, dof, G)
-    r = 0
+    diag[lay.D_MANIP] = h if stack[tl.S_HMEAS] == 0.0 else manipulability(Jxw, three, dof, G)
+    r = zero
     if reuse:
         r = known
         for a in range(r):
