@@ -7,10 +7,16 @@ OUT ?= reports/out
 
 .PHONY: setup browser test test-fast lint docs paper readme bench clean
 
+EXTRAS := study,test,dev,docs,ik-peers
+
+# uv resolves and installs the same versions as pip in about a fifth of the time (~20 s
+# instead of ~70 s on a fresh machine); pip takes over if uv cannot be had or fails.
+# --native-tls: uv trusts the system's certificates, as pip does here.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[study,test,dev,docs,ik-peers]'
+	{ $(BIN)/pip install --quiet uv && \
+	  $(BIN)/uv pip install --quiet --native-tls --python $(BIN)/python -e '.[$(EXTRAS)]' pip --upgrade-package pip; } || \
+	{ $(BIN)/pip install --quiet --upgrade pip && $(BIN)/pip install --quiet -e '.[$(EXTRAS)]'; }
 	touch $(STAMP)
 
 setup: $(STAMP)
