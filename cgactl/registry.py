@@ -13,7 +13,9 @@ entry point's module is imported only when its entry is first used.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+import importlib
+import pkgutil
+from collections.abc import Callable, Iterable, Iterator
 from importlib.metadata import EntryPoint, entry_points
 from typing import Generic, TypeVar
 
@@ -129,3 +131,16 @@ class Registry(Generic[T]):
 
     def __len__(self) -> int:
         return len(self.names())
+
+
+def import_files(package: str, path: Iterable[str], skip: Iterable[str] = ()) -> tuple[str, ...]:
+    """Import every module of ``package`` (its ``__name__`` and ``__path__``) but those in
+    ``skip``, in name order, and return their names: a folder whose files register their own
+    records (the shipped task types, their Euclidean twins) finds a new file by itself, with no
+    list of names to extend beside it."""
+    left_out = frozenset(skip)
+    names = sorted(info.name for info in pkgutil.iter_modules(list(path)))
+    found = tuple(name for name in names if name not in left_out)
+    for name in found:
+        importlib.import_module(f"{package}.{name}")
+    return found

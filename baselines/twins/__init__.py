@@ -10,27 +10,16 @@ J_w = ω (Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian moved to the tool p
 
 from __future__ import annotations
 
-from cgactl.baselines.twins import (  # noqa: F401  # each file registers its twin
-    above_plane,
-    axis_in_plane,
-    axis_on_line,
-    axis_tangent_to_sphere,
-    axis_through_point,
-    direction,
-    inside_sphere,
-    line,
-    outside_sphere,
-    point_on_circle,
-    point_on_line,
-    point_on_plane,
-    point_on_sphere,
-    pose,
-    position,
-    posture,
-)  # fmt: skip
 from cgactl.baselines.twins.dispatch import compiled_twins, twin_of, twin_rows
 from cgactl.baselines.twins.python_path import evaluate_twin
 from cgactl.baselines.twins.record import EUCLIDEAN_TWINS, EuclideanTwin, PythonTwin
+from cgactl.registry import import_files
+
+#: The folder's files that hold no twin (the shared pieces, the record, the dispatch, the
+#: Python path); every other file is one task type's twin and registers it when imported.
+SUPPORT_FILES = ("dispatch", "parts", "python_path", "record")
+#: The twin files found in this folder, each imported (a new type's twin needs only its file).
+TWIN_FILES = import_files(__name__, __path__, SUPPORT_FILES)
 
 __all__ = ["EUCLIDEAN_TWINS", "EuclideanTwin", "PythonTwin", "compiled_twins", "evaluate_twin",
            "twin_of", "twin_rows"]  # fmt: skip

@@ -48,6 +48,15 @@ from cgactl.control.tasks.pose import PoseTask
 from cgactl.control.tasks.position import PositionTask
 from cgactl.control.tasks.posture import PostureTask
 from cgactl.control.tasks.stack import TaskStack
+from cgactl.registry import import_files
+
+#: The package's files that are not a task type (the protocol, the records, the combiners).
+SUPPORT_FILES = ("base", "controller", "from_law", "kernel", "products", "schema", "stack",
+                 "targets")  # fmt: skip
+#: The task type files found in this package, each imported: a type's file registers its
+#: records (its kernel, its study-file kind) when imported, so a new type needs only its file;
+#: the imports above give the shipped classes their short names.
+TASK_FILES = import_files(__name__, __path__, SUPPORT_FILES)
 
 __all__ = [
     "EQUALITY",
