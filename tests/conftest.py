@@ -39,24 +39,14 @@ if not any(isinstance(finder, TopLevelGuard) for finder in sys.meta_path):
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Under pytest-xdist, start the long tests (marked ``slow`` or ``processes``) first, shared
-    out over the workers: xdist sends each worker a first chunk of consecutive tests (a quarter
-    of its share) and the rest one by one as they finish, so a long test collected near the end
-    of ``make test`` would start last and leave the other core idle. Each chunk gets every W-th
-    long test at its head; the order within each group of tests is kept."""
-    workerinput = getattr(config, "workerinput", None)
-    if workerinput is None:
+    """Under pytest-xdist, start the long tests (marked ``slow`` or ``processes``) first, in
+    their collected order. ``make test`` schedules with ``--dist loadgroup``: a worker is sent
+    the next test (or the next ``xdist_group``, which keeps the tests sharing an expensive
+    fixture on one worker) when it has two or fewer left, so long tests taken first leave the
+    short ones to even the two cores out at the end."""
+    if getattr(config, "workerinput", None) is None:
         return
-    workers = int(workerinput["workercount"])
-    chunk = max((len(items) // workers) // 4, 2)  # xdist's LoadScheduling first chunk
     long = [item for item in items if item.get_closest_marker("slow") or
             item.get_closest_marker("processes")]  # fmt: skip
     ids = {id(item) for item in long}
-    short = [item for item in items if id(item) not in ids]
-    ordered: list[pytest.Item] = []
-    for k in range(workers):
-        heads = long[k::workers][:chunk]
-        ordered += heads + short[: chunk - len(heads)]
-        del short[: chunk - len(heads)]
-    placed = {id(item) for item in ordered}
-    items[:] = ordered + [item for item in long if id(item) not in placed] + short
+    items[:] = long + [item for item in items if id(item) not in ids]

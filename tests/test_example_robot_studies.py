@@ -24,19 +24,13 @@ def _run(job: tuple[str, int]) -> tuple[str, dict[str, Any], np.ndarray]:
     return case.method.kind, dict(result.metrics), result.arrays[f"{chain}.q"]
 
 
-@pytest.fixture(scope="module")
-def runs() -> dict[str, dict[str, tuple[dict[str, Any], np.ndarray]]]:
-    jobs = [
-        (str(STUDIES_DIR / f"{name}.toml"), i)
-        for name in ("xarm7_circle", "solo12_foot_circle")
-        for i in range(3)
-    ]
+def _runs(name: str) -> dict[str, tuple[dict[str, Any], np.ndarray]]:
+    """The study's cases (cga, pinocchio, qp) on two processes: each test runs only its own
+    study, so on two pytest-xdist workers the two studies run side by side, once each."""
+    file = str(STUDIES_DIR / f"{name}.toml")
+    jobs = [(file, i) for i in range(len(expand_cases(load_study(file))))]
     with ProcessPoolExecutor(2) as pool:
-        results = list(pool.map(_run, jobs))
-    out: dict[str, dict[str, tuple[dict[str, Any], np.ndarray]]] = {}
-    for (file, _), (kind, metrics, q) in zip(jobs, results, strict=True):
-        out.setdefault(load_study(file).name, {})[kind] = (metrics, q)
-    return out
+        return {kind: (metrics, q) for kind, metrics, q in pool.map(_run, jobs)}
 
 
 @pytest.mark.slow
@@ -44,8 +38,8 @@ def runs() -> dict[str, dict[str, tuple[dict[str, Any], np.ndarray]]]:
     ("study", "k1", "position_ss", "orientation_ss"),
     [("xarm7_circle", 1.0, 5e-3, 1e-3), ("solo12_foot_circle", 2.0, 2e-4, None)],
 )
-def test_example_robot_studies_track(runs, study, k1, position_ss, orientation_ss):
-    cases = runs[study]
+def test_example_robot_studies_track(study, k1, position_ss, orientation_ss):
+    cases = _runs(study)
     assert set(cases) == {"cga", "pinocchio", "qp"}
     q_cga, q_pin = cases["cga"][1], cases["pinocchio"][1]
     assert float(np.abs(q_cga - q_pin).max()) <= 1e-9

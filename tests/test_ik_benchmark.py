@@ -133,6 +133,7 @@ def small_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 
 
 @pytest.mark.processes
+@pytest.mark.xdist_group("ik_small_runs")  # one worker runs the fixture
 def test_serial_and_dask_give_identical_rows(small_runs: dict[str, Any]) -> None:
     assert_same_rows(small_runs["serial"].config.out, small_runs["dask2"].config.out)
     frame = results(small_runs["serial"].config.out)
@@ -141,6 +142,7 @@ def test_serial_and_dask_give_identical_rows(small_runs: dict[str, Any]) -> None
 
 
 @pytest.mark.processes
+@pytest.mark.xdist_group("ik_small_runs")  # one worker runs the fixture
 def test_one_or_two_workers_give_the_same_table(small_runs: dict[str, Any]) -> None:
     assert_same_rows(small_runs["dask1"].config.out, small_runs["dask2"].config.out)
     timeless = (

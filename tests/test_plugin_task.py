@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-#: each run compiles the steps afresh for the plugin's dispatch (minutes): not in test-fast
-pytestmark = pytest.mark.slow
+#: each run compiles the steps afresh for the plugin's dispatch (minutes): not in test-fast; one
+#: pytest-xdist worker runs both tests, so the second finds the first one's numba cache
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("plugin_task")]
 
 PLUGIN = '''
 """A third-party task type for cgactl (test fixture): the tool point at a height."""

@@ -101,6 +101,7 @@ def _never(case, progress):  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.processes
+@pytest.mark.xdist_group("study_dask_cluster")  # one cluster
 def test_dask_gives_the_local_executors_summary_bit_for_bit(tmp_path: Path, scheduler: str) -> None:
     study = _study(tmp_path)
     assert _cli(study, tmp_path / "dask", "--executor", "dask", "--scheduler", scheduler) == 0
@@ -125,6 +126,7 @@ def test_dask_gives_the_local_executors_summary_bit_for_bit(tmp_path: Path, sche
 
 
 @pytest.mark.processes
+@pytest.mark.xdist_group("study_dask_cluster")  # one cluster
 def test_dask_resumes_with_the_missing_cases_only(tmp_path: Path, scheduler: str) -> None:
     study = _study(tmp_path)
     executor = make_executor("dask", ExecutorOptions(scheduler=scheduler))
