@@ -5,6 +5,7 @@ unreachable references, and non-finite references/states."""
 from __future__ import annotations
 
 import dataclasses
+from functools import cache
 
 import numpy as np
 import pytest
@@ -40,14 +41,28 @@ def solve_ik(position, direction=DOWN, q_start=None) -> np.ndarray:
     return run.q[-1]
 
 
-Q_ON_CIRCLE = solve_ik(CIRCLE.sample(0.0).position)
-Q_AT_CENTRE = solve_ik(CIRCLE.centre, q_start=Q_ON_CIRCLE)
+@cache
+def _solved(where: str) -> np.ndarray:
+    if where == "circle":
+        return solve_ik(CIRCLE.sample(0.0).position)
+    return solve_ik(CIRCLE.centre, q_start=_solved("circle"))
+
+
+def q_on_circle() -> np.ndarray:
+    """The arm on the circle's first sample, pointing down (solved once, when a test first
+    asks: at import it would compile the loop on every pytest-xdist worker before any test)."""
+    return _solved("circle").copy()
+
+
+def q_at_centre() -> np.ndarray:
+    """The arm at the circle's centre, pointing down, reached from :func:`q_on_circle`."""
+    return _solved("centre").copy()
 
 
 def test_cga_chain_is_the_independent_poe_arm() -> None:
     """The URDF-built CGA chain and the numpy POE arm of the ERRATA geometry agree."""
     poe = paper_arm_poe()
-    for q in (Q_ON_CIRCLE, Q_AT_CENTRE, np.array([0.3, -0.2, 0.5, 0.7, -0.4, 1.0])):
+    for q in (q_on_circle(), q_at_centre(), np.array([0.3, -0.2, 0.5, 0.7, -0.4, 1.0])):
         a, b = CHAIN.kinematics(q), poe.kinematics(q)
         for field in ("position", "line", "J_x", "J_L"):
             np.testing.assert_allclose(getattr(a, field), getattr(b, field), atol=1e-12)
@@ -60,7 +75,7 @@ def test_position_error_decays_at_k1_not_one_minus_k1(k1: float) -> None:
     Start at the circle's centre (0.45 m error) so the transient dwarfs the ZOH tracking floor.
     """
     ctl = TrackingController(CHAIN, TaskLaw(k1=k1, k2=2.0))
-    run = simulate(ctl, CIRCLE, Q_AT_CENTRE, dt=1e-3, duration=min(10.0, 30.0 / k1))
+    run = simulate(ctl, CIRCLE, q_at_centre(), dt=1e-3, duration=min(10.0, 30.0 / k1))
     rate = metrics(run)["decay_rate"]
     assert abs(rate - k1) <= 0.01 * k1
     # eq. 34, ε̇ = (1 − k₁)ε, predicts the decay rate k₁ − 1: −0.5 (divergence) at k₁ = 0.5,
@@ -73,7 +88,7 @@ def test_position_error_decays_at_k1_not_one_minus_k1(k1: float) -> None:
 
 def test_steady_state_error_at_k1_10() -> None:
     ctl = TrackingController(CHAIN, TaskLaw(k1=10.0, k2=2.0))
-    run = simulate(ctl, CIRCLE, Q_ON_CIRCLE, dt=1e-3, duration=10.0)
+    run = simulate(ctl, CIRCLE, q_on_circle(), dt=1e-3, duration=10.0)
     m = metrics(run, transient=1.0)
     assert m["position_max_ss"] < 2e-4  # 0.2 mm at dt = 1 ms
     assert m["min_h"] > 0.3 and m["damping_share"] == 0.0  # no damping on the circle
@@ -82,7 +97,7 @@ def test_steady_state_error_at_k1_10() -> None:
 def test_orientation_decays_at_k2_in_direction_mode() -> None:
     tilt = 0.1
     n0 = np.array([np.sin(tilt), 0.0, -np.cos(tilt)])
-    q0 = solve_ik(CIRCLE.sample(0.0).position, n0, Q_ON_CIRCLE)
+    q0 = solve_ik(CIRCLE.sample(0.0).position, n0, q_on_circle())
     ctl = TrackingController(CHAIN, TaskLaw(k1=1.0, k2=2.0, orientation_mode="direction"))
     run = simulate(ctl, CIRCLE, q0, dt=1e-3, duration=4.0)
     assert run.orientation_angle[0] == pytest.approx(tilt, abs=1e-12)
@@ -91,18 +106,18 @@ def test_orientation_decays_at_k2_in_direction_mode() -> None:
 
 
 def _antipodal_run(offset: float) -> np.ndarray:
-    kin = CHAIN.kinematics(Q_ON_CIRCLE)
+    kin = CHAIN.kinematics(q_on_circle())
     c, s = np.cos(offset), np.sin(offset)
     n_ref = -np.array([c * kin.direction[0] + s, kin.direction[1], c * kin.direction[2]])
     n_ref /= np.linalg.norm(n_ref)
     ctl = TrackingController(CHAIN, TaskLaw(k1=1.0, k2=2.0))
-    return simulate(ctl, SetPoint(kin.position, n_ref), Q_ON_CIRCLE, dt=1e-2, duration=12.0)
+    return simulate(ctl, SetPoint(kin.position, n_ref), q_on_circle(), dt=1e-2, duration=12.0)
 
 
 def test_antipodal_start_is_an_equilibrium() -> None:
     """ERRATA eq. 41/42: tool exactly opposite the reference gives u = 0 forever ..."""
     run = _antipodal_run(0.0)
-    assert np.abs(run.q - Q_ON_CIRCLE).max() < 1e-12
+    assert np.abs(run.q - q_on_circle()).max() < 1e-12
     assert np.abs(run.orientation_angle - np.pi).max() < 1e-9
     # ... while a start 1 mrad away escapes and converges (almost-global convergence)
     near = _antipodal_run(1e-3)
@@ -112,7 +127,7 @@ def test_antipodal_start_is_an_equilibrium() -> None:
 
 def test_printed_eq31_gives_zero_command_along_the_run() -> None:
     ctl = TrackingController(CHAIN, TaskLaw(k1=1.0))
-    run = simulate(ctl, CIRCLE, Q_AT_CENTRE, dt=1e-2, duration=2.0)
+    run = simulate(ctl, CIRCLE, q_at_centre(), dt=1e-2, duration=2.0)
     for k in range(0, run.t.size, 40):
         J_pinv = np.linalg.pinv(CHAIN.kinematics(run.q[k]).J_x)
         args = (run.position[k], run.ref_position[k], run.ref_velocity[k], 1.0)
@@ -130,11 +145,11 @@ def run_jx(run, k: int) -> np.ndarray:
 
 def test_zoh_and_rk4_conventions() -> None:
     """ZOH: q_{k+1} = q_k + dt q̇_k, rate −ln(1 − k dt)/dt; RK4: the continuous rate k."""
-    target = CHAIN.kinematics(Q_ON_CIRCLE).position + np.array([0.0, -0.05, 0.05])
+    target = CHAIN.kinematics(q_on_circle()).position + np.array([0.0, -0.05, 0.05])
     ref = SetPoint(target)
     ctl = TrackingController(CHAIN, TaskLaw(k1=10.0, k2=2.0, combination="position"))
-    zoh = simulate(ctl, ref, Q_ON_CIRCLE, dt=0.02, duration=1.5)
-    rk4 = simulate(ctl, ref, Q_ON_CIRCLE, dt=0.02, duration=1.5, integrator="rk4")
+    zoh = simulate(ctl, ref, q_on_circle(), dt=0.02, duration=1.5)
+    rk4 = simulate(ctl, ref, q_on_circle(), dt=0.02, duration=1.5, integrator="rk4")
     np.testing.assert_array_equal(zoh.t, np.arange(76) * 0.02)
     np.testing.assert_allclose(zoh.q[1:], zoh.q[:-1] + 0.02 * zoh.qdot[:-1], atol=1e-15)
     rate_zoh = metrics(zoh)["decay_rate"]
@@ -177,7 +192,7 @@ def test_unreachable_reference_keeps_qdot_bounded() -> None:
     runs = {}
     for name, pinv in (("dls", DampedPinv(alpha0=0.02, h_s=0.1)), ("plain", PlainPinv())):
         law = TaskLaw(k1=2.0, k2=2.0, pinv=pinv, h_measure="task")
-        runs[name] = simulate(TrackingController(CHAIN, law), ref, Q_ON_CIRCLE, duration=5.0)
+        runs[name] = simulate(TrackingController(CHAIN, law), ref, q_on_circle(), duration=5.0)
     m, m_plain = metrics(runs["dls"]), metrics(runs["plain"])
     assert m["peak_qdot"] < 20.0 and m["peak_qdot"] * 100 < m_plain["peak_qdot"]
     assert np.abs(runs["dls"].qdot[-1]).max() < 1e-3  # at rest, stretched towards the target
@@ -194,7 +209,7 @@ def test_non_finite_reference_stops_the_run_at_its_step() -> None:
 
     ctl = TrackingController(CHAIN, TaskLaw())
     with pytest.raises(SimulationError, match="step 13") as info:
-        simulate(ctl, CallableReference(bad), Q_ON_CIRCLE, dt=1e-3, duration=1.0)
+        simulate(ctl, CallableReference(bad), q_on_circle(), dt=1e-3, duration=1.0)
     assert info.value.step == 13 and info.value.t == pytest.approx(0.013)
     assert "reference sample" in info.value.reason
 
@@ -215,13 +230,13 @@ def test_non_finite_state_stops_the_run_at_its_step() -> None:
             return kin
 
     with pytest.raises(SimulationError, match="step 7"):
-        simulate(TrackingController(Exploding(), TaskLaw()), CIRCLE, Q_ON_CIRCLE, duration=1)
+        simulate(TrackingController(Exploding(), TaskLaw()), CIRCLE, q_on_circle(), duration=1)
 
 
 def test_limits_margins_and_dataframe() -> None:
     ctl = TrackingController(CHAIN, TaskLaw())
     run = simulate(
-        ctl, CIRCLE, Q_ON_CIRCLE, dt=1e-2, duration=2.0, lower=ENTRY.chain("arm").lower,
+        ctl, CIRCLE, q_on_circle(), dt=1e-2, duration=2.0, lower=ENTRY.chain("arm").lower,
         upper=[2.9, 1.8, 0.2, 2.9, 2.0, 2.9],
     )  # fmt: skip
     upper = np.array([2.9, 1.8, 0.2, 2.9, 2.0, 2.9])
@@ -240,7 +255,7 @@ def test_cga_error_path_run_equals_numpy_path_run() -> None:
         simulate(
             TrackingController(CHAIN, TaskLaw(k1=1.0, k2=2.0, error_path=path)),
             CIRCLE,
-            Q_AT_CENTRE,
+            q_at_centre(),
             dt=1e-3,
             duration=1.0,
         )
@@ -259,7 +274,7 @@ def test_other_combinations_track_the_circle(combination: str, mode: str) -> Non
     # equal gains: in line mode the moment rows m = x × n also carry the position error, and
     # k₂ ≠ k₁ makes them pull against the position rows (a transient tilt of the tool)
     law = TaskLaw(k1=10.0, k2=10.0, combination=combination, orientation_mode=mode)
-    run = simulate(TrackingController(CHAIN, law), CIRCLE, Q_AT_CENTRE, dt=1e-3, duration=3.0)
+    run = simulate(TrackingController(CHAIN, law), CIRCLE, q_at_centre(), dt=1e-3, duration=3.0)
     m = metrics(run, transient=2.0)
     assert m["position_max_ss"] < 2e-4 and m["orientation_max_ss"] < 1e-3
     if combination == "priority":  # position is solved exactly first: the rate is k₁
