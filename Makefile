@@ -38,19 +38,20 @@ docs: setup
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --clean --site-dir site
 
 # The whole suite on every core (pytest-xdist), with the slowest tests listed at the end.
-# loadgroup sends each worker one test at a time (the tests of one xdist_group together).
+# loadgroup sends each worker one test at a time (the tests of one xdist_group together),
+# in the order tests/conftest.py gives them.
 # The browser install (mostly waiting on the package mirror), the lint and the docs build run
 # side by side first (~30 s instead of ~50 s on a fresh machine), each one's output kept whole.
 JOBS ?= auto
 DURATIONS ?= 30
 test: setup
 	$(MAKE) --no-print-directory --output-sync=target -j3 browser lint docs
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup --durations=$(DURATIONS)
+	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup --no-loadscope-reorder --durations=$(DURATIONS)
 
 # The inner loop: no lint, no closed-loop studies, no browser, no cold-compile test, no Dask
 # cluster and no killed workers (make test runs them all).
 test-fast: setup
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup -m "not slow and not browser and not processes"
+	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup --no-loadscope-reorder -m "not slow and not browser and not processes"
 
 paper: setup
 	$(BIN)/cgactl study run paper --out $(OUT)

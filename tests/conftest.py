@@ -39,14 +39,20 @@ if not any(isinstance(finder, TopLevelGuard) for finder in sys.meta_path):
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Under pytest-xdist, start the long tests (marked ``slow`` or ``processes``) first, in
-    their collected order. ``make test`` schedules with ``--dist loadgroup``: a worker is sent
-    the next test (or the next ``xdist_group``, which keeps the tests sharing an expensive
-    fixture on one worker) when it has two or fewer left, so long tests taken first leave the
-    short ones to even the two cores out at the end."""
+    """Under pytest-xdist, start the long tests first, each group in its collected order: the
+    closed-loop studies (``slow``) in the workers' own processes, then the tests that start
+    more processes (``processes``: Dask clusters, killed workers), then the rest. ``make test``
+    schedules with ``--dist loadgroup --no-loadscope-reorder``: a worker is sent the next test
+    (or the next ``xdist_group``, the tests sharing an expensive fixture) when it has two or
+    fewer left. On a cold numba cache the in-process studies fill the cache first, so that the
+    clusters' and pools' processes load the kernels instead of each compiling them at once
+    (four compiling processes on two cores); the short tests even the cores out at the end."""
     if getattr(config, "workerinput", None) is None:
         return
-    long = [item for item in items if item.get_closest_marker("slow") or
-            item.get_closest_marker("processes")]  # fmt: skip
-    ids = {id(item) for item in long}
-    items[:] = long + [item for item in items if id(item) not in ids]
+
+    def rank(item: pytest.Item) -> int:
+        if item.get_closest_marker("processes"):
+            return 1
+        return 0 if item.get_closest_marker("slow") else 2
+
+    items.sort(key=rank)  # stable: the collected order within each rank
