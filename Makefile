@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= reports/out
 
-.PHONY: setup browser test test-fast lint docs paper readme bench clean
+.PHONY: setup browser test test-fast lint docs warm paper readme bench clean
 
 EXTRAS := study,test,dev,docs,ik-peers
 
@@ -40,18 +40,23 @@ docs: setup
 # The whole suite on every core (pytest-xdist), with the slowest tests listed at the end.
 # loadgroup sends each worker one test at a time (the tests of one xdist_group together),
 # in the order tests/conftest.py gives them.
-# The browser install (mostly waiting on the package mirror), the lint and the docs build run
-# side by side first (~30 s instead of ~50 s on a fresh machine), each one's output kept whole.
+# The browser install (mostly waiting on the package mirror), the lint, the docs build and the
+# numba cache's warm-up run side by side first, each one's output kept whole.
 JOBS ?= auto
 DURATIONS ?= 30
 test: setup
-	$(MAKE) --no-print-directory --output-sync=target -j3 browser lint docs
+	$(MAKE) --no-print-directory --output-sync=target -j4 browser lint docs warm
 	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup --no-loadscope-reorder --durations=$(DURATIONS)
 
 # The inner loop: no lint, no closed-loop studies, no browser, no cold-compile test, no Dask
 # cluster and no killed workers (make test runs them all).
 test-fast: setup
 	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup --no-loadscope-reorder -m "not slow and not browser and not processes"
+
+# numba's cache filled by two processes that compile different kernels (tests/warm_numba.py):
+# on a fresh machine ~110 s, instead of the suite's workers compiling the same ones side by side.
+warm: setup
+	$(BIN)/python tests/warm_numba.py
 
 paper: setup
 	$(BIN)/cgactl study run paper --out $(OUT)
