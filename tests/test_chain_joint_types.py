@@ -189,7 +189,7 @@ def test_configuration_mapping_round_trips():
         quat = q_pin[sph.idx_q : sph.idx_q + 4]
         assert abs(np.linalg.norm(quat) - 1.0) < 1e-15
         np.testing.assert_allclose(chain.from_pinocchio_q(q_pin), q, atol=1e-12)
-        np.testing.assert_array_equal(pin.normalize(model, q_pin).round(14), q_pin.round(14))
+        np.testing.assert_allclose(pin.normalize(model, q_pin), q_pin, rtol=0, atol=1e-14)
 
 
 def test_euler_quaternion_conversions_against_pinocchio_rotations():
@@ -310,9 +310,12 @@ def test_mimic_chains_equal_pinocchio_mimic_model(mimic_model, base, tip, names)
     fol = mimic_model.getJointId("fol")
     parent = data.oMi[mimic_model.parents[fol]] * mimic_model.jointPlacements[fol]
     relative = parent.inverse() * data.oMi[fol]
-    angle = np.linalg.norm(pin.log3(relative.rotation))  # in [0, π]
-    expected = abs(np.angle(np.exp(1j * (-2.5 * lead + 0.3))))  # the same angle wrapped
-    assert abs(angle - expected) < 1e-12
+    # the rotation by θ = -2.5 lead + 0.3 about the joint's axis, by its cos θ and |sin θ| (from
+    # the trace and the skew part; log3's angle loses digits near π)
+    rot, theta = relative.rotation, -2.5 * lead + 0.3
+    skew = np.array([rot[2, 1] - rot[1, 2], rot[0, 2] - rot[2, 0], rot[1, 0] - rot[0, 1]])
+    assert abs((np.trace(rot) - 1.0) / 2.0 - np.cos(theta)) < 1e-12
+    assert abs(np.linalg.norm(skew) / 2.0 - abs(np.sin(theta))) < 1e-12
 
 
 def test_mimic_jacobian_column_is_the_sum(mimic_model):
