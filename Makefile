@@ -51,7 +51,7 @@ test: setup
 # The inner loop: no lint, no closed-loop studies, no browser, no cold-compile test, no Dask
 # cluster and no killed workers (make test runs them all).
 test-fast: setup
-	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadgroup --no-loadscope-reorder -m "not slow and not browser and not processes"
+	$(BIN)/python -m pytest -q -n $(JOBS) -m "not slow and not browser and not processes"
 
 # numba's cache filled by two processes that compile different kernels (tests/warm_numba.py):
 # on a fresh machine ~110 s, instead of the suite's workers compiling the same ones side by side.

@@ -65,12 +65,12 @@ def _module_rng_per_test(request: pytest.FixtureRequest) -> None:
     """A test module's seeded ``RNG`` restarts for each test from the module's seed and the
     test's name: what a test draws does not depend on which tests ran before it on its worker
     (pytest-xdist sends them out one at a time, in an order set by timing)."""
-    module = request.node.module if hasattr(request.node, "module") else None
+    module = request.module
     rng = getattr(module, "RNG", None)
     if isinstance(rng, np.random.Generator):
         seed = getattr(module, "_RNG_SEED", None)
         if seed is None:  # the module's own seed, kept before the first test draws
             seed = rng.bit_generator.seed_seq.entropy  # type: ignore[attr-defined]
-            module._RNG_SEED = seed  # type: ignore[union-attr]
+            module._RNG_SEED = seed
         name = zlib.crc32(request.node.name.encode())
-        module.RNG = np.random.default_rng([seed, name])  # type: ignore[union-attr]
+        module.RNG = np.random.default_rng([seed, name])

@@ -42,21 +42,24 @@ def solve_ik(position, direction=DOWN, q_start=None) -> np.ndarray:
 
 
 @cache
-def _solved(where: str) -> np.ndarray:
-    if where == "circle":
-        return solve_ik(CIRCLE.sample(0.0).position)
-    return solve_ik(CIRCLE.centre, q_start=_solved("circle"))
+def _on_circle() -> np.ndarray:
+    return solve_ik(CIRCLE.sample(0.0).position)
+
+
+@cache
+def _at_centre() -> np.ndarray:
+    return solve_ik(CIRCLE.centre, q_start=_on_circle())
 
 
 def q_on_circle() -> np.ndarray:
     """The arm on the circle's first sample, pointing down (solved once, when a test first
     asks: at import it would compile the loop on every pytest-xdist worker before any test)."""
-    return _solved("circle").copy()
+    return _on_circle().copy()
 
 
 def q_at_centre() -> np.ndarray:
     """The arm at the circle's centre, pointing down, reached from :func:`q_on_circle`."""
-    return _solved("centre").copy()
+    return _at_centre().copy()
 
 
 def test_cga_chain_is_the_independent_poe_arm() -> None:
